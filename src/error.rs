@@ -1,0 +1,76 @@
+//! The library's error type.
+
+use crate::math::Real;
+use std::path::PathBuf;
+
+/// A problem in a case file: the JSON path of the offending value and what is wrong with it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct CaseError {
+    /// JSON path such as `fluid.blocks[0].max` (`.` for the document itself).
+    pub path: String,
+    pub message: String,
+}
+
+impl CaseError {
+    pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { path: path.into(), message: message.into() }
+    }
+}
+
+/// Which check stopped a run.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GuardKind {
+    /// A field is NaN or infinite.
+    NotFinite { quantity: &'static str },
+    /// A particle left the domain box.
+    LeftDomain { position: [Real; 3], lo: [Real; 3], hi: [Real; 3] },
+    /// Density outside the band [lo, hi] (kg/m³).
+    DensityBand { rho: Real, lo: Real, hi: Real },
+    /// The time step fell below the floor.
+    TimeStepCollapse { dt: Real, floor: Real },
+}
+
+impl std::fmt::Display for GuardKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GuardKind::NotFinite { quantity } => write!(f, "{quantity} is not finite"),
+            GuardKind::LeftDomain { position, lo, hi } => write!(
+                f,
+                "position ({:.4}, {:.4}, {:.4}) m left the domain [({:.3}, {:.3}, {:.3}), ({:.3}, {:.3}, {:.3})] m",
+                position[0], position[1], position[2], lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+            ),
+            GuardKind::DensityBand { rho, lo, hi } => {
+                write!(f, "density {rho:.3} kg/m³ is outside the band [{lo:.1}, {hi:.1}] kg/m³")
+            }
+            GuardKind::TimeStepCollapse { dt, floor } => {
+                write!(f, "time step {dt:.3e} s fell below the floor {floor:.3e} s")
+            }
+        }
+    }
+}
+
+/// Everything the library can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("case file {}: {source}", file.display())]
+    Case {
+        file: PathBuf,
+        #[source]
+        source: CaseError,
+    },
+    #[error("invalid case: {0}")]
+    CaseValue(#[from] CaseError),
+    #[error("run stopped at step {step}, t = {time:.6} s, particle {particle} ({kind}): {what}")]
+    Guard { step: u64, time: Real, particle: u32, kind: String, what: GuardKind },
+    #[error("{context}: {source}")]
+    Io {
+        context: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("recording {context}: {message}")]
+    Record { context: String, message: String },
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

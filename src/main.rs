@@ -1,0 +1,191 @@
+//! The `splashdown` command line: run, check and schema.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use splashdown::case::{self, Case};
+use splashdown::record::McapRecorder;
+use splashdown::run::{self, Progress, RunOptions};
+use splashdown::Simulation;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "splashdown", version, about = "SPH water-entry simulator")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case and record it to MCAP.
+    Run {
+        /// Case file (JSON).
+        case: PathBuf,
+        /// Output recording; default `<case name>.mcap` in the current directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Stop after this many steps.
+        #[arg(long)]
+        max_steps: Option<u64>,
+        /// Stop at this simulated time (s) instead of the case's end_time.
+        #[arg(long)]
+        end_time: Option<f64>,
+    },
+    /// Validate a case and print what a run of it will cost.
+    Check {
+        case: PathBuf,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Print the JSON Schema of the case format.
+    Schema,
+}
+
+fn main() {
+    if let Err(e) = real_main() {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { case, out, threads, max_steps, end_time } => {
+            set_threads(threads)?;
+            run(&case, out, RunOptions { max_steps, end_time, stop: None })
+        }
+        Command::Check { case, threads } => {
+            set_threads(threads)?;
+            check(&case)
+        }
+        Command::Schema => {
+            println!("{}", serde_json::to_string_pretty(&case::schema())?);
+            Ok(())
+        }
+    }
+}
+
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting --threads")?;
+    }
+    Ok(())
+}
+
+fn load(path: &Path) -> Result<(Case, String)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading case file {}", path.display()))?;
+    let case = Case::from_json(&text).map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+    Ok((case, text))
+}
+
+fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
+    let (case, text) = load(path)?;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("{}.mcap", case.name)));
+    let mut recorder = McapRecorder::create(&out)?;
+    let end = opts.end_time.unwrap_or(case.end_time);
+    let terminal = std::io::stderr().is_terminal();
+    let bar = terminal.then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {msg} ETA {eta}").expect("template"),
+        );
+        b
+    });
+    let mut last_line = Instant::now();
+    let mut last_step = 0u64;
+    let mut last_wall = 0.0f64;
+    let mut report = |p: &Progress| {
+        let wall = p.wall.as_secs_f64();
+        let rate = if wall > last_wall { (p.step - last_step) as f64 / (wall - last_wall) } else { 0.0 };
+        let msg = format!("t = {:.5} / {:.5} s, step {}, dt {:.2e} s, {:.0} steps/s", p.time, p.end_time, p.step, p.dt, rate);
+        match &bar {
+            Some(b) => {
+                b.set_position((1000.0 * p.time / p.end_time) as u64);
+                b.set_message(msg);
+            }
+            None => {
+                if last_line.elapsed().as_secs_f64() >= 5.0 {
+                    let eta = if p.time > 0.0 { wall * (p.end_time - p.time) / p.time } else { f64::NAN };
+                    eprintln!("{msg}, ETA {eta:.0} s");
+                    last_line = Instant::now();
+                }
+            }
+        }
+        last_step = p.step;
+        last_wall = wall;
+    };
+    eprintln!("running {} to t = {end} s -> {}", case.name, out.display());
+    let result = run::run_case(&case, &text, &mut recorder, &opts, &mut report);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
+    eprintln!(
+        "{}: {} steps to t = {:.5} s in {:.1} s ({:.3} M particle-steps/s), exit: {}",
+        summary.case,
+        summary.steps,
+        summary.simulated_time,
+        summary.wall_time_s,
+        (summary.fluid_particles + summary.boundary_particles) as f64 * summary.steps as f64 / summary.wall_time_s / 1e6,
+        summary.exit_reason
+    );
+    Ok(())
+}
+
+fn check(path: &Path) -> Result<()> {
+    let (case, _) = load(path)?;
+    match case.dim() {
+        2 => check_dim::<2>(&case),
+        _ => check_dim::<3>(&case),
+    }
+}
+
+fn check_dim<const D: usize>(case: &Case) -> Result<()> {
+    let mut sim = Simulation::<D>::from_case(case)?;
+    let params = sim.params.clone();
+    let p = &params;
+    let fluid = sim.particles.fluid_count();
+    let total = sim.particles.len();
+    println!("case            {} ({}D)", case.name, D);
+    println!("particles       {fluid} fluid, {} boundary, {total} total", total - fluid);
+    println!("spacing         dp = {} m, h = {:.5} m (h/dp = {:.3}), kernel {:?}", p.dp, p.h, p.h / p.dp, p.kernel);
+    let ss = &p.sound_speed;
+    println!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule);
+    println!("Mach number     {:.4} (reference speed {:.3} m/s / c0)", ss.v_ref / ss.c0, ss.v_ref);
+    // Estimated dt: the acoustic criterion with the reference speed as the flow speed.
+    let dt_est = p.fixed_dt.unwrap_or(p.cfl * p.h / (ss.c0 + ss.v_ref)).min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt());
+    let steps = (case.end_time / dt_est).ceil();
+    println!("time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s", p.cfl, case.end_time);
+    let mem = total * Simulation::<D>::bytes_per_particle();
+    println!("memory          ~{:.1} MiB", mem as f64 / (1 << 20) as f64);
+    // Wall time from a short timed run of this very case.
+    let n = 10u64;
+    let t0 = Instant::now();
+    for _ in 0..n {
+        sim.step()?;
+    }
+    let per_step = t0.elapsed().as_secs_f64() / n as f64;
+    println!(
+        "wall time       ~{:.0} s ({:.2} ms/step measured over {n} steps, {} threads)",
+        per_step * steps,
+        per_step * 1e3,
+        rayon::current_num_threads()
+    );
+    let mut warnings = Vec::new();
+    if ss.v_ref / ss.c0 > 0.1 {
+        warnings.push(format!("Mach {:.3} > 0.1: density errors will exceed 1 % (seed eq. 6-24)", ss.v_ref / ss.c0));
+    }
+    if case.probes.is_empty() {
+        warnings.push("no probes: the recording will hold no pressure history".to_string());
+    }
+    for w in &warnings {
+        println!("warning: {w}");
+    }
+    Ok(())
+}

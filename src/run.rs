@@ -1,0 +1,177 @@
+//! Running a case to its end: stepping, sampling probes, recording, and closing the recording
+//! properly whatever ends the run.
+
+use crate::case::Case;
+use crate::error::Error;
+use crate::math::{to3, Real};
+use crate::record::{self, Recorder};
+use crate::simulation::Simulation;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Limits and controls of one run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Stop after this many steps.
+    pub max_steps: Option<u64>,
+    /// Stop at this simulated time instead of the case's `end_time` (s).
+    pub end_time: Option<Real>,
+    /// Set from outside (Ctrl-C) to stop after the current step.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// What the progress callback sees.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    pub time: Real,
+    pub end_time: Real,
+    pub step: u64,
+    pub dt: Real,
+    pub wall: Duration,
+}
+
+/// What a run did; stored in the recording as metadata `splashdown.summary`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub version: String,
+    pub case: String,
+    pub dimension: usize,
+    pub fluid_particles: usize,
+    pub boundary_particles: usize,
+    pub particle_spacing: Real,
+    pub smoothing_length: Real,
+    pub sound_speed: Real,
+    pub sound_speed_rule: String,
+    pub steps: u64,
+    pub simulated_time: Real,
+    pub wall_time_s: Real,
+    /// `end_time`, `max_steps`, `interrupted`, or `error: ...`.
+    pub exit_reason: String,
+}
+
+impl RunSummary {
+    fn metadata(&self) -> BTreeMap<String, String> {
+        let v = serde_json::to_value(self).expect("summary serialises");
+        let mut m: BTreeMap<String, String> = v
+            .as_object()
+            .expect("object")
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_str().map(str::to_string).unwrap_or_else(|| v.to_string())))
+            .collect();
+        m.insert("json".into(), v.to_string());
+        m
+    }
+}
+
+/// Runs a validated case, recording into `recorder`; returns the summary, or the error that
+/// stopped the run after recording the summary and closing the recorder.
+pub fn run_case(
+    case: &Case,
+    case_json: &str,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunSummary, Error> {
+    match case.dim() {
+        2 => run_dim::<2>(case, case_json, recorder, opts, progress),
+        _ => run_dim::<3>(case, case_json, recorder, opts, progress),
+    }
+}
+
+fn run_dim<const D: usize>(
+    case: &Case,
+    case_json: &str,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunSummary, Error> {
+    let start = Instant::now();
+    let mut sim = Simulation::<D>::from_case(case)?;
+    let end_time = opts.end_time.unwrap_or(case.end_time);
+    let fluid = sim.particles.fluid_count();
+    let mut summary = RunSummary {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        case: case.name.clone(),
+        dimension: D,
+        fluid_particles: fluid,
+        boundary_particles: sim.particles.len() - fluid,
+        particle_spacing: sim.params.dp,
+        smoothing_length: sim.params.h,
+        sound_speed: sim.params.eos.c0,
+        sound_speed_rule: sim.params.sound_speed.rule.clone(),
+        steps: 0,
+        simulated_time: 0.0,
+        wall_time_s: 0.0,
+        exit_reason: String::new(),
+    };
+    recorder.attach("case.json", "application/json", case_json.as_bytes())?;
+    let result = step_loop(&mut sim, case, end_time, recorder, opts, progress, start);
+    summary.steps = sim.step_count;
+    summary.simulated_time = sim.time;
+    summary.wall_time_s = start.elapsed().as_secs_f64();
+    summary.exit_reason = match &result {
+        Ok(reason) => reason.to_string(),
+        Err(e) => format!("error: {e}"),
+    };
+    let closed = recorder
+        .metadata("splashdown.summary", summary.metadata())
+        .and_then(|_| recorder.finish());
+    result?;
+    closed?;
+    Ok(summary)
+}
+
+fn step_loop<const D: usize>(
+    sim: &mut Simulation<D>,
+    case: &Case,
+    end_time: Real,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+    start: Instant,
+) -> Result<&'static str, Error> {
+    let schema = record::probe_schema();
+    let channels: Vec<u16> = sim
+        .probes
+        .iter()
+        .map(|p| recorder.json_channel(&format!("/probes/{}", p.name), "splashdown.ProbeSample", &schema))
+        .collect::<Result<_, _>>()?;
+    let interval = case.output.probe_interval.unwrap_or(case.end_time / 500.0);
+    let mut next_sample = 0.0;
+    let mut pressures = Vec::with_capacity(sim.probes.len());
+    let mut last_progress = Instant::now();
+    sim.refresh_cells();
+    loop {
+        if sim.time >= next_sample - 1e-12 * interval.max(1.0) {
+            sim.probe_pressures(&mut pressures);
+            for ((probe, &ch), p) in sim.probes.iter().zip(&channels).zip(&pressures) {
+                recorder.message(ch, sim.time, &record::probe_message(sim.time, *p, to3(&probe.position)))?;
+            }
+            while next_sample <= sim.time + 1e-12 {
+                next_sample += interval;
+            }
+        }
+        recorder.maybe_flush()?;
+        if last_progress.elapsed() >= Duration::from_millis(200) {
+            progress(&Progress { time: sim.time, end_time, step: sim.step_count, dt: sim.dt, wall: start.elapsed() });
+            last_progress = Instant::now();
+        }
+        if sim.time >= end_time - 1e-12 {
+            return Ok("end_time");
+        }
+        if opts.max_steps.is_some_and(|m| sim.step_count >= m) {
+            return Ok("max_steps");
+        }
+        if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Ok("interrupted");
+        }
+        // Land exactly on the end time.
+        if sim.time + sim.dt > end_time {
+            sim.dt = (end_time - sim.time).max(1e-15);
+        }
+        sim.step()?;
+    }
+}

@@ -1,0 +1,460 @@
+//! [`Simulation`]: owns the particle state and advances it one time step at a time.
+
+use crate::case::{Case, SoundSpeedChoice};
+use crate::eos::Tait;
+use crate::error::{Error, GuardKind};
+use crate::integrator::{self, SavedState, StepOptions};
+use crate::interactions::{self, PairInputs, PairTerms, Rates};
+use crate::kernel::{KernelFn, KernelKind, KernelShape};
+use crate::math::{to3, Real, Vect, UP};
+use crate::neighbours::CellList;
+use crate::particles::{Kind, Particles, PermuteScratch};
+use crate::physics::density_diffusion::DensityDiffusion;
+use crate::physics::{momentum, shepard};
+use crate::probes::{self, Probe};
+use crate::walls::{self, WallModel};
+use crate::with_kernel;
+use rayon::prelude::*;
+
+/// The numbers a run uses, derived from the case (SI units).
+#[derive(Debug, Clone)]
+pub struct Params<const D: usize> {
+    /// Particle spacing dp (m).
+    pub dp: Real,
+    /// Smoothing length h (m).
+    pub h: Real,
+    pub kernel: KernelKind,
+    pub eos: Tait,
+    /// How c₀ was chosen.
+    pub sound_speed: SoundSpeedChoice,
+    pub viscosity_alpha: Real,
+    pub density_diffusion: DensityDiffusion,
+    pub xsph_epsilon: Option<Real>,
+    pub shepard_every: Option<u32>,
+    pub thermal_energy: bool,
+    pub wall_model: WallModel,
+    pub cfl: Real,
+    pub fixed_dt: Option<Real>,
+    /// The run stops when dt falls below this (s).
+    pub dt_floor: Real,
+    pub gravity: Vect<D>,
+    /// Level of the still-water surface that hydrostatic densities refer to (m).
+    pub still_water_level: Real,
+    /// Particles outside [lo, hi] are lost (m).
+    pub domain: (Vect<D>, Vect<D>),
+    /// Allowed fluid density (kg/m³).
+    pub density_band: [Real; 2],
+}
+
+/// The SPH state and its scratch buffers.
+pub struct Simulation<const D: usize> {
+    pub params: Params<D>,
+    pub particles: Particles<D>,
+    pub probes: Vec<Probe<D>>,
+    /// Simulated time (s).
+    pub time: Real,
+    /// Steps taken.
+    pub step_count: u64,
+    /// The time step the next step will take (s).
+    pub dt: Real,
+    cells: CellList<D>,
+    permute_scratch: PermuteScratch<D>,
+    saved: SavedState<D>,
+    rates: Vec<Rates<D>>,
+    press: Vec<Real>,
+    p_over_rho2: Vec<Real>,
+    cs: Vec<Real>,
+    rho_h: Vec<Real>,
+    wall_state: Vec<(Real, Real)>,
+    filtered: Vec<Real>,
+    body_acc: Vec<Vect<D>>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Builds the initial state of a validated case: fluid blocks at rest with hydrostatic
+    /// density, tank walls of `layers` particle layers, probes.
+    pub fn from_case(case: &Case) -> Result<Self, Error> {
+        assert_eq!(case.dim(), D, "Simulation::<{D}> built from a {}D case", case.dim());
+        case.validate()?;
+        let dp = case.particle_spacing;
+        let h = case.smoothing_length();
+        let sound_speed = case.sound_speed();
+        let rho0 = case.fluid.density;
+        let eos = Tait::new(rho0, sound_speed.c0, case.sph.gamma);
+        let gravity = case.gravity::<D>();
+        let g = gravity.norm();
+        let mass = rho0 * dp.powi(D as i32);
+
+        let mut particles = Particles::<D>::default();
+        for blk in &case.fluid.blocks {
+            let lo = Vect::<D>::from_fn(|k, _| blk.min[k]);
+            let counts: [usize; D] =
+                std::array::from_fn(|k| ((blk.max[k] - blk.min[k]) / dp + 1e-6).floor() as usize);
+            let top = blk.max[UP];
+            for_each_lattice_point(counts, |idx| {
+                let p = Vect::<D>::from_fn(|k, _| lo[k] + (idx[k] as Real + 0.5) * dp);
+                let (rho, _) = eos.hydrostatic(g, top - p[UP]);
+                particles.push(Kind::Fluid, p, rho, mass);
+            });
+        }
+        // Tank walls: lattice points of the box grown by `layers` spacings that lie outside the
+        // inner box (above it only when the top is closed).
+        let layers = case.tank.layers as i64;
+        let tmin = Vect::<D>::from_fn(|k, _| case.tank.min[k]);
+        let n_in: [i64; D] = std::array::from_fn(|k| ((case.tank.max[k] - case.tank.min[k]) / dp).round() as i64);
+        let counts: [usize; D] = std::array::from_fn(|k| {
+            let top_layers = if k == UP && case.tank.open_top { 0 } else { layers };
+            (n_in[k] + layers + top_layers) as usize
+        });
+        for_each_lattice_point(counts, |idx| {
+            let ijk: [i64; D] = std::array::from_fn(|k| idx[k] as i64 - layers);
+            let inside = (0..D).all(|k| ijk[k] >= 0 && ijk[k] < n_in[k]);
+            if inside {
+                return;
+            }
+            let p = Vect::<D>::from_fn(|k, _| tmin[k] + (ijk[k] as Real + 0.5) * dp);
+            // Hydrostatic start for dynamic boundary particles under a fluid block.
+            let rho = case
+                .fluid
+                .blocks
+                .iter()
+                .find(|b| (0..D).filter(|&k| k != UP).all(|k| p[k] >= b.min[k] - 2.0 * h && p[k] <= b.max[k] + 2.0 * h))
+                .map(|b| eos.hydrostatic(g, b.max[UP] - p[UP]).0)
+                .unwrap_or(rho0)
+                .max(rho0);
+            particles.push(Kind::Wall, p, rho, mass);
+        });
+        if case.sph.thermal_energy {
+            particles.energy = vec![0.0; particles.len()];
+        }
+
+        let (lo, hi) = case.domain::<D>();
+        let cell = case.sph.kernel.kappa() * h * CELL_SKIN;
+        let cells = CellList::new(lo, hi, cell);
+        let probes = case
+            .probes
+            .iter()
+            .map(|p| Probe { name: p.name.clone(), position: Vect::<D>::from_fn(|k, _| p.position[k]) })
+            .collect();
+        let cfl = case.time_step.cfl;
+        let dt0 = case.time_step.fixed.unwrap_or_else(|| cfl * (h / g.max(1e-9)).sqrt().min(h / eos.c0));
+        let n = particles.len();
+        let params = Params {
+            dp,
+            h,
+            kernel: case.sph.kernel,
+            eos,
+            sound_speed,
+            viscosity_alpha: case.sph.viscosity_alpha,
+            density_diffusion: case.sph.density_diffusion,
+            xsph_epsilon: case.sph.xsph_epsilon,
+            shepard_every: case.sph.shepard_every,
+            thermal_energy: case.sph.thermal_energy,
+            wall_model: case.sph.wall_model,
+            cfl,
+            fixed_dt: case.time_step.fixed,
+            dt_floor: case.time_step.min.unwrap_or(1e-3 * dt0),
+            gravity,
+            still_water_level: case.still_water_level(),
+            domain: (lo, hi),
+            density_band: [case.guards.density_band[0] * rho0, case.guards.density_band[1] * rho0],
+        };
+        Ok(Self {
+            params,
+            particles,
+            probes,
+            time: 0.0,
+            step_count: 0,
+            dt: dt0,
+            cells,
+            permute_scratch: PermuteScratch::default(),
+            saved: SavedState::default(),
+            rates: vec![Rates::default(); n],
+            press: vec![0.0; n],
+            p_over_rho2: vec![0.0; n],
+            cs: vec![0.0; n],
+            rho_h: vec![0.0; n],
+            wall_state: vec![(0.0, 0.0); n],
+            filtered: vec![0.0; n],
+            body_acc: Vec::new(),
+        })
+    }
+
+    /// Advances the state by one time step and returns the dt taken.
+    ///
+    /// 1. Sort particles by cell (memory locality) and rebuild the cell list; the list serves
+    ///    the whole step (cells carry a skin of [`CELL_SKIN`] for the motion within it).
+    /// 2. Predictor: pressure from the EOS and the wall model at state n, pair loop, half step.
+    /// 3. Corrector: the same at state n+½, then the full step.
+    /// 4. Shepard density filter every N steps, if the case asks for it.
+    /// 5. Next dt (Monaghan–Kos, from the corrector's rates) unless dt is fixed.
+    /// 6. Guards: non-finite values, particles out of the domain, density out of its band,
+    ///    dt below its floor; the first violation stops the step with an error.
+    pub fn step(&mut self) -> Result<Real, Error> {
+        with_kernel!(self.params.kernel, K => self.step_with::<K>())
+    }
+
+    fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
+        let kernel = KernelFn::<K>::new(self.params.h, D);
+        let dt = self.dt;
+        // 1. Neighbour search.
+        self.cells.sort(&self.particles.pos);
+        self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
+        let opts = StepOptions {
+            xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
+            boundary_density: self.params.wall_model == WallModel::Dynamic,
+            rho0: self.params.eos.rho0,
+        };
+        // 2. Predictor.
+        self.evaluate_rates(&kernel);
+        {
+            let p = &mut self.particles;
+            integrator::predictor(dt, &opts, &p.kind, &self.rates, &mut p.pos, &mut p.vel, &mut p.rho, &mut p.energy, &mut self.saved);
+        }
+        // 3. Corrector.
+        self.evaluate_rates(&kernel);
+        {
+            let p = &mut self.particles;
+            integrator::corrector(dt, &opts, &p.kind, &self.rates, &self.saved, &mut p.pos, &mut p.vel, &mut p.rho, &mut p.energy);
+        }
+        self.time += dt;
+        self.step_count += 1;
+        // 4. Shepard filter.
+        if let Some(n) = self.params.shepard_every {
+            if self.step_count % n as u64 == 0 {
+                let p = &self.particles;
+                shepard::shepard_filter(&kernel, &self.cells, &p.pos, &p.rho, &p.mass, &p.kind, &mut self.filtered);
+                std::mem::swap(&mut self.particles.rho, &mut self.filtered);
+            }
+        }
+        // 5. Next time step.
+        if self.params.fixed_dt.is_none() {
+            let c_max = self.cs.par_iter().cloned().reduce(|| 0.0, Real::max).max(self.params.eos.c0);
+            self.dt = integrator::monaghan_kos_dt(self.params.cfl, self.params.h, c_max, &self.particles.kind, &self.rates);
+        }
+        // 6. Guards.
+        self.check_guards()?;
+        Ok(dt)
+    }
+
+    /// Pressure and wall model, then the pair loop, at the current state.
+    fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
+        let eos = self.params.eos;
+        let p = &mut self.particles;
+        let fourtakas = matches!(self.params.density_diffusion, DensityDiffusion::Fourtakas { .. });
+        let dynamic = self.params.wall_model == WallModel::Dynamic;
+        // Equation of state for the fluid (and dynamic boundary particles), hydrostatic
+        // reference density for the Fourtakas term.
+        let g = self.params.gravity;
+        let surface = self.params.still_water_level;
+        (&mut self.press[..], &mut self.rho_h[..], &p.rho[..], &p.kind[..], &p.pos[..])
+            .into_par_iter()
+            .with_min_len(1024)
+            .for_each(|(pr, rh, &rho, k, x)| {
+                if k.is_fluid() || dynamic {
+                    *pr = eos.pressure(rho);
+                }
+                if fourtakas {
+                    *rh = hydrostatic_density(&eos, &g, surface, x);
+                }
+            });
+        if !dynamic {
+            walls::extrapolate_wall_pressure(
+                kernel,
+                &self.cells,
+                &eos,
+                &g,
+                &self.body_acc,
+                &p.pos,
+                &p.rho,
+                &self.press,
+                &p.kind,
+                &mut self.wall_state,
+            );
+            (&mut self.press[..], &mut p.rho[..], &p.kind[..], &self.wall_state[..])
+                .into_par_iter()
+                .with_min_len(1024)
+                .for_each(|(pr, rho, k, &(rw, pw))| {
+                    if !k.is_fluid() {
+                        *rho = rw;
+                        *pr = pw;
+                    }
+                });
+        }
+        (&mut self.p_over_rho2[..], &mut self.cs[..], &self.press[..], &p.rho[..])
+            .into_par_iter()
+            .with_min_len(1024)
+            .for_each(|(q, c, &pr, &rho)| {
+                *q = momentum::p_over_rho2(pr, rho);
+                *c = eos.sound_speed(rho);
+            });
+        let terms = PairTerms {
+            h: self.params.h,
+            eta2: 0.01 * self.params.h * self.params.h,
+            alpha: self.params.viscosity_alpha,
+            two_delta_h_c0: self.params.density_diffusion.delta().map_or(0.0, |d| 2.0 * d * self.params.h * eos.c0),
+            fourtakas,
+            xsph: self.params.xsph_epsilon.is_some(),
+            energy: self.params.thermal_energy,
+            boundary_continuity: dynamic,
+            gravity: g,
+        };
+        let inputs = PairInputs {
+            pos: &p.pos,
+            vel: &p.vel,
+            rho: &p.rho,
+            mass: &p.mass,
+            kind: &p.kind,
+            p_over_rho2: &self.p_over_rho2,
+            cs: &self.cs,
+            rho_h: &self.rho_h,
+        };
+        interactions::compute_rates(kernel, &self.cells, &terms, &inputs, &mut self.rates);
+    }
+
+    fn check_guards(&self) -> Result<(), Error> {
+        let p = &self.particles;
+        let (lo, hi) = self.params.domain;
+        let [rlo, rhi] = self.params.density_band;
+        let found = (0..p.len()).into_par_iter().find_map_first(|i| {
+            if !p.kind[i].is_fluid() {
+                return (!self.press[i].is_finite() || !p.rho[i].is_finite())
+                    .then_some((i, GuardKind::NotFinite { quantity: "boundary pressure" }));
+            }
+            let (x, v, rho) = (&p.pos[i], &p.vel[i], p.rho[i]);
+            if !x.iter().all(|c| c.is_finite()) {
+                return Some((i, GuardKind::NotFinite { quantity: "position" }));
+            }
+            if !v.iter().all(|c| c.is_finite()) {
+                return Some((i, GuardKind::NotFinite { quantity: "velocity" }));
+            }
+            if !rho.is_finite() {
+                return Some((i, GuardKind::NotFinite { quantity: "density" }));
+            }
+            if (0..D).any(|k| x[k] < lo[k] || x[k] > hi[k]) {
+                return Some((i, GuardKind::LeftDomain { position: to3(x), lo: to3(&lo), hi: to3(&hi) }));
+            }
+            if rho < rlo || rho > rhi {
+                return Some((i, GuardKind::DensityBand { rho, lo: rlo, hi: rhi }));
+            }
+            None
+        });
+        let found = found.or_else(|| {
+            (self.dt < self.params.dt_floor || !self.dt.is_finite())
+                .then(|| (usize::MAX, GuardKind::TimeStepCollapse { dt: self.dt, floor: self.params.dt_floor }))
+        });
+        match found {
+            None => Ok(()),
+            Some((i, what)) => {
+                let (particle, kind) = if i == usize::MAX {
+                    (u32::MAX, "all".to_string())
+                } else {
+                    (p.id[i], format!("{:?}", p.kind[i]).to_lowercase())
+                };
+                Err(Error::Guard { step: self.step_count, time: self.time, particle, kind, what })
+            }
+        }
+    }
+
+    /// Pressure at every probe (Pa), `None` where the probe is dry.
+    pub fn probe_pressures(&self, out: &mut Vec<Option<Real>>) {
+        out.clear();
+        let p = &self.particles;
+        with_kernel!(self.params.kernel, K => {
+            let kernel = KernelFn::<K>::new(self.params.h, D);
+            for probe in &self.probes {
+                out.push(probes::interpolate_pressure(
+                    &kernel, &self.cells, &self.params.eos, &probe.position, &p.pos, &p.rho, &p.mass, &p.kind,
+                ));
+            }
+        });
+    }
+
+    /// Refreshes the cell list for the current positions (after changing particles from outside
+    /// a step, before [`Simulation::probe_pressures`]).
+    pub fn refresh_cells(&mut self) {
+        self.cells.sort(&self.particles.pos);
+        self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
+    }
+
+    /// Pairs within the kernel support in the current state (each ordered pair counted once),
+    /// for interaction-rate figures.
+    pub fn count_pairs(&self) -> u64 {
+        let p = &self.particles;
+        let support2 = (self.params.kernel.kappa() * self.params.h).powi(2);
+        (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut n = 0u64;
+                self.cells.for_each_range(self.cells.cell_of(i), |s, e| {
+                    for j in s..e {
+                        if j != i && (p.pos[i] - p.pos[j]).norm_squared() < support2 {
+                            n += 1;
+                        }
+                    }
+                });
+                n
+            })
+            .sum()
+    }
+
+    /// Total linear momentum of the fluid (kg·m/s, per metre in 2D).
+    pub fn fluid_momentum(&self) -> Vect<D> {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .fold(Vect::<D>::zeros(), |acc, i| acc + p.vel[i] * p.mass[i])
+    }
+
+    /// Largest fluid speed (m/s).
+    pub fn max_fluid_speed(&self) -> Real {
+        let p = &self.particles;
+        (0..p.len()).filter(|&i| p.kind[i].is_fluid()).map(|i| p.vel[i].norm()).fold(0.0, Real::max)
+    }
+
+    /// Approximate memory held per particle (bytes), for `check`.
+    pub fn bytes_per_particle() -> usize {
+        let v = std::mem::size_of::<Vect<D>>();
+        let r = std::mem::size_of::<Real>();
+        // state (pos, vel, rho, mass, kind, id), saved state, rates, per-evaluation fields,
+        // permutation scratch and cell bookkeeping.
+        (2 * v + 2 * r + 8) + (2 * v + r) + std::mem::size_of::<Rates<D>>() + 6 * r + (v + r + 8) + 8
+    }
+}
+
+/// Cells are this factor wider than the kernel support, so that the list built at the start of
+/// a step still holds every neighbour after the motion within the step (a relative displacement
+/// of 2·dt·v_max ≤ 0.04 h at CFL 0.2 and Mach 0.1, well under the 0.1 h of skin).
+pub const CELL_SKIN: Real = 1.05;
+
+/// Hydrostatic density at a point: ρ^H = ρ₀(1 + ρ₀ g·(x − x_s)/B)^(1/γ), x_s on the still-water
+/// surface (the reference of the Fourtakas term; above the surface it falls below ρ₀ smoothly).
+#[inline]
+pub fn hydrostatic_density<const D: usize>(eos: &Tait, g: &Vect<D>, surface: Real, x: &Vect<D>) -> Real {
+    let mut xs = *x;
+    xs[UP] -= surface;
+    eos.density(eos.rho0 * g.dot(&xs))
+}
+
+/// Calls `f` for every multi-index in `[0, counts)`, x varying fastest.
+fn for_each_lattice_point<const D: usize>(counts: [usize; D], mut f: impl FnMut([usize; D])) {
+    if counts.iter().any(|&c| c == 0) {
+        return;
+    }
+    let mut idx = [0usize; D];
+    loop {
+        f(idx);
+        let mut k = 0;
+        loop {
+            idx[k] += 1;
+            if idx[k] < counts[k] {
+                break;
+            }
+            idx[k] = 0;
+            k += 1;
+            if k == D {
+                return;
+            }
+        }
+    }
+}

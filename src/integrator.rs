@@ -140,7 +140,7 @@ mod tests {
     #[test]
     fn symplectic_density_is_second_order_for_uniform_compression() {
         // dρ/dt = kρ has ρ(t) = ρ₀ e^{kt}; the scheme with the midpoint rate matches to O(dt³).
-        let (k, dt, rho0) = (3.0, 1e-3, 1000.0);
+        let (k, dt, rho0): (f64, f64, f64) = (3.0, 1e-3, 1000.0);
         let rho_half = rho0 * (0.5 * k * dt).exp();
         let rho1 = symplectic_density(rho0, rho_half, k * rho_half, dt);
         let exact = rho0 * (k * dt).exp();

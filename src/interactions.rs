@@ -55,19 +55,70 @@ pub struct PairTerms<const D: usize> {
     pub gravity: Vect<D>,
 }
 
-/// Inputs of the pair loop, each a slice over all particles in sorted order.
-pub struct PairInputs<'a, const D: usize> {
-    pub pos: &'a [Vect<D>],
-    pub vel: &'a [Vect<D>],
-    pub rho: &'a [Real],
-    pub mass: &'a [Real],
-    pub kind: &'a [Kind],
-    /// P/ρ² of every particle (fluid from the EOS, boundary from the wall model).
-    pub p_over_rho2: &'a [Real],
-    /// Local sound speed of every particle.
-    pub cs: &'a [Real],
-    /// Hydrostatic density at each particle's depth; read only when Fourtakas diffusion is on.
-    pub rho_h: &'a [Real],
+/// What the pair loop reads of a neighbour, packed so that one neighbour is one or two cache
+/// lines instead of a load from each of eight arrays. Filled once per evaluation by [`pack`].
+#[derive(Debug, Clone, Copy)]
+pub struct Neighbour<const D: usize> {
+    pub pos: Vect<D>,
+    pub vel: Vect<D>,
+    pub rho: Real,
+    pub mass: Real,
+    /// Volume m/ρ.
+    pub vol: Real,
+    /// P/ρ² (fluid from the EOS, boundary from the wall model).
+    pub p_over_rho2: Real,
+    /// Local sound speed.
+    pub cs: Real,
+    /// Hydrostatic density at the particle's depth (Fourtakas term only).
+    pub rho_h: Real,
+    pub fluid: bool,
+}
+
+impl<const D: usize> Default for Neighbour<D> {
+    fn default() -> Self {
+        Self {
+            pos: Vect::<D>::zeros(),
+            vel: Vect::<D>::zeros(),
+            rho: 0.0,
+            mass: 0.0,
+            vol: 0.0,
+            p_over_rho2: 0.0,
+            cs: 0.0,
+            rho_h: 0.0,
+            fluid: false,
+        }
+    }
+}
+
+/// Fills the packed neighbour data from the particle arrays and the pressures of this
+/// evaluation; the sound speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2).
+#[allow(clippy::too_many_arguments)]
+pub fn pack<const D: usize>(
+    eos: &crate::eos::Tait,
+    pos: &[Vect<D>],
+    vel: &[Vect<D>],
+    rho: &[Real],
+    mass: &[Real],
+    kind: &[Kind],
+    press: &[Real],
+    rho_h: &[Real],
+    out: &mut [Neighbour<D>],
+) {
+    let fourtakas = !rho_h.is_empty();
+    out.par_iter_mut().with_min_len(1024).enumerate().for_each(|(i, o)| {
+        let r = rho[i];
+        *o = Neighbour {
+            pos: pos[i],
+            vel: vel[i],
+            rho: r,
+            mass: mass[i],
+            vol: mass[i] / r,
+            p_over_rho2: momentum::p_over_rho2(press[i], r),
+            cs: eos.sound_speed(r),
+            rho_h: if fourtakas { rho_h[i] } else { 0.0 },
+            fluid: kind[i].is_fluid(),
+        };
+    });
 }
 
 /// Evaluates continuity, density diffusion, pressure, artificial viscosity, XSPH and thermal
@@ -81,20 +132,21 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     terms: &PairTerms<D>,
-    inp: &PairInputs<'_, D>,
+    kind: &[Kind],
+    nb: &[Neighbour<D>],
     rates: &mut [Rates<D>],
 ) {
     rates.par_iter_mut().with_min_len(128).enumerate().for_each(|(i, out)| {
-        *out = match inp.kind[i] {
-            Kind::Fluid => fluid_rates(i, kernel, cells, terms, inp),
+        *out = match kind[i] {
+            Kind::Fluid => fluid_rates(i, kernel, cells, terms, nb),
             Kind::Wall => {
                 if terms.boundary_continuity {
-                    boundary_rates(i, false, kernel, cells, terms, inp)
+                    boundary_rates(i, false, kernel, cells, terms, nb)
                 } else {
                     Rates::default()
                 }
             }
-            Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, inp),
+            Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, nb),
         }
     });
 }
@@ -105,63 +157,45 @@ fn fluid_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
-    inp: &PairInputs<'_, D>,
+    nb: &[Neighbour<D>],
 ) -> Rates<D> {
-    let (pi, vi, rhoi) = (inp.pos[i], inp.vel[i], inp.rho[i]);
-    let (prhoi, ci) = (inp.p_over_rho2[i], inp.cs[i]);
-    let rhohi = if t.fourtakas { inp.rho_h[i] } else { 0.0 };
+    let me = nb[i];
     let mut acc = Vect::<D>::zeros();
     let mut xs = Vect::<D>::zeros();
     let (mut drho, mut du, mut vmax) = (0.0, 0.0, 0.0f64);
     cells.for_each_range(cells.cell_of(i), |s, e| {
-        for j in s..e {
-            let rij = pi - inp.pos[j];
+        for o in &nb[s..e] {
+            let rij = me.pos - o.pos;
             let r2 = rij.norm_squared();
-            if r2 >= kernel.support2 || j == i {
+            // r2 = 0 is the particle itself (coincident particles would have no direction).
+            if r2 >= kernel.support2 || r2 == 0.0 {
                 continue;
             }
             let r = r2.sqrt();
             let fac = kernel.grad_factor(r);
-            let vij = vi - inp.vel[j];
+            let vij = me.vel - o.vel;
             let vdotr = vij.dot(&rij);
             let vdg = fac * vdotr;
-            let (mj, rhoj) = (inp.mass[j], inp.rho[j]);
-            drho += continuity::continuity(mj, vdg);
-            let r2e = r2 + t.eta2;
-            let rho_mean = 0.5 * (rhoi + rhoj);
-            let pi_ij = viscosity::artificial_viscosity(
-                t.alpha,
-                t.h,
-                vdotr,
-                r2e,
-                0.5 * (ci + inp.cs[j]),
-                rho_mean,
-            );
-            let bracket = momentum::pressure_bracket(prhoi, inp.p_over_rho2[j]) + pi_ij;
-            acc -= rij * (mj * bracket * fac);
+            let inv_r2e = 1.0 / (r2 + t.eta2);
+            drho += continuity::continuity(o.mass, vdg);
+            let pi_ij = viscosity::artificial_viscosity(t.alpha, t.h, vdotr, inv_r2e, me.cs + o.cs, me.rho + o.rho);
+            let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
+            acc -= rij * (o.mass * bracket * fac);
             if t.energy {
-                du += energy::thermal_energy(mj, bracket, vdg);
+                du += energy::thermal_energy(o.mass, bracket, vdg);
             }
-            vmax = vmax.max((t.h * vdotr / r2e).abs());
-            if inp.kind[j].is_fluid() {
+            vmax = vmax.max((t.h * vdotr * inv_r2e).abs());
+            if o.fluid {
                 if t.two_delta_h_c0 != 0.0 {
                     let psi = if t.fourtakas {
-                        density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, inp.rho_h[j])
+                        density_diffusion::fourtakas_psi(me.rho, o.rho, me.rho_h, o.rho_h)
                     } else {
-                        rhoj - rhoi
+                        o.rho - me.rho
                     };
-                    drho += density_diffusion::molteni_colagrossi(
-                        t.two_delta_h_c0,
-                        psi,
-                        fac,
-                        r2,
-                        r2e,
-                        mj,
-                        rhoj,
-                    );
+                    drho += density_diffusion::molteni_colagrossi(t.two_delta_h_c0, psi, fac, r2, inv_r2e, o.vol);
                 }
                 if t.xsph {
-                    xs += xsph::xsph(mj, rho_mean, &vij, kernel.w(r));
+                    xs += xsph::xsph(o.mass, 0.5 * (me.rho + o.rho), &vij, kernel.w(r));
                 }
             }
         }
@@ -176,41 +210,32 @@ fn boundary_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
-    inp: &PairInputs<'_, D>,
+    nb: &[Neighbour<D>],
 ) -> Rates<D> {
-    let (pi, vi, rhoi) = (inp.pos[i], inp.vel[i], inp.rho[i]);
-    let (prhoi, ci) = (inp.p_over_rho2[i], inp.cs[i]);
+    let me = nb[i];
     let mut acc = Vect::<D>::zeros();
     let mut drho = 0.0;
-    cells.for_each_range(cells.cell_of(i), |s, e| {
-        for j in s..e {
-            if !inp.kind[j].is_fluid() {
+    cells.for_each_fluid_range(cells.cell_of(i), |s, e| {
+        for o in &nb[s..e] {
+            if !o.fluid {
                 continue;
             }
-            let rij = pi - inp.pos[j];
+            let rij = me.pos - o.pos;
             let r2 = rij.norm_squared();
-            if r2 >= kernel.support2 {
+            if r2 >= kernel.support2 || r2 == 0.0 {
                 continue;
             }
             let fac = kernel.grad_factor(r2.sqrt());
-            let vij = vi - inp.vel[j];
+            let vij = me.vel - o.vel;
             let vdotr = vij.dot(&rij);
-            let mj = inp.mass[j];
             if t.boundary_continuity {
-                drho += continuity::continuity(mj, fac * vdotr);
+                drho += continuity::continuity(o.mass, fac * vdotr);
             }
             if body {
-                let rhoj = inp.rho[j];
-                let pi_ij = viscosity::artificial_viscosity(
-                    t.alpha,
-                    t.h,
-                    vdotr,
-                    r2 + t.eta2,
-                    0.5 * (ci + inp.cs[j]),
-                    0.5 * (rhoi + rhoj),
-                );
-                let bracket = momentum::pressure_bracket(prhoi, inp.p_over_rho2[j]) + pi_ij;
-                acc -= rij * (mj * bracket * fac);
+                let inv_r2e = 1.0 / (r2 + t.eta2);
+                let pi_ij = viscosity::artificial_viscosity(t.alpha, t.h, vdotr, inv_r2e, me.cs + o.cs, me.rho + o.rho);
+                let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
+                acc -= rij * (o.mass * bracket * fac);
             }
         }
     });

@@ -278,7 +278,9 @@ mod tests {
     /// antisymmetry that makes ∫∇W = 0 is not built into the lattice.
     fn lattice_grad_sum<K: KernelShape>(h: Real, dim: usize) -> [Real; 3] {
         let k = KernelFn::<K>::new(h, dim);
-        let n = 160i32;
+        // The quadratic kernel's cusp at q = 0 limits the midpoint rule's accuracy, so the 2D
+        // lattice is finer (the 3D one is kept coarser for run time).
+        let n = if dim == 2 { 600i32 } else { 160 };
         let dx = 2.0 * K::KAPPA * h / n as Real;
         let shift = [0.3141 * dx, 0.2718 * dx, 0.1414 * dx];
         let mut g = [0.0; 3];

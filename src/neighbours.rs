@@ -1,6 +1,9 @@
-//! Cell-linked list: a uniform grid of cells at least one kernel support wide, particles
-//! sorted by cell (counting sort, stable), so that the neighbours of a particle are a few
-//! contiguous index ranges: in each of the 3^(D−1) neighbouring rows, three cells adjacent in x.
+//! Cell-linked list: a uniform grid of cells, particles sorted by cell (counting sort, stable),
+//! so that the neighbours of a particle are a few contiguous index ranges. With cells of edge
+//! `support / reach`, a particle's neighbours lie in the (2·reach + 1)^D block of cells around
+//! its own: (2·reach + 1)^(D−1) rows, each a run of 2·reach + 1 cells adjacent in x, which are
+//! contiguous in the sorted order. Half-support cells (reach 2) test fewer candidates than
+//! full-support ones: 25 (κh/2)² against 9 (κh)² of area in 2D, 125/8 against 27 (κh)³ in 3D.
 
 use crate::math::{Real, Vect};
 
@@ -12,36 +15,45 @@ pub struct CellList<const D: usize> {
     /// Cells per axis, including one ghost layer on each side that never holds particles.
     dims: [usize; D],
     strides: [usize; D],
-    /// Linear offsets of the middle cell of every neighbouring row (3^(D−1) of them).
+    /// Linear offsets of the middle cell of every neighbouring row ((2·reach + 1)^(D−1)).
     row_offsets: Vec<isize>,
+    /// Cells searched on each side of a particle's own cell.
+    reach: usize,
     /// `cell_start[c]..cell_start[c + 1]` are the particles in cell c.
     cell_start: Vec<u32>,
     /// Cell of each particle, in the current (sorted) order.
     cell_of: Vec<u32>,
+    /// `fluid_before[c]`: fluid particles in cells before c, so that a contiguous run of cells
+    /// can be skipped when it holds no fluid (boundary particles only interact with fluid).
+    fluid_before: Vec<u32>,
     /// Permutation found by the last [`CellList::sort`]: new slot k holds old particle perm[k].
     pub perm: Vec<u32>,
     counts: Vec<u32>,
 }
 
 impl<const D: usize> CellList<D> {
-    /// A grid covering the box `[lo, hi]` with cells of edge at least `min_cell` (m).
-    pub fn new(lo: Vect<D>, hi: Vect<D>, min_cell: Real) -> Self {
-        // One ghost layer below lo; interior cells from index 1 until hi is covered, then one
-        // ghost layer above, so that the 3^D block around any interior cell is in range.
-        let origin = lo - Vect::<D>::repeat(min_cell);
+    /// A grid covering the box `[lo, hi]` whose neighbour blocks reach at least `search`
+    /// (m) from any point: cells of edge `search / reach`.
+    pub fn new(lo: Vect<D>, hi: Vect<D>, search: Real, reach: usize) -> Self {
+        assert!(reach >= 1);
+        let min_cell = search / reach as Real;
+        // `reach` ghost layers below lo; interior cells until hi is covered, then `reach` ghost
+        // layers above, so that the block around any interior cell is in range.
+        let origin = lo - Vect::<D>::repeat(min_cell * reach as Real);
         let mut dims = [0usize; D];
         let mut strides = [0usize; D];
         let mut stride = 1usize;
         for k in 0..D {
             let interior = (((hi[k] - lo[k]) / min_cell).floor() as usize) + 1;
-            dims[k] = interior + 2;
+            dims[k] = interior + 2 * reach;
             strides[k] = stride;
             stride *= dims[k];
         }
         let mut row_offsets = vec![0isize];
         for &s in strides.iter().skip(1) {
             let s = s as isize;
-            row_offsets = row_offsets.iter().flat_map(|&o| [o - s, o, o + s]).collect();
+            let r = reach as isize;
+            row_offsets = row_offsets.iter().flat_map(|&o| (-r..=r).map(move |d| o + d * s)).collect();
         }
         Self {
             origin,
@@ -49,8 +61,10 @@ impl<const D: usize> CellList<D> {
             dims,
             strides,
             row_offsets,
+            reach,
             cell_start: vec![0; stride + 1],
             cell_of: Vec::new(),
+            fluid_before: vec![0; stride + 1],
             perm: Vec::new(),
             counts: vec![0; stride],
         }
@@ -67,15 +81,17 @@ impl<const D: usize> CellList<D> {
         let mut c = 0usize;
         for k in 0..D {
             let f = ((p[k] - self.origin[k]) * self.inv_cell).floor();
-            let i = (f.max(1.0) as usize).min(self.dims[k] - 2);
+            let r = self.reach;
+            let i = (f.max(r as Real) as usize).min(self.dims[k] - 1 - r);
             c += i * self.strides[k];
         }
         c
     }
 
-    /// Finds the cell of every position and the stable counting-sort permutation by cell.
-    /// The caller permutes its arrays with `self.perm`, then calls [`CellList::rebuild_sorted`].
-    pub fn sort(&mut self, pos: &[Vect<D>]) {
+    /// Finds the cell of every position and the stable counting-sort permutation by cell, and
+    /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
+    /// The caller then permutes its arrays with `self.perm`.
+    pub fn sort(&mut self, pos: &[Vect<D>], is_fluid: impl Fn(usize) -> bool) {
         self.counts.iter_mut().for_each(|c| *c = 0);
         self.cell_of.clear();
         for p in pos {
@@ -102,13 +118,16 @@ impl<const D: usize> CellList<D> {
             *slot += 1;
         }
         // After the caller permutes, the cell of slot k is the cell of old particle perm[k].
-        let cells: &mut Vec<u32> = &mut self.cell_of;
+        let mut fluid = 0u32;
         for c in 0..nc {
+            self.fluid_before[c] = fluid;
             let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
             for k in s..e {
-                cells[k] = c as u32;
+                self.cell_of[k] = c as u32;
+                fluid += is_fluid(self.perm[k] as usize) as u32;
             }
         }
+        self.fluid_before[nc] = fluid;
     }
 
     /// Cell of particle `i` in the sorted order.
@@ -121,12 +140,25 @@ impl<const D: usize> CellList<D> {
     /// point in cell `c`.
     #[inline(always)]
     pub fn for_each_range(&self, c: usize, mut f: impl FnMut(usize, usize)) {
+        let r = self.reach;
         for &o in &self.row_offsets {
             let mid = (c as isize + o) as usize;
-            let s = self.cell_start[mid - 1] as usize;
-            let e = self.cell_start[mid + 2] as usize;
+            let s = self.cell_start[mid - r] as usize;
+            let e = self.cell_start[mid + r + 1] as usize;
             if e > s {
                 f(s, e);
+            }
+        }
+    }
+
+    /// Like [`CellList::for_each_range`], but only the ranges that hold fluid particles.
+    #[inline(always)]
+    pub fn for_each_fluid_range(&self, c: usize, mut f: impl FnMut(usize, usize)) {
+        let r = self.reach;
+        for &o in &self.row_offsets {
+            let mid = (c as isize + o) as usize;
+            if self.fluid_before[mid + r + 1] > self.fluid_before[mid - r] {
+                f(self.cell_start[mid - r] as usize, self.cell_start[mid + r + 1] as usize);
             }
         }
     }
@@ -143,7 +175,7 @@ mod tests {
     use super::*;
 
     /// Every pair within the cut-off is found exactly once, compared with brute force.
-    fn brute_force_matches<const D: usize>(n: usize) {
+    fn brute_force_matches<const D: usize>(n: usize, reach: usize) {
         let mut seed = 12345u64;
         let mut rnd = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -153,8 +185,8 @@ mod tests {
         let hi = Vect::<D>::repeat(1.0);
         let cut = 0.13;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
-        let mut cl = CellList::<D>::new(lo, hi, cut);
-        cl.sort(&pos);
+        let mut cl = CellList::<D>::new(lo, hi, cut, reach);
+        cl.sort(&pos, |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
             let mut found = Vec::new();
@@ -174,11 +206,13 @@ mod tests {
 
     #[test]
     fn cell_list_finds_all_pairs_2d() {
-        brute_force_matches::<2>(800);
+        brute_force_matches::<2>(800, 1);
+        brute_force_matches::<2>(800, 2);
     }
 
     #[test]
     fn cell_list_finds_all_pairs_3d() {
-        brute_force_matches::<3>(600);
+        brute_force_matches::<3>(600, 1);
+        brute_force_matches::<3>(600, 2);
     }
 }

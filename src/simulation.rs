@@ -4,13 +4,13 @@ use crate::case::{Case, SoundSpeedChoice};
 use crate::eos::Tait;
 use crate::error::{Error, GuardKind};
 use crate::integrator::{self, SavedState, StepOptions};
-use crate::interactions::{self, PairInputs, PairTerms, Rates};
+use crate::interactions::{self, Neighbour, PairTerms, Rates};
 use crate::kernel::{KernelFn, KernelKind, KernelShape};
 use crate::math::{to3, Real, Vect, UP};
 use crate::neighbours::CellList;
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::physics::density_diffusion::DensityDiffusion;
-use crate::physics::{momentum, shepard};
+use crate::physics::shepard;
 use crate::probes::{self, Probe};
 use crate::walls::{self, WallModel};
 use crate::with_kernel;
@@ -62,9 +62,8 @@ pub struct Simulation<const D: usize> {
     saved: SavedState<D>,
     rates: Vec<Rates<D>>,
     press: Vec<Real>,
-    p_over_rho2: Vec<Real>,
-    cs: Vec<Real>,
     rho_h: Vec<Real>,
+    neighbours: Vec<Neighbour<D>>,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
     body_acc: Vec<Vect<D>>,
@@ -129,8 +128,8 @@ impl<const D: usize> Simulation<D> {
         }
 
         let (lo, hi) = case.domain::<D>();
-        let cell = case.sph.kernel.kappa() * h * CELL_SKIN;
-        let cells = CellList::new(lo, hi, cell);
+        let search = case.sph.kernel.kappa() * h * CELL_SKIN;
+        let cells = CellList::new(lo, hi, search, 2);
         let probes = case
             .probes
             .iter()
@@ -171,9 +170,8 @@ impl<const D: usize> Simulation<D> {
             saved: SavedState::default(),
             rates: vec![Rates::default(); n],
             press: vec![0.0; n],
-            p_over_rho2: vec![0.0; n],
-            cs: vec![0.0; n],
-            rho_h: vec![0.0; n],
+            rho_h: if matches!(case.sph.density_diffusion, DensityDiffusion::Fourtakas { .. }) { vec![0.0; n] } else { Vec::new() },
+            neighbours: vec![Neighbour::default(); n],
             wall_state: vec![(0.0, 0.0); n],
             filtered: vec![0.0; n],
             body_acc: Vec::new(),
@@ -198,7 +196,8 @@ impl<const D: usize> Simulation<D> {
         let kernel = KernelFn::<K>::new(self.params.h, D);
         let dt = self.dt;
         // 1. Neighbour search.
-        self.cells.sort(&self.particles.pos);
+        let kind = &self.particles.kind;
+        self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
         self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
         let opts = StepOptions {
             xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
@@ -229,7 +228,7 @@ impl<const D: usize> Simulation<D> {
         }
         // 5. Next time step.
         if self.params.fixed_dt.is_none() {
-            let c_max = self.cs.par_iter().cloned().reduce(|| 0.0, Real::max).max(self.params.eos.c0);
+            let c_max = self.neighbours.par_iter().map(|n| n.cs).reduce(|| 0.0, Real::max).max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(self.params.cfl, self.params.h, c_max, &self.particles.kind, &self.rates);
         }
         // 6. Guards.
@@ -247,17 +246,17 @@ impl<const D: usize> Simulation<D> {
         // reference density for the Fourtakas term.
         let g = self.params.gravity;
         let surface = self.params.still_water_level;
-        (&mut self.press[..], &mut self.rho_h[..], &p.rho[..], &p.kind[..], &p.pos[..])
-            .into_par_iter()
-            .with_min_len(1024)
-            .for_each(|(pr, rh, &rho, k, x)| {
-                if k.is_fluid() || dynamic {
-                    *pr = eos.pressure(rho);
-                }
-                if fourtakas {
-                    *rh = hydrostatic_density(&eos, &g, surface, x);
-                }
+        (&mut self.press[..], &p.rho[..], &p.kind[..]).into_par_iter().with_min_len(1024).for_each(|(pr, &rho, k)| {
+            if k.is_fluid() || dynamic {
+                *pr = eos.pressure(rho);
+            }
+        });
+        if fourtakas {
+            (&mut self.rho_h[..], &p.pos[..]).into_par_iter().with_min_len(1024).for_each(|(rh, x)| {
+                *rh = hydrostatic_density(&eos, &g, surface, x);
             });
+        }
+        // Wall model.
         if !dynamic {
             walls::extrapolate_wall_pressure(
                 kernel,
@@ -281,13 +280,7 @@ impl<const D: usize> Simulation<D> {
                     }
                 });
         }
-        (&mut self.p_over_rho2[..], &mut self.cs[..], &self.press[..], &p.rho[..])
-            .into_par_iter()
-            .with_min_len(1024)
-            .for_each(|(q, c, &pr, &rho)| {
-                *q = momentum::p_over_rho2(pr, rho);
-                *c = eos.sound_speed(rho);
-            });
+        interactions::pack(&eos, &p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &self.press, &self.rho_h, &mut self.neighbours);
         let terms = PairTerms {
             h: self.params.h,
             eta2: 0.01 * self.params.h * self.params.h,
@@ -299,17 +292,7 @@ impl<const D: usize> Simulation<D> {
             boundary_continuity: dynamic,
             gravity: g,
         };
-        let inputs = PairInputs {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            mass: &p.mass,
-            kind: &p.kind,
-            p_over_rho2: &self.p_over_rho2,
-            cs: &self.cs,
-            rho_h: &self.rho_h,
-        };
-        interactions::compute_rates(kernel, &self.cells, &terms, &inputs, &mut self.rates);
+        interactions::compute_rates(kernel, &self.cells, &terms, &p.kind, &self.neighbours, &mut self.rates);
     }
 
     fn check_guards(&self) -> Result<(), Error> {
@@ -373,7 +356,8 @@ impl<const D: usize> Simulation<D> {
     /// Refreshes the cell list for the current positions (after changing particles from outside
     /// a step, before [`Simulation::probe_pressures`]).
     pub fn refresh_cells(&mut self) {
-        self.cells.sort(&self.particles.pos);
+        let kind = &self.particles.kind;
+        self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
         self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
     }
 

@@ -50,7 +50,7 @@ pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
         let pw = pos[w];
         let (mut sw, mut spw) = (0.0, 0.0);
         let mut srw = Vect::<D>::zeros();
-        cells.for_each_range(cells.cell_of(w), |s, e| {
+        cells.for_each_fluid_range(cells.cell_of(w), |s, e| {
             for f in s..e {
                 if !kind[f].is_fluid() {
                     continue;

@@ -41,19 +41,19 @@ impl DensityDiffusion {
 
 /// Molteni–Colagrossi: D_i = 2δ h c₀ Σ_j ψ_ij (r_ji · ∇_i W_ij)/(|r_ij|² + η²) · m_j/ρ_j
 /// [Molteni & Colagrossi 2009, Comput. Phys. Commun. 180:861]. With ∇_i W_ij = F r_ij,
-/// r_ji · ∇_i W_ij = −F |r_ij|². `two_delta_h_c0` is 2δhc₀; `psi` the density difference ψ_ij
-/// (ρ_j − ρ_i here, or its dynamic part for Fourtakas, see [`fourtakas_psi`]).
+/// r_ji · ∇_i W_ij = −F |r_ij|². `two_delta_h_c0` is 2δhc₀, `psi` the density difference ψ_ij
+/// (ρ_j − ρ_i here, or its dynamic part for Fourtakas, see [`fourtakas_psi`]), `inv_r2_eta2`
+/// is 1/(|r_ij|² + η²) and `vol_j` is m_j/ρ_j.
 #[inline(always)]
 pub fn molteni_colagrossi(
     two_delta_h_c0: Real,
     psi: Real,
     grad_factor: Real,
     r2: Real,
-    r2_eta2: Real,
-    m_j: Real,
-    rho_j: Real,
+    inv_r2_eta2: Real,
+    vol_j: Real,
 ) -> Real {
-    two_delta_h_c0 * psi * (-grad_factor * r2) / r2_eta2 * m_j / rho_j
+    two_delta_h_c0 * psi * (-grad_factor * r2) * inv_r2_eta2 * vol_j
 }
 
 /// Fourtakas: ψ_ij = (ρ_j − ρ_i) − (ρ^H_j − ρ^H_i), ρ^H the hydrostatic density at each

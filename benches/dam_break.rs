@@ -17,13 +17,30 @@ fn main() {
     while let Some(a) = args.next() {
         match a.as_str() {
             "--case" => case_path = args.next().expect("--case FILE"),
-            "--end-time" => end_time = Some(args.next().expect("--end-time T").parse::<f64>().expect("number")),
-            "--threads" => threads = Some(args.next().expect("--threads N").parse::<usize>().expect("integer")),
+            "--end-time" => {
+                end_time = Some(
+                    args.next()
+                        .expect("--end-time T")
+                        .parse::<f64>()
+                        .expect("number"),
+                )
+            }
+            "--threads" => {
+                threads = Some(
+                    args.next()
+                        .expect("--threads N")
+                        .parse::<usize>()
+                        .expect("integer"),
+                )
+            }
             _ => {} // cargo bench passes --bench
         }
     }
     if let Some(n) = threads {
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().unwrap();
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .unwrap();
     }
     let case = Case::load(std::path::Path::new(&case_path)).unwrap_or_else(|e| panic!("{e}"));
     let end = end_time.unwrap_or(case.end_time);
@@ -59,11 +76,26 @@ fn bench<const D: usize>(case: &Case, end: f64) {
     let steps = sim.step_count;
     println!("case                 {}", case.name);
     println!("threads              {}", rayon::current_num_threads());
-    println!("particles            {n} ({fluid} fluid, {} boundary)", n - fluid);
+    println!(
+        "particles            {n} ({fluid} fluid, {} boundary)",
+        n - fluid
+    );
     println!("steps                {steps} to t = {:.4} s", sim.time);
     println!("wall time            {timed:.3} s");
-    println!("particle-steps/s     {:.3} M", n as f64 * steps as f64 / timed / 1e6);
-    println!("fluid particle-steps/s {:.3} M", fluid as f64 * steps as f64 / timed / 1e6);
-    println!("pairs per particle   {:.2}", pair_steps as f64 / steps as f64 / n as f64);
-    println!("pair interactions/s  {:.1} M (2 pair-loop passes per step)", 2.0 * pair_steps as f64 / timed / 1e6);
+    println!(
+        "particle-steps/s     {:.3} M",
+        n as f64 * steps as f64 / timed / 1e6
+    );
+    println!(
+        "fluid particle-steps/s {:.3} M",
+        fluid as f64 * steps as f64 / timed / 1e6
+    );
+    println!(
+        "pairs per particle   {:.2}",
+        pair_steps as f64 / steps as f64 / n as f64
+    );
+    println!(
+        "pair interactions/s  {:.1} M (2 pair-loop passes per step)",
+        2.0 * pair_steps as f64 / timed / 1e6
+    );
 }

@@ -112,7 +112,9 @@ pub enum SoundSpeed {
 
 impl Default for SoundSpeed {
     fn default() -> Self {
-        SoundSpeed::Auto { reference_velocity: None }
+        SoundSpeed::Auto {
+            reference_velocity: None,
+        }
     }
 }
 
@@ -122,7 +124,8 @@ impl Default for SoundSpeed {
 pub struct SphSpec {
     #[serde(default)]
     pub kernel: KernelKind,
-    /// h/dp; default √D (DualSPHysics' coefh = 1).
+    /// h/dp; default per kernel: Wendland √D (DualSPHysics' coefh = 1), cubic spline and
+    /// quadratic 1.2, Gaussian 1.0.
     #[serde(default)]
     pub h_over_dp: Option<Real>,
     #[serde(default)]
@@ -193,7 +196,11 @@ fn default_cfl() -> Real {
 
 impl Default for TimeStepSpec {
     fn default() -> Self {
-        Self { cfl: default_cfl(), fixed: None, min: None }
+        Self {
+            cfl: default_cfl(),
+            fixed: None,
+            min: None,
+        }
     }
 }
 
@@ -235,7 +242,10 @@ fn default_band() -> [Real; 2] {
 
 impl Default for GuardSpec {
     fn default() -> Self {
-        Self { density_band: default_band(), headroom: None }
+        Self {
+            density_band: default_band(),
+            headroom: None,
+        }
     }
 }
 
@@ -256,7 +266,10 @@ impl Case {
             context: format!("reading case file {}", path.display()),
             source: e,
         })?;
-        Case::from_json(&text).map_err(|source| Error::Case { file: path.to_path_buf(), source })
+        Case::from_json(&text).map_err(|source| Error::Case {
+            file: path.to_path_buf(),
+            source,
+        })
     }
 
     /// Parses and validates case JSON.
@@ -265,8 +278,16 @@ impl Case {
         let case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
-            let msg = strip_position(&inner.to_string());
-            CaseError::new(if path.is_empty() { ".".to_string() } else { path }, msg)
+            // serde_json's message ends with "at line L column C", which helps find the spot.
+            let msg = inner.to_string();
+            CaseError::new(
+                if path.is_empty() {
+                    ".".to_string()
+                } else {
+                    path
+                },
+                msg,
+            )
         })?;
         case.validate()?;
         Ok(case)
@@ -279,7 +300,10 @@ impl Case {
     /// Checks values that the types alone do not.
     pub fn validate(&self) -> Result<(), CaseError> {
         if self.dimension != 2 && self.dimension != 3 {
-            return Err(CaseError::new("dimension", format!("must be 2 or 3, got {}", self.dimension)));
+            return Err(CaseError::new(
+                "dimension",
+                format!("must be 2 or 3, got {}", self.dimension),
+            ));
         }
         let d = self.dim();
         positive("particle_spacing", self.particle_spacing)?;
@@ -296,7 +320,12 @@ impl Case {
             if ext <= 0.0 {
                 return Err(CaseError::new(
                     "tank.max",
-                    format!("must exceed tank.min along {} ({} ≤ {})", axis(k), self.tank.max[k], self.tank.min[k]),
+                    format!(
+                        "must exceed tank.min along {} ({} ≤ {})",
+                        axis(k),
+                        self.tank.max[k],
+                        self.tank.min[k]
+                    ),
                 ));
             }
             let n = ext / dp;
@@ -317,7 +346,10 @@ impl Case {
             ));
         }
         if self.fluid.blocks.is_empty() {
-            return Err(CaseError::new("fluid.blocks", "no fluid: give at least one block"));
+            return Err(CaseError::new(
+                "fluid.blocks",
+                "no fluid: give at least one block",
+            ));
         }
         let tol = 1e-9 * (1.0 + dp);
         for (b, blk) in self.fluid.blocks.iter().enumerate() {
@@ -351,40 +383,61 @@ impl Case {
                 }
             }
             for (o, other) in self.fluid.blocks.iter().enumerate().take(b) {
-                let overlap = (0..d).all(|k| blk.min[k] < other.max[k] - tol && other.min[k] < blk.max[k] - tol);
+                let overlap = (0..d)
+                    .all(|k| blk.min[k] < other.max[k] - tol && other.min[k] < blk.max[k] - tol);
                 if overlap {
-                    return Err(CaseError::new(p.clone(), format!("overlaps fluid.blocks[{o}]")));
+                    return Err(CaseError::new(
+                        p.clone(),
+                        format!("overlaps fluid.blocks[{o}]"),
+                    ));
                 }
             }
         }
         let sph = &self.sph;
         if let Some(r) = sph.h_over_dp {
             if !(0.9..=3.0).contains(&r) {
-                return Err(CaseError::new("sph.h_over_dp", format!("must be between 0.9 and 3, got {r}")));
+                return Err(CaseError::new(
+                    "sph.h_over_dp",
+                    format!("must be between 0.9 and 3, got {r}"),
+                ));
             }
         }
         match sph.sound_speed {
             SoundSpeed::Explicit { value } => positive("sph.sound_speed.value", value)?,
             SoundSpeed::StillWater { coef } => positive("sph.sound_speed.coef", coef)?,
-            SoundSpeed::Auto { reference_velocity: Some(v) } => {
-                positive("sph.sound_speed.reference_velocity", v)?
-            }
-            SoundSpeed::Auto { reference_velocity: None } => {}
+            SoundSpeed::Auto {
+                reference_velocity: Some(v),
+            } => positive("sph.sound_speed.reference_velocity", v)?,
+            SoundSpeed::Auto {
+                reference_velocity: None,
+            } => {}
         }
         if sph.gamma < 1.0 {
-            return Err(CaseError::new("sph.gamma", format!("must be at least 1, got {}", sph.gamma)));
+            return Err(CaseError::new(
+                "sph.gamma",
+                format!("must be at least 1, got {}", sph.gamma),
+            ));
         }
         if sph.viscosity_alpha < 0.0 {
-            return Err(CaseError::new("sph.viscosity_alpha", format!("must not be negative, got {}", sph.viscosity_alpha)));
+            return Err(CaseError::new(
+                "sph.viscosity_alpha",
+                format!("must not be negative, got {}", sph.viscosity_alpha),
+            ));
         }
         if let Some(delta) = sph.density_diffusion.delta() {
             if !(0.0..=1.0).contains(&delta) {
-                return Err(CaseError::new("sph.density_diffusion.delta", format!("must be in [0, 1], got {delta}")));
+                return Err(CaseError::new(
+                    "sph.density_diffusion.delta",
+                    format!("must be in [0, 1], got {delta}"),
+                ));
             }
         }
         if let Some(eps) = sph.xsph_epsilon {
             if !(0.0..=1.0).contains(&eps) {
-                return Err(CaseError::new("sph.xsph_epsilon", format!("must be in [0, 1], got {eps}")));
+                return Err(CaseError::new(
+                    "sph.xsph_epsilon",
+                    format!("must be in [0, 1], got {eps}"),
+                ));
             }
         }
         if sph.shepard_every == Some(0) {
@@ -392,7 +445,10 @@ impl Case {
         }
         let ts = &self.time_step;
         if !(ts.cfl > 0.0 && ts.cfl <= 1.0) {
-            return Err(CaseError::new("time_step.cfl", format!("must be in (0, 1], got {}", ts.cfl)));
+            return Err(CaseError::new(
+                "time_step.cfl",
+                format!("must be in (0, 1], got {}", ts.cfl),
+            ));
         }
         if let Some(dt) = ts.fixed {
             positive("time_step.fixed", dt)?;
@@ -403,16 +459,33 @@ impl Case {
         let mut names = std::collections::HashSet::new();
         for (i, pr) in self.probes.iter().enumerate() {
             let p = format!("probes[{i}]");
-            if pr.name.is_empty() || !pr.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-                return Err(CaseError::new(format!("{p}.name"), format!("must be non-empty letters, digits, '_' or '-', got {:?}", pr.name)));
+            if pr.name.is_empty()
+                || !pr
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            {
+                return Err(CaseError::new(
+                    format!("{p}.name"),
+                    format!(
+                        "must be non-empty letters, digits, '_' or '-', got {:?}",
+                        pr.name
+                    ),
+                ));
             }
             if !names.insert(pr.name.clone()) {
-                return Err(CaseError::new(format!("{p}.name"), format!("duplicate probe name {:?}", pr.name)));
+                return Err(CaseError::new(
+                    format!("{p}.name"),
+                    format!("duplicate probe name {:?}", pr.name),
+                ));
             }
             check_len(&format!("{p}.position"), &pr.position, d)?;
             for k in 0..d {
                 if pr.position[k] < self.tank.min[k] || pr.position[k] > self.tank.max[k] {
-                    return Err(CaseError::new(format!("{p}.position"), format!("outside the tank along {}", axis(k))));
+                    return Err(CaseError::new(
+                        format!("{p}.position"),
+                        format!("outside the tank along {}", axis(k)),
+                    ));
                 }
             }
         }
@@ -421,11 +494,17 @@ impl Case {
         }
         let [lo, hi] = self.guards.density_band;
         if !(lo > 0.0 && lo < 1.0 && hi > 1.0) {
-            return Err(CaseError::new("guards.density_band", format!("must satisfy 0 < low < 1 < high, got [{lo}, {hi}]")));
+            return Err(CaseError::new(
+                "guards.density_band",
+                format!("must satisfy 0 < low < 1 < high, got [{lo}, {hi}]"),
+            ));
         }
         if let Some(hr) = self.guards.headroom {
             if hr < 0.0 {
-                return Err(CaseError::new("guards.headroom", format!("must not be negative, got {hr}")));
+                return Err(CaseError::new(
+                    "guards.headroom",
+                    format!("must not be negative, got {hr}"),
+                ));
             }
         }
         Ok(())
@@ -443,21 +522,39 @@ impl Case {
         }
     }
 
-    /// Smoothing length h = (h/dp)·dp, default h/dp = √D.
+    /// Smoothing length h = (h/dp)·dp, h/dp by default the kernel's own
+    /// ([`KernelKind::default_h_over_dp`]).
     pub fn smoothing_length(&self) -> Real {
-        self.sph.h_over_dp.unwrap_or((self.dim() as Real).sqrt()) * self.particle_spacing
+        self.sph
+            .h_over_dp
+            .unwrap_or(self.sph.kernel.default_h_over_dp(self.dim()))
+            * self.particle_spacing
     }
 
     /// Depth of the deepest fluid column: highest block top minus lowest block bottom (m).
     pub fn still_water_depth(&self) -> Real {
-        let top = self.fluid.blocks.iter().map(|b| b.max[UP]).fold(Real::MIN, Real::max);
-        let bottom = self.fluid.blocks.iter().map(|b| b.min[UP]).fold(Real::MAX, Real::min);
+        let top = self
+            .fluid
+            .blocks
+            .iter()
+            .map(|b| b.max[UP])
+            .fold(Real::MIN, Real::max);
+        let bottom = self
+            .fluid
+            .blocks
+            .iter()
+            .map(|b| b.min[UP])
+            .fold(Real::MAX, Real::min);
         top - bottom
     }
 
     /// Level of the highest still-water surface (m), the reference of hydrostatic densities.
     pub fn still_water_level(&self) -> Real {
-        self.fluid.blocks.iter().map(|b| b.max[UP]).fold(Real::MIN, Real::max)
+        self.fluid
+            .blocks
+            .iter()
+            .map(|b| b.max[UP])
+            .fold(Real::MIN, Real::max)
     }
 
     /// |g| (m/s²).
@@ -487,10 +584,17 @@ impl Case {
             SoundSpeed::Auto { reference_velocity } => {
                 let (v, why) = match reference_velocity {
                     Some(v) => (v, format!("reference velocity {v} m/s")),
-                    None => (free_fall, format!("free-fall speed sqrt(2g·{depth:.4} m) = {free_fall:.3} m/s")),
+                    None => (
+                        free_fall,
+                        format!("free-fall speed sqrt(2g·{depth:.4} m) = {free_fall:.3} m/s"),
+                    ),
                 };
                 let v = v.max(1e-3);
-                SoundSpeedChoice { c0: 10.0 * v, rule: format!("auto: c0 = 10 × {why}"), v_ref: v }
+                SoundSpeedChoice {
+                    c0: 10.0 * v,
+                    rule: format!("auto: c0 = 10 × {why}"),
+                    v_ref: v,
+                }
             }
         }
     }
@@ -518,23 +622,27 @@ fn positive(path: &str, v: Real) -> Result<(), CaseError> {
     if v > 0.0 && v.is_finite() {
         Ok(())
     } else {
-        Err(CaseError::new(path, format!("must be positive and finite, got {v}")))
+        Err(CaseError::new(
+            path,
+            format!("must be positive and finite, got {v}"),
+        ))
     }
 }
 
 fn check_len(path: &str, v: &[Real], d: usize) -> Result<(), CaseError> {
     if v.len() != d {
-        return Err(CaseError::new(path, format!("expected {d} components for a {d}D case, got {}", v.len())));
+        return Err(CaseError::new(
+            path,
+            format!("expected {d} components for a {d}D case, got {}", v.len()),
+        ));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(CaseError::new(path, format!("components must be finite, got {x}")));
+        return Err(CaseError::new(
+            path,
+            format!("components must be finite, got {x}"),
+        ));
     }
     Ok(())
-}
-
-/// serde_json appends " at line L column C"; keep it, it helps, but drop a duplicated path.
-fn strip_position(msg: &str) -> String {
-    msg.to_string()
 }
 
 /// JSON Schema of the case format.

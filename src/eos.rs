@@ -17,7 +17,12 @@ pub struct Tait {
 
 impl Tait {
     pub fn new(rho0: Real, c0: Real, gamma: Real) -> Self {
-        Self { rho0, c0, gamma, b: rho0 * c0 * c0 / gamma }
+        Self {
+            rho0,
+            c0,
+            gamma,
+            b: rho0 * c0 * c0 / gamma,
+        }
     }
 
     /// P(ρ) = B((ρ/ρ₀)^γ − 1). γ = 7 is evaluated by multiplication, not `powf`.

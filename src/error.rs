@@ -14,7 +14,10 @@ pub struct CaseError {
 
 impl CaseError {
     pub fn new(path: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { path: path.into(), message: message.into() }
+        Self {
+            path: path.into(),
+            message: message.into(),
+        }
     }
 }
 
@@ -24,7 +27,11 @@ pub enum GuardKind {
     /// A field is NaN or infinite.
     NotFinite { quantity: &'static str },
     /// A particle left the domain box.
-    LeftDomain { position: [Real; 3], lo: [Real; 3], hi: [Real; 3] },
+    LeftDomain {
+        position: [Real; 3],
+        lo: [Real; 3],
+        hi: [Real; 3],
+    },
     /// Density outside the band [lo, hi] (kg/m³).
     DensityBand { rho: Real, lo: Real, hi: Real },
     /// The time step fell below the floor.
@@ -62,7 +69,13 @@ pub enum Error {
     #[error("invalid case: {0}")]
     CaseValue(#[from] CaseError),
     #[error("run stopped at step {step}, t = {time:.6} s, particle {particle} ({kind}): {what}")]
-    Guard { step: u64, time: Real, particle: u32, kind: String, what: GuardKind },
+    Guard {
+        step: u64,
+        time: Real,
+        particle: u32,
+        kind: String,
+        what: GuardKind,
+    },
     #[error("{context}: {source}")]
     Io {
         context: String,

@@ -56,19 +56,24 @@ pub fn predictor<const D: usize>(
     saved.vel.extend_from_slice(vel);
     saved.rho.clear();
     saved.rho.extend_from_slice(rho);
-    (pos, vel, rho, kind, rates).into_par_iter().with_min_len(512).for_each(|(r, v, d, k, rt)| {
-        if k.is_fluid() {
-            *d += half * rt.drho;
-            *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
-            *v += rt.acc * half;
-        } else if opt.boundary_density {
-            *d = (*d + half * rt.drho).max(opt.rho0);
-        }
-    });
+    (pos, vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(r, v, d, k, rt)| {
+            if k.is_fluid() {
+                *d += half * rt.drho;
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
+                *v += rt.acc * half;
+            } else if opt.boundary_density {
+                *d = (*d + half * rt.drho).max(opt.rho0);
+            }
+        });
     if !energy.is_empty() {
         saved.energy.clear();
         saved.energy.extend_from_slice(energy);
-        (energy, rates).into_par_iter().for_each(|(u, rt)| *u += half * rt.du);
+        (energy, rates)
+            .into_par_iter()
+            .for_each(|(u, rt)| *u += half * rt.du);
     }
 }
 
@@ -128,7 +133,11 @@ pub fn monaghan_kos_dt<const D: usize>(
         .filter(|(k, _)| k.is_fluid())
         .map(|(_, r)| (r.acc.norm(), r.visc_dt))
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    let dt_f = if a_max > 0.0 { (h / a_max).sqrt() } else { Real::INFINITY };
+    let dt_f = if a_max > 0.0 {
+        (h / a_max).sqrt()
+    } else {
+        Real::INFINITY
+    };
     let dt_cv = h / (c_max + h * visc_max);
     cfl * dt_f.min(dt_cv)
 }

@@ -30,7 +30,13 @@ pub struct Rates<const D: usize> {
 
 impl<const D: usize> Default for Rates<D> {
     fn default() -> Self {
-        Self { acc: Vect::<D>::zeros(), drho: 0.0, du: 0.0, xsph: Vect::<D>::zeros(), visc_dt: 0.0 }
+        Self {
+            acc: Vect::<D>::zeros(),
+            drho: 0.0,
+            du: 0.0,
+            xsph: Vect::<D>::zeros(),
+            visc_dt: 0.0,
+        }
     }
 }
 
@@ -105,20 +111,23 @@ pub fn pack<const D: usize>(
     out: &mut [Neighbour<D>],
 ) {
     let fourtakas = !rho_h.is_empty();
-    out.par_iter_mut().with_min_len(1024).enumerate().for_each(|(i, o)| {
-        let r = rho[i];
-        *o = Neighbour {
-            pos: pos[i],
-            vel: vel[i],
-            rho: r,
-            mass: mass[i],
-            vol: mass[i] / r,
-            p_over_rho2: momentum::p_over_rho2(press[i], r),
-            cs: eos.sound_speed(r),
-            rho_h: if fourtakas { rho_h[i] } else { 0.0 },
-            fluid: kind[i].is_fluid(),
-        };
-    });
+    out.par_iter_mut()
+        .with_min_len(1024)
+        .enumerate()
+        .for_each(|(i, o)| {
+            let r = rho[i];
+            *o = Neighbour {
+                pos: pos[i],
+                vel: vel[i],
+                rho: r,
+                mass: mass[i],
+                vol: mass[i] / r,
+                p_over_rho2: momentum::p_over_rho2(press[i], r),
+                cs: eos.sound_speed(r),
+                rho_h: if fourtakas { rho_h[i] } else { 0.0 },
+                fluid: kind[i].is_fluid(),
+            };
+        });
 }
 
 /// Evaluates continuity, density diffusion, pressure, artificial viscosity, XSPH and thermal
@@ -136,19 +145,23 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     nb: &[Neighbour<D>],
     rates: &mut [Rates<D>],
 ) {
-    rates.par_iter_mut().with_min_len(128).enumerate().for_each(|(i, out)| {
-        *out = match kind[i] {
-            Kind::Fluid => fluid_rates(i, kernel, cells, terms, nb),
-            Kind::Wall => {
-                if terms.boundary_continuity {
-                    boundary_rates(i, false, kernel, cells, terms, nb)
-                } else {
-                    Rates::default()
+    rates
+        .par_iter_mut()
+        .with_min_len(128)
+        .enumerate()
+        .for_each(|(i, out)| {
+            *out = match kind[i] {
+                Kind::Fluid => fluid_rates(i, kernel, cells, terms, nb),
+                Kind::Wall => {
+                    if terms.boundary_continuity {
+                        boundary_rates(i, false, kernel, cells, terms, nb)
+                    } else {
+                        Rates::default()
+                    }
                 }
+                Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, nb),
             }
-            Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, nb),
-        }
-    });
+        });
 }
 
 #[inline(always)]
@@ -178,7 +191,14 @@ fn fluid_rates<const D: usize, K: KernelShape>(
             let vdg = fac * vdotr;
             let inv_r2e = 1.0 / (r2 + t.eta2);
             drho += continuity::continuity(o.mass, vdg);
-            let pi_ij = viscosity::artificial_viscosity(t.alpha, t.h, vdotr, inv_r2e, me.cs + o.cs, me.rho + o.rho);
+            let pi_ij = viscosity::artificial_viscosity(
+                t.alpha,
+                t.h,
+                vdotr,
+                inv_r2e,
+                me.cs + o.cs,
+                me.rho + o.rho,
+            );
             let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
             acc -= rij * (o.mass * bracket * fac);
             if t.energy {
@@ -192,7 +212,14 @@ fn fluid_rates<const D: usize, K: KernelShape>(
                     } else {
                         o.rho - me.rho
                     };
-                    drho += density_diffusion::molteni_colagrossi(t.two_delta_h_c0, psi, fac, r2, inv_r2e, o.vol);
+                    drho += density_diffusion::molteni_colagrossi(
+                        t.two_delta_h_c0,
+                        psi,
+                        fac,
+                        r2,
+                        inv_r2e,
+                        o.vol,
+                    );
                 }
                 if t.xsph {
                     xs += xsph::xsph(o.mass, 0.5 * (me.rho + o.rho), &vij, kernel.w(r));
@@ -200,7 +227,13 @@ fn fluid_rates<const D: usize, K: KernelShape>(
             }
         }
     });
-    Rates { acc: acc + t.gravity, drho, du, xsph: xs, visc_dt: vmax }
+    Rates {
+        acc: acc + t.gravity,
+        drho,
+        du,
+        xsph: xs,
+        visc_dt: vmax,
+    }
 }
 
 #[inline(always)]
@@ -233,11 +266,22 @@ fn boundary_rates<const D: usize, K: KernelShape>(
             }
             if body {
                 let inv_r2e = 1.0 / (r2 + t.eta2);
-                let pi_ij = viscosity::artificial_viscosity(t.alpha, t.h, vdotr, inv_r2e, me.cs + o.cs, me.rho + o.rho);
+                let pi_ij = viscosity::artificial_viscosity(
+                    t.alpha,
+                    t.h,
+                    vdotr,
+                    inv_r2e,
+                    me.cs + o.cs,
+                    me.rho + o.rho,
+                );
                 let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
                 acc -= rij * (o.mass * bracket * fac);
             }
         }
     });
-    Rates { acc, drho, ..Rates::default() }
+    Rates {
+        acc,
+        drho,
+        ..Rates::default()
+    }
 }

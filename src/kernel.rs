@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// The kernel a case selects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum KernelKind {
     /// Wendland C2 (1995), the seed's choice and the default.
@@ -197,6 +199,18 @@ impl<K: KernelShape> KernelFn<K> {
 }
 
 impl KernelKind {
+    /// Default h/dp for this kernel in dimension `dim`, from runs of the hydrostatic tank
+    /// (`tests/options.rs`): Wendland √D as DualSPHysics (coefh = 1); the cubic spline and the
+    /// quadratic kernel 1.2 (at 1.3 to 1.5 and beyond, particles near walls and the surface
+    /// start to wander, the quadratic kernel most); the Gaussian, whose support is 3h, 1.0.
+    pub fn default_h_over_dp(self, dim: usize) -> Real {
+        match self {
+            KernelKind::Wendland => (dim as Real).sqrt(),
+            KernelKind::CubicSpline | KernelKind::Quadratic => 1.2,
+            KernelKind::Gaussian => 1.0,
+        }
+    }
+
     /// Support radius in units of h.
     pub fn kappa(self) -> Real {
         match self {
@@ -291,7 +305,11 @@ mod tests {
                     let l = l - nz;
                     let x = i as Real * dx + shift[0];
                     let y = j as Real * dx + shift[1];
-                    let z = if dim == 3 { l as Real * dx + shift[2] } else { 0.0 };
+                    let z = if dim == 3 {
+                        l as Real * dx + shift[2]
+                    } else {
+                        0.0
+                    };
                     let r = (x * x + y * y + z * z).sqrt();
                     let f = k.grad_factor(r);
                     g[0] += f * x;

@@ -56,9 +56,23 @@ fn main() {
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { case, out, threads, max_steps, end_time } => {
+        Command::Run {
+            case,
+            out,
+            threads,
+            max_steps,
+            end_time,
+        } => {
             set_threads(threads)?;
-            run(&case, out, RunOptions { max_steps, end_time, stop: None })
+            run(
+                &case,
+                out,
+                RunOptions {
+                    max_steps,
+                    end_time,
+                    stop: None,
+                },
+            )
         }
         Command::Check { case, threads } => {
             set_threads(threads)?;
@@ -73,14 +87,19 @@ fn real_main() -> Result<()> {
 
 fn set_threads(threads: Option<usize>) -> Result<()> {
     if let Some(n) = threads {
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().context("setting --threads")?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("setting --threads")?;
     }
     Ok(())
 }
 
 fn load(path: &Path) -> Result<(Case, String)> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("reading case file {}", path.display()))?;
-    let case = Case::from_json(&text).map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading case file {}", path.display()))?;
+    let case =
+        Case::from_json(&text).map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     Ok((case, text))
 }
 
@@ -102,8 +121,15 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
     let mut last_wall = 0.0f64;
     let mut report = |p: &Progress| {
         let wall = p.wall.as_secs_f64();
-        let rate = if wall > last_wall { (p.step - last_step) as f64 / (wall - last_wall) } else { 0.0 };
-        let msg = format!("t = {:.5} / {:.5} s, step {}, dt {:.2e} s, {:.0} steps/s", p.time, p.end_time, p.step, p.dt, rate);
+        let rate = if wall > last_wall {
+            (p.step - last_step) as f64 / (wall - last_wall)
+        } else {
+            0.0
+        };
+        let msg = format!(
+            "t = {:.5} / {:.5} s, step {}, dt {:.2e} s, {:.0} steps/s",
+            p.time, p.end_time, p.step, p.dt, rate
+        );
         match &bar {
             Some(b) => {
                 b.set_position((1000.0 * p.time / p.end_time) as u64);
@@ -111,7 +137,11 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
             }
             None => {
                 if last_line.elapsed().as_secs_f64() >= 5.0 {
-                    let eta = if p.time > 0.0 { wall * (p.end_time - p.time) / p.time } else { f64::NAN };
+                    let eta = if p.time > 0.0 {
+                        wall * (p.end_time - p.time) / p.time
+                    } else {
+                        f64::NAN
+                    };
                     eprintln!("{msg}, ETA {eta:.0} s");
                     last_line = Instant::now();
                 }
@@ -132,7 +162,9 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
         summary.steps,
         summary.simulated_time,
         summary.wall_time_s,
-        (summary.fluid_particles + summary.boundary_particles) as f64 * summary.steps as f64 / summary.wall_time_s / 1e6,
+        (summary.fluid_particles + summary.boundary_particles) as f64 * summary.steps as f64
+            / summary.wall_time_s
+            / 1e6,
         summary.exit_reason
     );
     Ok(())
@@ -153,15 +185,34 @@ fn check_dim<const D: usize>(case: &Case) -> Result<()> {
     let fluid = sim.particles.fluid_count();
     let total = sim.particles.len();
     println!("case            {} ({}D)", case.name, D);
-    println!("particles       {fluid} fluid, {} boundary, {total} total", total - fluid);
-    println!("spacing         dp = {} m, h = {:.5} m (h/dp = {:.3}), kernel {:?}", p.dp, p.h, p.h / p.dp, p.kernel);
+    println!(
+        "particles       {fluid} fluid, {} boundary, {total} total",
+        total - fluid
+    );
+    println!(
+        "spacing         dp = {} m, h = {:.5} m (h/dp = {:.3}), kernel {:?}",
+        p.dp,
+        p.h,
+        p.h / p.dp,
+        p.kernel
+    );
     let ss = &p.sound_speed;
     println!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule);
-    println!("Mach number     {:.4} (reference speed {:.3} m/s / c0)", ss.v_ref / ss.c0, ss.v_ref);
+    println!(
+        "Mach number     {:.4} (reference speed {:.3} m/s / c0)",
+        ss.v_ref / ss.c0,
+        ss.v_ref
+    );
     // Estimated dt: the acoustic criterion with the reference speed as the flow speed.
-    let dt_est = p.fixed_dt.unwrap_or(p.cfl * p.h / (ss.c0 + ss.v_ref)).min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt());
+    let dt_est = p
+        .fixed_dt
+        .unwrap_or(p.cfl * p.h / (ss.c0 + ss.v_ref))
+        .min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt());
     let steps = (case.end_time / dt_est).ceil();
-    println!("time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s", p.cfl, case.end_time);
+    println!(
+        "time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s",
+        p.cfl, case.end_time
+    );
     let mem = total * Simulation::<D>::bytes_per_particle();
     println!("memory          ~{:.1} MiB", mem as f64 / (1 << 20) as f64);
     // Wall time from a short timed run of this very case.
@@ -179,7 +230,10 @@ fn check_dim<const D: usize>(case: &Case) -> Result<()> {
     );
     let mut warnings = Vec::new();
     if ss.v_ref / ss.c0 > 0.1 {
-        warnings.push(format!("Mach {:.3} > 0.1: density errors will exceed 1 % (seed eq. 6-24)", ss.v_ref / ss.c0));
+        warnings.push(format!(
+            "Mach {:.3} > 0.1: density errors will exceed 1 % (seed eq. 6-24)",
+            ss.v_ref / ss.c0
+        ));
     }
     if case.probes.is_empty() {
         warnings.push("no probes: the recording will hold no pressure history".to_string());

@@ -53,7 +53,10 @@ impl<const D: usize> CellList<D> {
         for &s in strides.iter().skip(1) {
             let s = s as isize;
             let r = reach as isize;
-            row_offsets = row_offsets.iter().flat_map(|&o| (-r..=r).map(move |d| o + d * s)).collect();
+            row_offsets = row_offsets
+                .iter()
+                .flat_map(|&o| (-r..=r).map(move |d| o + d * s))
+                .collect();
         }
         Self {
             origin,
@@ -158,7 +161,10 @@ impl<const D: usize> CellList<D> {
         for &o in &self.row_offsets {
             let mid = (c as isize + o) as usize;
             if self.fluid_before[mid + r + 1] > self.fluid_before[mid - r] {
-                f(self.cell_start[mid - r] as usize, self.cell_start[mid + r + 1] as usize);
+                f(
+                    self.cell_start[mid - r] as usize,
+                    self.cell_start[mid + r + 1] as usize,
+                );
             }
         }
     }
@@ -178,7 +184,9 @@ mod tests {
     fn brute_force_matches<const D: usize>(n: usize, reach: usize) {
         let mut seed = 12345u64;
         let mut rnd = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (seed >> 11) as Real / (1u64 << 53) as Real
         };
         let lo = Vect::<D>::zeros();
@@ -198,8 +206,9 @@ mod tests {
                 }
             });
             found.sort();
-            let brute: Vec<usize> =
-                (0..n).filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut).collect();
+            let brute: Vec<usize> = (0..n)
+                .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
+                .collect();
             assert_eq!(found, brute, "particle {i}");
         }
     }

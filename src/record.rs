@@ -20,7 +20,12 @@ pub const FLUSH_EVERY: Duration = Duration::from_secs(2);
 /// Where records go. [`McapRecorder`] writes a file; [`NullRecorder`] drops everything (tests).
 pub trait Recorder {
     /// Registers a JSON topic with a JSON Schema; returns its channel id.
-    fn json_channel(&mut self, topic: &str, schema_name: &str, schema: &Value) -> Result<u16, Error>;
+    fn json_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &Value,
+    ) -> Result<u16, Error>;
     /// Writes one JSON message at simulated time `time` (s).
     fn message(&mut self, channel: u16, time: Real, data: &[u8]) -> Result<(), Error>;
     /// Stores a named string map (run summary, parameters).
@@ -71,8 +76,10 @@ pub struct McapRecorder {
 
 impl McapRecorder {
     pub fn create(path: &Path) -> Result<Self, Error> {
-        let file = File::create(path)
-            .map_err(|e| Error::Io { context: format!("creating {}", path.display()), source: e })?;
+        let file = File::create(path).map_err(|e| Error::Io {
+            context: format!("creating {}", path.display()),
+            source: e,
+        })?;
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
@@ -80,19 +87,28 @@ impl McapRecorder {
             .chunk_size(Some(1 << 20))
             .create(BufWriter::new(file))
             .map_err(|e| record_err(path, e))?;
-        Ok(Self { path: path.to_path_buf(), writer: Some(writer), sequence: 0, last_flush: Instant::now() })
+        Ok(Self {
+            path: path.to_path_buf(),
+            writer: Some(writer),
+            sequence: 0,
+            last_flush: Instant::now(),
+        })
     }
 
     fn writer(&mut self) -> Result<&mut mcap::Writer<BufWriter<File>>, Error> {
         let path = self.path.clone();
-        self.writer
-            .as_mut()
-            .ok_or_else(|| Error::Record { context: path.display().to_string(), message: "already finished".into() })
+        self.writer.as_mut().ok_or_else(|| Error::Record {
+            context: path.display().to_string(),
+            message: "already finished".into(),
+        })
     }
 }
 
 fn record_err(path: &Path, e: mcap::McapError) -> Error {
-    Error::Record { context: path.display().to_string(), message: e.to_string() }
+    Error::Record {
+        context: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Simulated time in nanoseconds (log_time).
@@ -107,12 +123,20 @@ pub fn timestamp(t: Real) -> Value {
 }
 
 impl Recorder for McapRecorder {
-    fn json_channel(&mut self, topic: &str, schema_name: &str, schema: &Value) -> Result<u16, Error> {
+    fn json_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema: &Value,
+    ) -> Result<u16, Error> {
         let path = self.path.clone();
         let w = self.writer()?;
         let data = serde_json::to_vec(schema).expect("schema serialises");
-        let sid = w.add_schema(schema_name, "jsonschema", &data).map_err(|e| record_err(&path, e))?;
-        w.add_channel(sid, topic, "json", &BTreeMap::new()).map_err(|e| record_err(&path, e))
+        let sid = w
+            .add_schema(schema_name, "jsonschema", &data)
+            .map_err(|e| record_err(&path, e))?;
+        w.add_channel(sid, topic, "json", &BTreeMap::new())
+            .map_err(|e| record_err(&path, e))
     }
 
     fn message(&mut self, channel: u16, time: Real, data: &[u8]) -> Result<(), Error> {
@@ -124,13 +148,20 @@ impl Recorder for McapRecorder {
             log_time: time_ns(time),
             publish_time: time_ns(time),
         };
-        self.writer()?.write_to_known_channel(&header, data).map_err(|e| record_err(&path, e))
+        self.writer()?
+            .write_to_known_channel(&header, data)
+            .map_err(|e| record_err(&path, e))
     }
 
     fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<(), Error> {
         let path = self.path.clone();
-        let m = mcap::records::Metadata { name: name.to_string(), metadata: entries };
-        self.writer()?.write_metadata(&m).map_err(|e| record_err(&path, e))
+        let m = mcap::records::Metadata {
+            name: name.to_string(),
+            metadata: entries,
+        };
+        self.writer()?
+            .write_metadata(&m)
+            .map_err(|e| record_err(&path, e))
     }
 
     fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<(), Error> {

@@ -59,7 +59,14 @@ impl RunSummary {
             .as_object()
             .expect("object")
             .iter()
-            .map(|(k, v)| (k.clone(), v.as_str().map(str::to_string).unwrap_or_else(|| v.to_string())))
+            .map(|(k, v)| {
+                (
+                    k.clone(),
+                    v.as_str()
+                        .map(str::to_string)
+                        .unwrap_or_else(|| v.to_string()),
+                )
+            })
             .collect();
         m.insert("json".into(), v.to_string());
         m
@@ -137,7 +144,13 @@ fn step_loop<const D: usize>(
     let channels: Vec<u16> = sim
         .probes
         .iter()
-        .map(|p| recorder.json_channel(&format!("/probes/{}", p.name), "splashdown.ProbeSample", &schema))
+        .map(|p| {
+            recorder.json_channel(
+                &format!("/probes/{}", p.name),
+                "splashdown.ProbeSample",
+                &schema,
+            )
+        })
         .collect::<Result<_, _>>()?;
     let interval = case.output.probe_interval.unwrap_or(case.end_time / 500.0);
     let mut next_sample = 0.0;
@@ -148,7 +161,11 @@ fn step_loop<const D: usize>(
         if sim.time >= next_sample - 1e-12 * interval.max(1.0) {
             sim.probe_pressures(&mut pressures);
             for ((probe, &ch), p) in sim.probes.iter().zip(&channels).zip(&pressures) {
-                recorder.message(ch, sim.time, &record::probe_message(sim.time, *p, to3(&probe.position)))?;
+                recorder.message(
+                    ch,
+                    sim.time,
+                    &record::probe_message(sim.time, *p, to3(&probe.position)),
+                )?;
             }
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
@@ -156,7 +173,13 @@ fn step_loop<const D: usize>(
         }
         recorder.maybe_flush()?;
         if last_progress.elapsed() >= Duration::from_millis(200) {
-            progress(&Progress { time: sim.time, end_time, step: sim.step_count, dt: sim.dt, wall: start.elapsed() });
+            progress(&Progress {
+                time: sim.time,
+                end_time,
+                step: sim.step_count,
+                dt: sim.dt,
+                wall: start.elapsed(),
+            });
             last_progress = Instant::now();
         }
         if sim.time >= end_time - 1e-12 {
@@ -165,7 +188,11 @@ fn step_loop<const D: usize>(
         if opts.max_steps.is_some_and(|m| sim.step_count >= m) {
             return Ok("max_steps");
         }
-        if opts.stop.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)) {
+        if opts
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+        {
             return Ok("interrupted");
         }
         // Land exactly on the end time.

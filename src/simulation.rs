@@ -73,7 +73,12 @@ impl<const D: usize> Simulation<D> {
     /// Builds the initial state of a validated case: fluid blocks at rest with hydrostatic
     /// density, tank walls of `layers` particle layers, probes.
     pub fn from_case(case: &Case) -> Result<Self, Error> {
-        assert_eq!(case.dim(), D, "Simulation::<{D}> built from a {}D case", case.dim());
+        assert_eq!(
+            case.dim(),
+            D,
+            "Simulation::<{D}> built from a {}D case",
+            case.dim()
+        );
         case.validate()?;
         let dp = case.particle_spacing;
         let h = case.smoothing_length();
@@ -100,9 +105,14 @@ impl<const D: usize> Simulation<D> {
         // inner box (above it only when the top is closed).
         let layers = case.tank.layers as i64;
         let tmin = Vect::<D>::from_fn(|k, _| case.tank.min[k]);
-        let n_in: [i64; D] = std::array::from_fn(|k| ((case.tank.max[k] - case.tank.min[k]) / dp).round() as i64);
+        let n_in: [i64; D] =
+            std::array::from_fn(|k| ((case.tank.max[k] - case.tank.min[k]) / dp).round() as i64);
         let counts: [usize; D] = std::array::from_fn(|k| {
-            let top_layers = if k == UP && case.tank.open_top { 0 } else { layers };
+            let top_layers = if k == UP && case.tank.open_top {
+                0
+            } else {
+                layers
+            };
             (n_in[k] + layers + top_layers) as usize
         });
         for_each_lattice_point(counts, |idx| {
@@ -117,7 +127,11 @@ impl<const D: usize> Simulation<D> {
                 .fluid
                 .blocks
                 .iter()
-                .find(|b| (0..D).filter(|&k| k != UP).all(|k| p[k] >= b.min[k] - 2.0 * h && p[k] <= b.max[k] + 2.0 * h))
+                .find(|b| {
+                    (0..D)
+                        .filter(|&k| k != UP)
+                        .all(|k| p[k] >= b.min[k] - 2.0 * h && p[k] <= b.max[k] + 2.0 * h)
+                })
                 .map(|b| eos.hydrostatic(g, b.max[UP] - p[UP]).0)
                 .unwrap_or(rho0)
                 .max(rho0);
@@ -133,10 +147,16 @@ impl<const D: usize> Simulation<D> {
         let probes = case
             .probes
             .iter()
-            .map(|p| Probe { name: p.name.clone(), position: Vect::<D>::from_fn(|k, _| p.position[k]) })
+            .map(|p| Probe {
+                name: p.name.clone(),
+                position: Vect::<D>::from_fn(|k, _| p.position[k]),
+            })
             .collect();
         let cfl = case.time_step.cfl;
-        let dt0 = case.time_step.fixed.unwrap_or_else(|| cfl * (h / g.max(1e-9)).sqrt().min(h / eos.c0));
+        let dt0 = case
+            .time_step
+            .fixed
+            .unwrap_or_else(|| cfl * (h / g.max(1e-9)).sqrt().min(h / eos.c0));
         let n = particles.len();
         let params = Params {
             dp,
@@ -156,7 +176,10 @@ impl<const D: usize> Simulation<D> {
             gravity,
             still_water_level: case.still_water_level(),
             domain: (lo, hi),
-            density_band: [case.guards.density_band[0] * rho0, case.guards.density_band[1] * rho0],
+            density_band: [
+                case.guards.density_band[0] * rho0,
+                case.guards.density_band[1] * rho0,
+            ],
         };
         Ok(Self {
             params,
@@ -170,7 +193,14 @@ impl<const D: usize> Simulation<D> {
             saved: SavedState::default(),
             rates: vec![Rates::default(); n],
             press: vec![0.0; n],
-            rho_h: if matches!(case.sph.density_diffusion, DensityDiffusion::Fourtakas { .. }) { vec![0.0; n] } else { Vec::new() },
+            rho_h: if matches!(
+                case.sph.density_diffusion,
+                DensityDiffusion::Fourtakas { .. }
+            ) {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
             neighbours: vec![Neighbour::default(); n],
             wall_state: vec![(0.0, 0.0); n],
             filtered: vec![0.0; n],
@@ -198,7 +228,8 @@ impl<const D: usize> Simulation<D> {
         // 1. Neighbour search.
         let kind = &self.particles.kind;
         self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
-        self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
+        self.particles
+            .permute(&self.cells.perm, &mut self.permute_scratch);
         let opts = StepOptions {
             xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
             boundary_density: self.params.wall_model == WallModel::Dynamic,
@@ -208,13 +239,33 @@ impl<const D: usize> Simulation<D> {
         self.evaluate_rates(&kernel);
         {
             let p = &mut self.particles;
-            integrator::predictor(dt, &opts, &p.kind, &self.rates, &mut p.pos, &mut p.vel, &mut p.rho, &mut p.energy, &mut self.saved);
+            integrator::predictor(
+                dt,
+                &opts,
+                &p.kind,
+                &self.rates,
+                &mut p.pos,
+                &mut p.vel,
+                &mut p.rho,
+                &mut p.energy,
+                &mut self.saved,
+            );
         }
         // 3. Corrector.
         self.evaluate_rates(&kernel);
         {
             let p = &mut self.particles;
-            integrator::corrector(dt, &opts, &p.kind, &self.rates, &self.saved, &mut p.pos, &mut p.vel, &mut p.rho, &mut p.energy);
+            integrator::corrector(
+                dt,
+                &opts,
+                &p.kind,
+                &self.rates,
+                &self.saved,
+                &mut p.pos,
+                &mut p.vel,
+                &mut p.rho,
+                &mut p.energy,
+            );
         }
         self.time += dt;
         self.step_count += 1;
@@ -222,14 +273,33 @@ impl<const D: usize> Simulation<D> {
         if let Some(n) = self.params.shepard_every {
             if self.step_count % n as u64 == 0 {
                 let p = &self.particles;
-                shepard::shepard_filter(&kernel, &self.cells, &p.pos, &p.rho, &p.mass, &p.kind, &mut self.filtered);
+                shepard::shepard_filter(
+                    &kernel,
+                    &self.cells,
+                    &p.pos,
+                    &p.rho,
+                    &p.mass,
+                    &p.kind,
+                    &mut self.filtered,
+                );
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
             }
         }
         // 5. Next time step.
         if self.params.fixed_dt.is_none() {
-            let c_max = self.neighbours.par_iter().map(|n| n.cs).reduce(|| 0.0, Real::max).max(self.params.eos.c0);
-            self.dt = integrator::monaghan_kos_dt(self.params.cfl, self.params.h, c_max, &self.particles.kind, &self.rates);
+            let c_max = self
+                .neighbours
+                .par_iter()
+                .map(|n| n.cs)
+                .reduce(|| 0.0, Real::max)
+                .max(self.params.eos.c0);
+            self.dt = integrator::monaghan_kos_dt(
+                self.params.cfl,
+                self.params.h,
+                c_max,
+                &self.particles.kind,
+                &self.rates,
+            );
         }
         // 6. Guards.
         self.check_guards()?;
@@ -240,21 +310,30 @@ impl<const D: usize> Simulation<D> {
     fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
         let eos = self.params.eos;
         let p = &mut self.particles;
-        let fourtakas = matches!(self.params.density_diffusion, DensityDiffusion::Fourtakas { .. });
+        let fourtakas = matches!(
+            self.params.density_diffusion,
+            DensityDiffusion::Fourtakas { .. }
+        );
         let dynamic = self.params.wall_model == WallModel::Dynamic;
         // Equation of state for the fluid (and dynamic boundary particles), hydrostatic
         // reference density for the Fourtakas term.
         let g = self.params.gravity;
         let surface = self.params.still_water_level;
-        (&mut self.press[..], &p.rho[..], &p.kind[..]).into_par_iter().with_min_len(1024).for_each(|(pr, &rho, k)| {
-            if k.is_fluid() || dynamic {
-                *pr = eos.pressure(rho);
-            }
-        });
-        if fourtakas {
-            (&mut self.rho_h[..], &p.pos[..]).into_par_iter().with_min_len(1024).for_each(|(rh, x)| {
-                *rh = hydrostatic_density(&eos, &g, surface, x);
+        (&mut self.press[..], &p.rho[..], &p.kind[..])
+            .into_par_iter()
+            .with_min_len(1024)
+            .for_each(|(pr, &rho, k)| {
+                if k.is_fluid() || dynamic {
+                    *pr = eos.pressure(rho);
+                }
             });
+        if fourtakas {
+            (&mut self.rho_h[..], &p.pos[..])
+                .into_par_iter()
+                .with_min_len(1024)
+                .for_each(|(rh, x)| {
+                    *rh = hydrostatic_density(&eos, &g, surface, x);
+                });
         }
         // Wall model.
         if !dynamic {
@@ -270,7 +349,12 @@ impl<const D: usize> Simulation<D> {
                 &p.kind,
                 &mut self.wall_state,
             );
-            (&mut self.press[..], &mut p.rho[..], &p.kind[..], &self.wall_state[..])
+            (
+                &mut self.press[..],
+                &mut p.rho[..],
+                &p.kind[..],
+                &self.wall_state[..],
+            )
                 .into_par_iter()
                 .with_min_len(1024)
                 .for_each(|(pr, rho, k, &(rw, pw))| {
@@ -280,19 +364,40 @@ impl<const D: usize> Simulation<D> {
                     }
                 });
         }
-        interactions::pack(&eos, &p.pos, &p.vel, &p.rho, &p.mass, &p.kind, &self.press, &self.rho_h, &mut self.neighbours);
+        interactions::pack(
+            &eos,
+            &p.pos,
+            &p.vel,
+            &p.rho,
+            &p.mass,
+            &p.kind,
+            &self.press,
+            &self.rho_h,
+            &mut self.neighbours,
+        );
         let terms = PairTerms {
             h: self.params.h,
             eta2: 0.01 * self.params.h * self.params.h,
             alpha: self.params.viscosity_alpha,
-            two_delta_h_c0: self.params.density_diffusion.delta().map_or(0.0, |d| 2.0 * d * self.params.h * eos.c0),
+            two_delta_h_c0: self
+                .params
+                .density_diffusion
+                .delta()
+                .map_or(0.0, |d| 2.0 * d * self.params.h * eos.c0),
             fourtakas,
             xsph: self.params.xsph_epsilon.is_some(),
             energy: self.params.thermal_energy,
             boundary_continuity: dynamic,
             gravity: g,
         };
-        interactions::compute_rates(kernel, &self.cells, &terms, &p.kind, &self.neighbours, &mut self.rates);
+        interactions::compute_rates(
+            kernel,
+            &self.cells,
+            &terms,
+            &p.kind,
+            &self.neighbours,
+            &mut self.rates,
+        );
     }
 
     fn check_guards(&self) -> Result<(), Error> {
@@ -301,30 +406,70 @@ impl<const D: usize> Simulation<D> {
         let [rlo, rhi] = self.params.density_band;
         let found = (0..p.len()).into_par_iter().find_map_first(|i| {
             if !p.kind[i].is_fluid() {
-                return (!self.press[i].is_finite() || !p.rho[i].is_finite())
-                    .then_some((i, GuardKind::NotFinite { quantity: "boundary pressure" }));
+                return (!self.press[i].is_finite() || !p.rho[i].is_finite()).then_some((
+                    i,
+                    GuardKind::NotFinite {
+                        quantity: "boundary pressure",
+                    },
+                ));
             }
             let (x, v, rho) = (&p.pos[i], &p.vel[i], p.rho[i]);
             if !x.iter().all(|c| c.is_finite()) {
-                return Some((i, GuardKind::NotFinite { quantity: "position" }));
+                return Some((
+                    i,
+                    GuardKind::NotFinite {
+                        quantity: "position",
+                    },
+                ));
             }
             if !v.iter().all(|c| c.is_finite()) {
-                return Some((i, GuardKind::NotFinite { quantity: "velocity" }));
+                return Some((
+                    i,
+                    GuardKind::NotFinite {
+                        quantity: "velocity",
+                    },
+                ));
             }
             if !rho.is_finite() {
-                return Some((i, GuardKind::NotFinite { quantity: "density" }));
+                return Some((
+                    i,
+                    GuardKind::NotFinite {
+                        quantity: "density",
+                    },
+                ));
             }
             if (0..D).any(|k| x[k] < lo[k] || x[k] > hi[k]) {
-                return Some((i, GuardKind::LeftDomain { position: to3(x), lo: to3(&lo), hi: to3(&hi) }));
+                return Some((
+                    i,
+                    GuardKind::LeftDomain {
+                        position: to3(x),
+                        lo: to3(&lo),
+                        hi: to3(&hi),
+                    },
+                ));
             }
             if rho < rlo || rho > rhi {
-                return Some((i, GuardKind::DensityBand { rho, lo: rlo, hi: rhi }));
+                return Some((
+                    i,
+                    GuardKind::DensityBand {
+                        rho,
+                        lo: rlo,
+                        hi: rhi,
+                    },
+                ));
             }
             None
         });
         let found = found.or_else(|| {
-            (self.dt < self.params.dt_floor || !self.dt.is_finite())
-                .then(|| (usize::MAX, GuardKind::TimeStepCollapse { dt: self.dt, floor: self.params.dt_floor }))
+            (self.dt < self.params.dt_floor || !self.dt.is_finite()).then(|| {
+                (
+                    usize::MAX,
+                    GuardKind::TimeStepCollapse {
+                        dt: self.dt,
+                        floor: self.params.dt_floor,
+                    },
+                )
+            })
         });
         match found {
             None => Ok(()),
@@ -334,7 +479,13 @@ impl<const D: usize> Simulation<D> {
                 } else {
                     (p.id[i], format!("{:?}", p.kind[i]).to_lowercase())
                 };
-                Err(Error::Guard { step: self.step_count, time: self.time, particle, kind, what })
+                Err(Error::Guard {
+                    step: self.step_count,
+                    time: self.time,
+                    particle,
+                    kind,
+                    what,
+                })
             }
         }
     }
@@ -358,7 +509,8 @@ impl<const D: usize> Simulation<D> {
     pub fn refresh_cells(&mut self) {
         let kind = &self.particles.kind;
         self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
-        self.particles.permute(&self.cells.perm, &mut self.permute_scratch);
+        self.particles
+            .permute(&self.cells.perm, &mut self.permute_scratch);
     }
 
     /// Pairs within the kernel support in the current state (each ordered pair counted once),
@@ -393,7 +545,10 @@ impl<const D: usize> Simulation<D> {
     /// Largest fluid speed (m/s).
     pub fn max_fluid_speed(&self) -> Real {
         let p = &self.particles;
-        (0..p.len()).filter(|&i| p.kind[i].is_fluid()).map(|i| p.vel[i].norm()).fold(0.0, Real::max)
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .map(|i| p.vel[i].norm())
+            .fold(0.0, Real::max)
     }
 
     /// Approximate memory held per particle (bytes), for `check`.
@@ -402,7 +557,12 @@ impl<const D: usize> Simulation<D> {
         let r = std::mem::size_of::<Real>();
         // state (pos, vel, rho, mass, kind, id), saved state, rates, per-evaluation fields,
         // permutation scratch and cell bookkeeping.
-        (2 * v + 2 * r + 8) + (2 * v + r) + std::mem::size_of::<Rates<D>>() + 6 * r + (v + r + 8) + 8
+        (2 * v + 2 * r + 8)
+            + (2 * v + r)
+            + std::mem::size_of::<Rates<D>>()
+            + 6 * r
+            + (v + r + 8)
+            + 8
     }
 }
 
@@ -414,7 +574,12 @@ pub const CELL_SKIN: Real = 1.05;
 /// Hydrostatic density at a point: ρ^H = ρ₀(1 + ρ₀ g·(x − x_s)/B)^(1/γ), x_s on the still-water
 /// surface (the reference of the Fourtakas term; above the surface it falls below ρ₀ smoothly).
 #[inline]
-pub fn hydrostatic_density<const D: usize>(eos: &Tait, g: &Vect<D>, surface: Real, x: &Vect<D>) -> Real {
+pub fn hydrostatic_density<const D: usize>(
+    eos: &Tait,
+    g: &Vect<D>,
+    surface: Real,
+    x: &Vect<D>,
+) -> Real {
     let mut xs = *x;
     xs[UP] -= surface;
     eos.density(eos.rho0 * g.dot(&xs))

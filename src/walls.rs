@@ -9,7 +9,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The boundary model a case selects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum WallModel {
     /// Dynamic boundary particles (Crespo, Gómez-Gesteira & Dalrymple 2007, the seed's DBC):
@@ -41,35 +43,38 @@ pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
     kind: &[Kind],
     out: &mut [(Real, Real)],
 ) {
-    out.par_iter_mut().with_min_len(128).enumerate().for_each(|(w, o)| {
-        let a_w = match kind[w] {
-            Kind::Fluid => return,
-            Kind::Wall => Vect::<D>::zeros(),
-            Kind::Body(k) => wall_acc[k as usize],
-        };
-        let pw = pos[w];
-        let (mut sw, mut spw) = (0.0, 0.0);
-        let mut srw = Vect::<D>::zeros();
-        cells.for_each_fluid_range(cells.cell_of(w), |s, e| {
-            for f in s..e {
-                if !kind[f].is_fluid() {
-                    continue;
+    out.par_iter_mut()
+        .with_min_len(128)
+        .enumerate()
+        .for_each(|(w, o)| {
+            let a_w = match kind[w] {
+                Kind::Fluid => return,
+                Kind::Wall => Vect::<D>::zeros(),
+                Kind::Body(k) => wall_acc[k as usize],
+            };
+            let pw = pos[w];
+            let (mut sw, mut spw) = (0.0, 0.0);
+            let mut srw = Vect::<D>::zeros();
+            cells.for_each_fluid_range(cells.cell_of(w), |s, e| {
+                for f in s..e {
+                    if !kind[f].is_fluid() {
+                        continue;
+                    }
+                    let rwf = pw - pos[f];
+                    let r2 = rwf.norm_squared();
+                    if r2 < kernel.support2 {
+                        let wgt = kernel.w(r2.sqrt());
+                        sw += wgt;
+                        spw += press[f] * wgt;
+                        srw += rwf * (rho[f] * wgt);
+                    }
                 }
-                let rwf = pw - pos[f];
-                let r2 = rwf.norm_squared();
-                if r2 < kernel.support2 {
-                    let wgt = kernel.w(r2.sqrt());
-                    sw += wgt;
-                    spw += press[f] * wgt;
-                    srw += rwf * (rho[f] * wgt);
-                }
-            }
+            });
+            *o = if sw > 0.0 {
+                let p = ((spw + (gravity - a_w).dot(&srw)) / sw).max(0.0);
+                (eos.density(p), p)
+            } else {
+                (eos.rho0, 0.0)
+            };
         });
-        *o = if sw > 0.0 {
-            let p = ((spw + (gravity - a_w).dot(&srw)) / sw).max(0.0);
-            (eos.density(p), p)
-        } else {
-            (eos.rho0, 0.0)
-        };
-    });
 }

@@ -65,7 +65,9 @@ fn empty_block_is_named() {
 
 #[test]
 fn wrong_vector_length_and_unknown_enum_are_named() {
-    let (path, msg) = error_of(&edit(|v| v["probes"][1]["position"] = serde_json::json!([0.5, 0.2, 0.0])));
+    let (path, msg) = error_of(&edit(|v| {
+        v["probes"][1]["position"] = serde_json::json!([0.5, 0.2, 0.0])
+    }));
     assert_eq!(path, "probes[1].position");
     assert!(msg.contains("expected 2 components"), "{msg}");
     let (path, msg) = error_of(&edit(|v| v["sph"]["kernel"] = "wendlandd".into()));
@@ -82,5 +84,8 @@ fn file_errors_name_the_file() {
     let f = dir.join("bad.json");
     std::fs::write(&f, edit(|v| v["end_time"] = 0.into())).unwrap();
     let msg = Case::load(&f).unwrap_err().to_string();
-    assert!(msg.contains("bad.json") && msg.contains("end_time"), "{msg}");
+    assert!(
+        msg.contains("bad.json") && msg.contains("end_time"),
+        "{msg}"
+    );
 }

@@ -16,20 +16,40 @@ fn schema_is_json_schema_of_the_case() {
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["title"], "Case");
-    assert_eq!(v["additionalProperties"], false, "unknown fields are rejected");
-    for field in ["dimension", "particle_spacing", "fluid", "tank", "sph", "probes"] {
+    assert_eq!(
+        v["additionalProperties"], false,
+        "unknown fields are rejected"
+    );
+    for field in [
+        "dimension",
+        "particle_spacing",
+        "fluid",
+        "tank",
+        "sph",
+        "probes",
+    ] {
         assert!(v["properties"].get(field).is_some(), "schema lacks {field}");
     }
 }
 
 #[test]
 fn check_reports_sound_speed_rule_and_mach_number() {
-    let out = splashdown().args(["check", &case_path("dam_break_2d.json")]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = splashdown()
+        .args(["check", &case_path("dam_break_2d.json")])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("20000 fluid"), "{text}");
     // c0 = 20·sqrt(9.81·2) = 88.59 m/s (the benchmark figure).
-    assert!(text.contains("c0 = 88.589 m/s") && text.contains("still water"), "{text}");
+    assert!(
+        text.contains("c0 = 88.589 m/s") && text.contains("still water"),
+        "{text}"
+    );
     assert!(text.contains("Mach number"), "{text}");
     assert!(text.contains("wall time"), "{text}");
 }
@@ -40,11 +60,26 @@ fn run_of_a_bad_case_fails_naming_file_and_field() {
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("typo.json");
     let text = std::fs::read_to_string(case_path("hydrostatic_tank_2d.json")).unwrap();
-    std::fs::write(&bad, text.replace("\"viscosity_alpha\"", "\"viscosity_alfa\"")).unwrap();
-    let out = splashdown().args(["run", bad.to_str().unwrap(), "--out", dir.join("x.mcap").to_str().unwrap()]).output().unwrap();
+    std::fs::write(
+        &bad,
+        text.replace("\"viscosity_alpha\"", "\"viscosity_alfa\""),
+    )
+    .unwrap();
+    let out = splashdown()
+        .args([
+            "run",
+            bad.to_str().unwrap(),
+            "--out",
+            dir.join("x.mcap").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("typo.json") && err.contains("sph.viscosity_alfa"), "{err}");
+    assert!(
+        err.contains("typo.json") && err.contains("sph.viscosity_alfa"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -53,12 +88,28 @@ fn run_writes_a_recording_and_stops_at_max_steps() {
     std::fs::create_dir_all(&dir).unwrap();
     let out_file = dir.join("hydro.mcap");
     let out = splashdown()
-        .args(["run", &case_path("hydrostatic_tank_2d.json"), "--out", out_file.to_str().unwrap(), "--max-steps", "20", "--threads", "1"])
+        .args([
+            "run",
+            &case_path("hydrostatic_tank_2d.json"),
+            "--out",
+            out_file.to_str().unwrap(),
+            "--max-steps",
+            "20",
+            "--threads",
+            "1",
+        ])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("20 steps") && err.contains("exit: max_steps"), "{err}");
+    assert!(
+        err.contains("20 steps") && err.contains("exit: max_steps"),
+        "{err}"
+    );
     let buf = std::fs::read(&out_file).unwrap();
     assert!(mcap::Summary::read(&buf).unwrap().is_some());
 }

@@ -10,7 +10,11 @@ fn case(dim: usize, xsph: bool) -> Case {
     } else {
         ("[0.4, 0.4, 0.4]", "[0.52, 0.52, 0.52]", "[1.0, 1.0, 1.0]")
     };
-    let zeros = if dim == 2 { "[0.0, 0.0]" } else { "[0.0, 0.0, 0.0]" };
+    let zeros = if dim == 2 {
+        "[0.0, 0.0]"
+    } else {
+        "[0.0, 0.0, 0.0]"
+    };
     Case::from_json(&format!(
         r#"{{ "name": "momentum", "dimension": {dim}, "particle_spacing": 0.02, "end_time": 1.0,
              "gravity": {zeros},
@@ -28,7 +32,9 @@ fn check<const D: usize>(xsph: bool) {
     // Stir the fluid: pseudo-random velocities and densities so pressure and viscosity act.
     let mut s = 7u64;
     let mut rnd = || {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     };
     let p = &mut sim.particles;
@@ -41,11 +47,17 @@ fn check<const D: usize>(xsph: bool) {
     let momentum = |sim: &Simulation<D>| sim.fluid_momentum();
     let angular = |sim: &Simulation<D>| {
         let p = &sim.particles;
-        (0..p.len()).filter(|&i| p.kind[i].is_fluid()).map(|i| p.mass[i] * (p.pos[i][0] * p.vel[i][1] - p.pos[i][1] * p.vel[i][0])).sum::<f64>()
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .map(|i| p.mass[i] * (p.pos[i][0] * p.vel[i][1] - p.pos[i][1] * p.vel[i][0]))
+            .sum::<f64>()
     };
     let scale: f64 = {
         let p = &sim.particles;
-        (0..p.len()).filter(|&i| p.kind[i].is_fluid()).map(|i| p.mass[i] * p.vel[i].norm()).sum()
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .map(|i| p.mass[i] * p.vel[i].norm())
+            .sum()
     };
     let (m0, l0) = (momentum(&sim), angular(&sim));
     for _ in 0..200 {
@@ -54,7 +66,9 @@ fn check<const D: usize>(xsph: bool) {
     let (m1, l1) = (momentum(&sim), angular(&sim));
     let dm = (m1 - m0).norm() / scale;
     let dl = (l1 - l0).abs() / scale;
-    println!("{D}D, XSPH {xsph}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}");
+    println!(
+        "{D}D, XSPH {xsph}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
+    );
     // Round-off: 200 steps × two evaluations of sums of O(1e3) terms in f64 (ε ≈ 1e-16).
     assert!(dm < 1e-11, "linear momentum drifted by {dm:e} of Σm|v|");
     // XSPH moves particles with a smoothed velocity, so r × v is conserved only without it.

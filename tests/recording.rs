@@ -31,9 +31,14 @@ fn read(path: &PathBuf) -> Read {
         assert_eq!(schema.encoding, "jsonschema");
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         messages.entry(m.channel.topic.clone()).or_default().push(v);
-        log_times.entry(m.channel.topic.clone()).or_default().push(m.log_time);
+        log_times
+            .entry(m.channel.topic.clone())
+            .or_default()
+            .push(m.log_time);
     }
-    let summary = mcap::Summary::read(&buf).unwrap().expect("file has a summary section");
+    let summary = mcap::Summary::read(&buf)
+        .unwrap()
+        .expect("file has a summary section");
     let mut meta = BTreeMap::new();
     for idx in &summary.metadata_indexes {
         let md = mcap::read::metadata(&buf, idx).unwrap();
@@ -49,7 +54,12 @@ fn read(path: &PathBuf) -> Read {
             (a.name.clone(), a.data.to_vec())
         })
         .collect();
-    Read { messages, log_times, summary: meta, attachments }
+    Read {
+        messages,
+        log_times,
+        summary: meta,
+        attachments,
+    }
 }
 
 #[test]
@@ -59,18 +69,31 @@ fn recording_holds_probes_case_and_summary() {
     case.output.probe_interval = Some(0.002);
     let out = tmp("hydro.mcap");
     let mut rec = McapRecorder::create(&out).unwrap();
-    let opts = RunOptions { end_time: Some(0.02), ..Default::default() };
+    let opts = RunOptions {
+        end_time: Some(0.02),
+        ..Default::default()
+    };
     let summary = run_case(&case, text, &mut rec, &opts, &mut |_| {}).unwrap();
     assert_eq!(summary.exit_reason, "end_time");
     let r = read(&out);
-    assert_eq!(r.messages.len(), 4, "one topic per probe: {:?}", r.messages.keys());
+    assert_eq!(
+        r.messages.len(),
+        4,
+        "one topic per probe: {:?}",
+        r.messages.keys()
+    );
     let y010 = &r.messages["/probes/y010"];
     // Samples at t = 0, 0.002, ..., 0.02: 11 of them (the last step lands on end_time).
     assert_eq!(y010.len(), 11);
     for (m, &lt) in y010.iter().zip(&r.log_times["/probes/y010"]) {
         let t = m["time"].as_f64().unwrap();
-        assert_eq!(lt, (t * 1e9).round() as u64, "log_time is simulated time in ns");
-        let ns = m["timestamp"]["sec"].as_u64().unwrap() * 1_000_000_000 + m["timestamp"]["nsec"].as_u64().unwrap();
+        assert_eq!(
+            lt,
+            (t * 1e9).round() as u64,
+            "log_time is simulated time in ns"
+        );
+        let ns = m["timestamp"]["sec"].as_u64().unwrap() * 1_000_000_000
+            + m["timestamp"]["nsec"].as_u64().unwrap();
         assert_eq!(ns, lt);
         assert_eq!(m["position"]["y"].as_f64().unwrap(), 0.1);
         assert_eq!(m["position"]["z"].as_f64().unwrap(), 0.0);
@@ -105,8 +128,18 @@ fn run_stopped_by_a_guard_still_leaves_a_readable_recording() {
         Error::Guard { step, time, .. } => assert!(*step > 0 && *time > 0.0),
         other => panic!("expected a guard error, got {other}"),
     }
-    assert!(msg.contains("step") && msg.contains("particle") && msg.contains("density"), "{msg}");
+    assert!(
+        msg.contains("step") && msg.contains("particle") && msg.contains("density"),
+        "{msg}"
+    );
     let r = read(&out);
-    assert!(r.summary["exit_reason"].starts_with("error: run stopped at step"), "{:?}", r.summary);
-    assert!(r.messages["/probes/y010"].len() > 2, "probe samples before the failure are kept");
+    assert!(
+        r.summary["exit_reason"].starts_with("error: run stopped at step"),
+        "{:?}",
+        r.summary
+    );
+    assert!(
+        r.messages["/probes/y010"].len() > 2,
+        "probe samples before the failure are kept"
+    );
 }

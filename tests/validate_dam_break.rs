@@ -47,7 +47,10 @@ fn front(sim: &Simulation<2>, a: f64) -> f64 {
         if x[1] > 2.0 * dp || x[0] <= best {
             continue;
         }
-        let near = fluid.iter().filter(|&&j| j != i && (p.pos[j] - x).norm_squared() < cut2).count();
+        let near = fluid
+            .iter()
+            .filter(|&&j| j != i && (p.pos[j] - x).norm_squared() < cut2)
+            .count();
         if near >= 3 {
             best = x[0];
         }
@@ -81,7 +84,11 @@ fn dam_break_surge_front_follows_martin_moyce() {
             100.0 * (z - zs) / zs
         );
         worst = worst.max(err.abs());
-        assert!(err.abs() < 0.15, "T = {t_star}: Z = {z} vs {zr} ({:+.1} %)", 100.0 * err);
+        assert!(
+            err.abs() < 0.15,
+            "T = {t_star}: Z = {z} vs {zr} ({:+.1} %)",
+            100.0 * err
+        );
     }
     println!("largest deviation {:.1} %", 100.0 * worst);
 }

@@ -22,7 +22,13 @@ fn run_tank(model: WallModel) -> (Vec<(String, f64, f64)>, f64) {
         .probes
         .iter()
         .zip(p)
-        .map(|(probe, p)| (probe.name.clone(), probe.position[1], p.expect("probe is wet")))
+        .map(|(probe, p)| {
+            (
+                probe.name.clone(),
+                probe.position[1],
+                p.expect("probe is wet"),
+            )
+        })
         .collect();
     (rows, sim.max_fluid_speed())
 }
@@ -33,12 +39,22 @@ fn check(model: WallModel) {
     for (name, y, p) in &rows {
         let exact = rho0 * g * (depth - y);
         let err = (p - exact) / exact;
-        println!("{model:?} {name}: y = {y} m, p = {p:.1} Pa, exact {exact:.1} Pa, error {:+.2} %", 100.0 * err);
-        assert!(err.abs() < 0.02, "{model:?} probe {name}: {p} Pa vs {exact} Pa ({:+.2} %)", 100.0 * err);
+        println!(
+            "{model:?} {name}: y = {y} m, p = {p:.1} Pa, exact {exact:.1} Pa, error {:+.2} %",
+            100.0 * err
+        );
+        assert!(
+            err.abs() < 0.02,
+            "{model:?} probe {name}: {p} Pa vs {exact} Pa ({:+.2} %)",
+            100.0 * err
+        );
     }
     let limit = 0.01 * (g * depth).sqrt();
     println!("{model:?}: max speed {vmax:.5} m/s (limit {limit:.5})");
-    assert!(vmax < limit, "{model:?}: max speed {vmax} m/s ≥ {limit} m/s");
+    assert!(
+        vmax < limit,
+        "{model:?}: max speed {vmax} m/s ≥ {limit} m/s"
+    );
 }
 
 #[test]

@@ -32,9 +32,8 @@ impl DensityDiffusion {
     pub fn delta(&self) -> Option<Real> {
         match *self {
             DensityDiffusion::None => None,
-            DensityDiffusion::MolteniColagrossi { delta } | DensityDiffusion::Fourtakas { delta } => {
-                Some(delta)
-            }
+            DensityDiffusion::MolteniColagrossi { delta }
+            | DensityDiffusion::Fourtakas { delta } => Some(delta),
         }
     }
 }

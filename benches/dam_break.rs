@@ -3,8 +3,9 @@
 //! pair interactions/s; `cargo bench` runs it, `tools/bench.sh` too.
 //!
 //! Options (after `--`): `--case FILE`, `--end-time T`, `--threads N`.
-//! A pair interaction is one ordered pair (i, j ≠ i) within the kernel support evaluated in
-//! one pass of the pair loop; the symplectic step makes two passes per step.
+//! A pair interaction is one ordered pair (i, j ≠ i) within the kernel support: "per step"
+//! counts each once a step (the peers' figure), "evaluated" counts every pass of the pair
+//! loop (two a step for the symplectic integrator, one for the leapfrog).
 
 use splashdown::{Case, Simulation};
 use std::time::Instant;
@@ -94,8 +95,17 @@ fn bench<const D: usize>(case: &Case, end: f64) {
         "pairs per particle   {:.2}",
         pair_steps as f64 / steps as f64 / n as f64
     );
+    let passes = match sim.params.integrator {
+        splashdown::integrator::Integrator::Symplectic => 2.0,
+        splashdown::integrator::Integrator::Leapfrog => 1.0,
+    };
     println!(
-        "pair interactions/s  {:.1} M (2 pair-loop passes per step)",
-        2.0 * pair_steps as f64 / timed / 1e6
+        "integrator           {:?} ({passes} pair-loop passes per step)",
+        sim.params.integrator
+    );
+    println!(
+        "pair interactions/s  {:.1} M counted once a step, {:.1} M evaluated",
+        pair_steps as f64 / timed / 1e6,
+        passes * pair_steps as f64 / timed / 1e6
     );
 }

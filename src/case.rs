@@ -5,6 +5,7 @@
 //! case into the numbers a run uses (h, c₀ and the rule that gave it, dt, domain).
 
 use crate::error::{CaseError, Error};
+use crate::integrator::Integrator;
 use crate::kernel::KernelKind;
 use crate::math::{Real, Vect, UP};
 use crate::physics::density_diffusion::DensityDiffusion;
@@ -175,10 +176,14 @@ impl Default for SphSpec {
     }
 }
 
-/// Time step control (Monaghan & Kos 1999).
+/// Time step control (Monaghan & Kos 1999) and the integrator.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct TimeStepSpec {
+    /// `symplectic` (predictor–corrector, two pair-loop evaluations a step) or `leapfrog`
+    /// (kick–drift–kick, one evaluation a step).
+    #[serde(default)]
+    pub integrator: Integrator,
     /// Courant number of the variable time step.
     #[serde(default = "default_cfl")]
     pub cfl: Real,
@@ -197,6 +202,7 @@ fn default_cfl() -> Real {
 impl Default for TimeStepSpec {
     fn default() -> Self {
         Self {
+            integrator: Integrator::default(),
             cfl: default_cfl(),
             fixed: None,
             min: None,

@@ -1,4 +1,11 @@
-//! Symplectic time integration and time-step control.
+//! Time integration and time-step control.
+//!
+//! Two integrators, both symplectic for the conservative part of the equations:
+//! [`Integrator::Symplectic`] evaluates the pair loop twice a step, [`Integrator::Leapfrog`]
+//! once. Dynamic boundary particles integrate ρ like the fluid, floored at ρ₀ (they never pull
+//! on the fluid); their positions are not integrated.
+//!
+//! ## Symplectic (predictor–corrector)
 //!
 //! The predictor–corrector symplectic scheme of DualSPHysics (Leimkuhler et al. 1996;
 //! Domínguez et al. 2022, Comput. Part. Mech. 9:867), second order in time:
@@ -8,10 +15,36 @@
 //! corrector, with the rates at state n+½:
 //!   ε = −(Dρ^{n+½}/ρ^{n+½}) dt,  ρ^{n+1} = ρ^n (2 − ε)/(2 + ε),
 //!   v^{n+1} = v^n + dt a^{n+½},  r^{n+1} = r^{n+½} + ½dt ṽ^{n+1},
-//! with ṽ = v + ε_X·(XSPH sum) when XSPH is on. Dynamic boundary particles integrate ρ the
-//! same way, floored at ρ₀ (they never pull on the fluid); their positions are not integrated.
+//! with ṽ = v + ε_X·(XSPH sum) when XSPH is on.
+//!
+//! ## Leapfrog (kick–drift–kick, velocity Verlet)
+//!
+//! With the rates of the previous step (Verlet 1967; Monaghan 2005, Rep. Prog. Phys. 68:1703):
+//!   kick:  v^{n+½} = v^n + ½dt a^n,  ρ^{n+½} = ρ^n + ½dt Dρ^n;
+//!   drift: r^{n+1} = r^n + dt ṽ^{n+½};
+//!   rates at r^{n+1}, with the velocity and density predicted to n+1 by the same half kick
+//!   (v* = v^{n+½} + ½dt a^n, ρ* = ρ^{n+½} + ½dt Dρ^n) for the velocity-dependent terms;
+//!   kick:  v^{n+1} = v^{n+½} + ½dt a^{n+1},  ρ^{n+1} = ρ^{n+½} + ½dt Dρ^{n+1}.
+//! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
+//! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
 
 use crate::interactions::Rates;
+use serde::{Deserialize, Serialize};
+
+/// The time integrator a case selects.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// DualSPHysics' symplectic predictor–corrector: two pair-loop evaluations a step.
+    Symplectic,
+    /// Kick–drift–kick leapfrog: one pair-loop evaluation a step. The default: on the
+    /// hydrostatic tank and the dam break it matches the predictor–corrector to three digits
+    /// (tests/validate_*.rs run both) at half the cost.
+    #[default]
+    Leapfrog,
+}
 use crate::math::{Real, Vect};
 use crate::particles::Kind;
 use rayon::prelude::*;
@@ -107,6 +140,105 @@ pub fn corrector<const D: usize>(
         (energy, rates, &saved.energy[..])
             .into_par_iter()
             .for_each(|(u, rt, u0)| *u = u0 + dt * rt.du);
+    }
+}
+
+/// Leapfrog, first half: kick by ½dt with the rates of the last step, then drift by dt.
+pub fn leapfrog_kick_drift<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (pos, vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(r, v, d, k, rt)| {
+            if k.is_fluid() {
+                *v += rt.acc * half;
+                *d += half * rt.drho;
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
+            } else if opt.boundary_density {
+                *d = (*d + half * rt.drho).max(opt.rho0);
+            }
+        });
+    if !energy.is_empty() {
+        (energy, rates)
+            .into_par_iter()
+            .for_each(|(u, rt)| *u += half * rt.du);
+    }
+}
+
+/// Leapfrog, before the evaluation: keeps (v^{n+½}, ρ^{n+½}) in `saved` and predicts v and ρ to
+/// n+1 with the last rates, for the velocity-dependent terms of the evaluation.
+#[allow(clippy::too_many_arguments)]
+pub fn leapfrog_predict<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+    saved: &mut SavedState<D>,
+) {
+    let half = 0.5 * dt;
+    saved.vel.clear();
+    saved.vel.extend_from_slice(vel);
+    saved.rho.clear();
+    saved.rho.extend_from_slice(rho);
+    (vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(v, d, k, rt)| {
+            if k.is_fluid() {
+                *v += rt.acc * half;
+                *d += half * rt.drho;
+            } else if opt.boundary_density {
+                *d = (*d + half * rt.drho).max(opt.rho0);
+            }
+        });
+    if !energy.is_empty() {
+        saved.energy.clear();
+        saved.energy.extend_from_slice(energy);
+        (energy, rates)
+            .into_par_iter()
+            .for_each(|(u, rt)| *u += half * rt.du);
+    }
+}
+
+/// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.
+pub fn leapfrog_kick<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    saved: &SavedState<D>,
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(v, d, k, rt, v_half, d_half)| {
+            if k.is_fluid() {
+                *v = v_half + rt.acc * half;
+                *d = d_half + half * rt.drho;
+            } else if opt.boundary_density {
+                *d = (d_half + half * rt.drho).max(opt.rho0);
+            }
+        });
+    if !energy.is_empty() {
+        (energy, rates, &saved.energy[..])
+            .into_par_iter()
+            .for_each(|(u, rt, u_half)| *u = u_half + half * rt.du);
     }
 }
 

@@ -4,8 +4,14 @@
 //! is parallel without locks and its result does not depend on the number of threads. A pair
 //! is evaluated from both sides with the same floating-point operations on r_ij = −r_ji, so the
 //! sums are antisymmetric to round-off (action equals reaction).
+//!
+//! Candidates come four at a time ([`F4`]) from the contiguous cell ranges of [`PairData`];
+//! lanes that are not neighbours (beyond the support, the particle itself, past the range) are
+//! masked, so the loop has no data-dependent branch. The per-lane sums are added in a fixed
+//! order at the end, so the result does not depend on threads.
 
 use crate::kernel::{KernelFn, KernelShape};
+use crate::lanes::{F4, M4};
 use crate::math::{Real, Vect};
 use crate::neighbours::CellList;
 use crate::particles::Kind;
@@ -61,73 +67,140 @@ pub struct PairTerms<const D: usize> {
     pub gravity: Vect<D>,
 }
 
-/// What the pair loop reads of a neighbour, packed so that one neighbour is one or two cache
-/// lines instead of a load from each of eight arrays. Filled once per evaluation by [`pack`].
-#[derive(Debug, Clone, Copy)]
-pub struct Neighbour<const D: usize> {
-    pub pos: Vect<D>,
-    pub vel: Vect<D>,
-    pub rho: Real,
-    pub mass: Real,
+/// What the pair loop reads of every particle, as struct-of-arrays in the sorted order, each
+/// array padded with [`PAD`] inert entries so that four lanes can always be loaded.
+/// Filled once per evaluation by [`PairData::fill`].
+#[derive(Debug, Clone)]
+pub struct PairData<const D: usize> {
+    pub pos: [Vec<Real>; D],
+    pub vel: [Vec<Real>; D],
+    pub rho: Vec<Real>,
+    pub mass: Vec<Real>,
     /// Volume m/ρ.
-    pub vol: Real,
+    pub vol: Vec<Real>,
     /// P/ρ² (fluid from the EOS, boundary from the wall model).
-    pub p_over_rho2: Real,
+    pub p_over_rho2: Vec<Real>,
     /// Local sound speed.
-    pub cs: Real,
-    /// Hydrostatic density at the particle's depth (Fourtakas term only).
-    pub rho_h: Real,
-    pub fluid: bool,
+    pub cs: Vec<Real>,
+    /// Hydrostatic density at the particle's depth (Fourtakas term only, else zeros).
+    pub rho_h: Vec<Real>,
+    /// 1 for fluid, 0 for boundary particles.
+    pub fluid: Vec<Real>,
 }
 
-impl<const D: usize> Default for Neighbour<D> {
+impl<const D: usize> Default for PairData<D> {
     fn default() -> Self {
         Self {
-            pos: Vect::<D>::zeros(),
-            vel: Vect::<D>::zeros(),
-            rho: 0.0,
-            mass: 0.0,
-            vol: 0.0,
-            p_over_rho2: 0.0,
-            cs: 0.0,
-            rho_h: 0.0,
-            fluid: false,
+            pos: std::array::from_fn(|_| Vec::new()),
+            vel: std::array::from_fn(|_| Vec::new()),
+            rho: Vec::new(),
+            mass: Vec::new(),
+            vol: Vec::new(),
+            p_over_rho2: Vec::new(),
+            cs: Vec::new(),
+            rho_h: Vec::new(),
+            fluid: Vec::new(),
         }
     }
 }
 
-/// Fills the packed neighbour data from the particle arrays and the pressures of this
-/// evaluation; the sound speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2).
-#[allow(clippy::too_many_arguments)]
-pub fn pack<const D: usize>(
-    eos: &crate::eos::Tait,
-    pos: &[Vect<D>],
-    vel: &[Vect<D>],
-    rho: &[Real],
-    mass: &[Real],
-    kind: &[Kind],
-    press: &[Real],
-    rho_h: &[Real],
-    out: &mut [Neighbour<D>],
-) {
-    let fourtakas = !rho_h.is_empty();
-    out.par_iter_mut()
-        .with_min_len(1024)
-        .enumerate()
-        .for_each(|(i, o)| {
-            let r = rho[i];
-            *o = Neighbour {
-                pos: pos[i],
-                vel: vel[i],
-                rho: r,
-                mass: mass[i],
-                vol: mass[i] / r,
-                p_over_rho2: momentum::p_over_rho2(press[i], r),
-                cs: eos.sound_speed(r),
-                rho_h: if fourtakas { rho_h[i] } else { 0.0 },
-                fluid: kind[i].is_fluid(),
-            };
-        });
+/// Padding entries after the last particle.
+pub const PAD: usize = 4;
+
+impl<const D: usize> PairData<D> {
+    /// Resizes for `n` particles plus padding (allocates only when `n` grows).
+    pub fn resize(&mut self, n: usize) {
+        let len = n + PAD;
+        for k in 0..D {
+            self.pos[k].resize(len, 0.0);
+            self.vel[k].resize(len, 0.0);
+        }
+        for v in [
+            &mut self.rho,
+            &mut self.mass,
+            &mut self.vol,
+            &mut self.p_over_rho2,
+            &mut self.cs,
+            &mut self.rho_h,
+            &mut self.fluid,
+        ] {
+            v.resize(len, 0.0);
+        }
+        // Inert padding: far away, massless, not fluid, finite everywhere.
+        for p in n..len {
+            for k in 0..D {
+                self.pos[k][p] = 1e10;
+                self.vel[k][p] = 0.0;
+            }
+            self.rho[p] = 1.0;
+            self.mass[p] = 0.0;
+            self.vol[p] = 0.0;
+            self.p_over_rho2[p] = 0.0;
+            self.cs[p] = 0.0;
+            self.rho_h[p] = 0.0;
+            self.fluid[p] = 0.0;
+        }
+    }
+
+    /// Fills the arrays from the particle state and this evaluation's pressures; the sound
+    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term).
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill(
+        &mut self,
+        eos: &crate::eos::Tait,
+        pos: &[Vect<D>],
+        vel: &[Vect<D>],
+        rho: &[Real],
+        mass: &[Real],
+        kind: &[Kind],
+        press: &[Real],
+        rho_h: &[Real],
+    ) {
+        let n = pos.len();
+        if self.rho.len() != n + PAD {
+            self.resize(n);
+        }
+        for k in 0..D {
+            self.pos[k][..n]
+                .par_iter_mut()
+                .zip(pos)
+                .with_min_len(2048)
+                .for_each(|(o, p)| *o = p[k]);
+            self.vel[k][..n]
+                .par_iter_mut()
+                .zip(vel)
+                .with_min_len(2048)
+                .for_each(|(o, v)| *o = v[k]);
+        }
+        (
+            &mut self.rho[..n],
+            &mut self.mass[..n],
+            &mut self.vol[..n],
+            &mut self.p_over_rho2[..n],
+            &mut self.cs[..n],
+            &mut self.fluid[..n],
+        )
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(2048)
+            .for_each(|(i, (r, m, v, q, c, f))| {
+                *r = rho[i];
+                *m = mass[i];
+                *v = mass[i] / rho[i];
+                *q = momentum::p_over_rho2(press[i], rho[i]);
+                *c = eos.sound_speed(rho[i]);
+                *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
+            });
+        if !rho_h.is_empty() {
+            self.rho_h[..n].copy_from_slice(rho_h);
+        }
+    }
+
+    /// Largest sound speed present (m/s).
+    pub fn max_sound_speed(&self) -> Real {
+        let n = self.rho.len().saturating_sub(PAD);
+        self.cs[..n].par_iter().cloned().reduce(|| 0.0, Real::max)
+    }
 }
 
 /// Evaluates continuity, density diffusion, pressure, artificial viscosity, XSPH and thermal
@@ -142,7 +215,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     cells: &CellList<D>,
     terms: &PairTerms<D>,
     kind: &[Kind],
-    nb: &[Neighbour<D>],
+    pd: &PairData<D>,
     rates: &mut [Rates<D>],
 ) {
     rates
@@ -151,17 +224,20 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
         .enumerate()
         .for_each(|(i, out)| {
             *out = match kind[i] {
-                Kind::Fluid => fluid_rates(i, kernel, cells, terms, nb),
-                Kind::Wall => {
-                    if terms.boundary_continuity {
-                        boundary_rates(i, false, kernel, cells, terms, nb)
-                    } else {
-                        Rates::default()
-                    }
-                }
-                Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, nb),
-            }
+                Kind::Fluid => fluid_rates(i, kernel, cells, terms, pd),
+                Kind::Wall if !terms.boundary_continuity => Rates::default(),
+                Kind::Wall => boundary_rates(i, false, kernel, cells, terms, pd),
+                Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, pd),
+            };
         });
+}
+
+/// Lanes j..j+4 that are neighbours of a particle at squared distance `r2`: inside the support,
+/// not the particle itself (r2 = 0; coincident particles have no direction), before `end`.
+#[inline(always)]
+fn neighbour_mask(r2: F4, support2: Real, j: usize, end: usize) -> M4 {
+    let inside = r2.lt(F4::splat(support2)).and(r2.gt(F4::splat(0.0)));
+    inside.and(F4::iota(j).lt(F4::splat(end as Real)))
 }
 
 #[inline(always)]
@@ -170,69 +246,82 @@ fn fluid_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
-    nb: &[Neighbour<D>],
+    pd: &PairData<D>,
 ) -> Rates<D> {
-    let me = nb[i];
-    let mut acc = Vect::<D>::zeros();
-    let mut xs = Vect::<D>::zeros();
-    let (mut drho, mut du, mut vmax) = (0.0, 0.0, 0.0f64);
-    cells.for_each_range(cells.cell_of(i), |s, e| {
-        for o in &nb[s..e] {
-            let rij = me.pos - o.pos;
-            let r2 = rij.norm_squared();
-            // r2 = 0 is the particle itself (coincident particles would have no direction).
-            if r2 >= kernel.support2 || r2 == 0.0 {
-                continue;
-            }
-            let r = r2.sqrt();
-            let fac = kernel.grad_factor(r);
-            let vij = me.vel - o.vel;
-            let vdotr = vij.dot(&rij);
-            let vdg = fac * vdotr;
-            let inv_r2e = 1.0 / (r2 + t.eta2);
-            drho += continuity::continuity(o.mass, vdg);
-            let pi_ij = viscosity::artificial_viscosity(
-                t.alpha,
-                t.h,
-                vdotr,
-                inv_r2e,
-                me.cs + o.cs,
-                me.rho + o.rho,
-            );
-            let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
-            acc -= rij * (o.mass * bracket * fac);
-            if t.energy {
-                du += energy::thermal_energy(o.mass, bracket, vdg);
-            }
-            vmax = vmax.max((t.h * vdotr * inv_r2e).abs());
-            if o.fluid {
+    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
+    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
+    let (rhoi, prhoi, ci) = (
+        F4::splat(pd.rho[i]),
+        F4::splat(pd.p_over_rho2[i]),
+        F4::splat(pd.cs[i]),
+    );
+    let rhohi = F4::splat(pd.rho_h[i]);
+    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let tdhc = F4::splat(t.two_delta_h_c0);
+    let zero = F4::splat(0.0);
+    let mut acc = [zero; D];
+    let mut xs = [zero; D];
+    let (mut drho, mut du, mut vmax) = (zero, zero, zero);
+    for (s, e) in cells.ranges(cells.cell_of(i)) {
+        let mut j = s;
+        while j < e {
+            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let r2 = dot(&dx, &dx);
+            let m = neighbour_mask(r2, kernel.support2, j, e);
+            if m.any() {
+                let r = r2.sqrt();
+                let fac = F4::select(m, kernel.grad_factor_unmasked(r), zero);
+                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let vdotr = dot(&dv, &dx);
+                let vdg = fac * vdotr;
+                let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
+                let inv_r2e = F4::splat(1.0) / (r2 + eta2);
+                drho += continuity::continuity(mj, vdg);
+                let pi_ij = viscosity::artificial_viscosity(
+                    alpha,
+                    h,
+                    vdotr,
+                    inv_r2e,
+                    ci + F4::load(&pd.cs, j),
+                    rhoi + rhoj,
+                );
+                let bracket =
+                    momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
+                let coef = mj * bracket * fac;
+                for k in 0..D {
+                    acc[k] -= dx[k] * coef;
+                }
+                if t.energy {
+                    du += energy::thermal_energy(mj, bracket, vdg);
+                }
+                vmax = vmax.max(F4::select(m, (h * vdotr * inv_r2e).abs(), zero));
+                let fl = F4::load(&pd.fluid, j);
                 if t.two_delta_h_c0 != 0.0 {
                     let psi = if t.fourtakas {
-                        density_diffusion::fourtakas_psi(me.rho, o.rho, me.rho_h, o.rho_h)
+                        density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
                     } else {
-                        o.rho - me.rho
+                        rhoj - rhoi
                     };
-                    drho += density_diffusion::molteni_colagrossi(
-                        t.two_delta_h_c0,
-                        psi,
-                        fac,
-                        r2,
-                        inv_r2e,
-                        o.vol,
-                    );
+                    let vol = F4::load(&pd.vol, j) * fl;
+                    drho += density_diffusion::molteni_colagrossi(tdhc, psi, fac, r2, inv_r2e, vol);
                 }
                 if t.xsph {
-                    xs += xsph::xsph(o.mass, 0.5 * (me.rho + o.rho), &vij, kernel.w(r));
+                    let w = F4::select(m, kernel.w_unmasked(r), zero) * fl;
+                    let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
+                    for k in 0..D {
+                        xs[k] += dv[k] * wgt;
+                    }
                 }
             }
+            j += 4;
         }
-    });
+    }
     Rates {
-        acc: acc + t.gravity,
-        drho,
-        du,
-        xsph: xs,
-        visc_dt: vmax,
+        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
+        drho: drho.sum(),
+        du: du.sum(),
+        xsph: Vect::<D>::from_fn(|k, _| xs[k].sum()),
+        visc_dt: vmax.hmax(),
     }
 }
 
@@ -243,45 +332,67 @@ fn boundary_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
-    nb: &[Neighbour<D>],
+    pd: &PairData<D>,
 ) -> Rates<D> {
-    let me = nb[i];
-    let mut acc = Vect::<D>::zeros();
-    let mut drho = 0.0;
-    cells.for_each_fluid_range(cells.cell_of(i), |s, e| {
-        for o in &nb[s..e] {
-            if !o.fluid {
-                continue;
+    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
+    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
+    let (rhoi, prhoi, ci) = (
+        F4::splat(pd.rho[i]),
+        F4::splat(pd.p_over_rho2[i]),
+        F4::splat(pd.cs[i]),
+    );
+    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let zero = F4::splat(0.0);
+    let mut acc = [zero; D];
+    let mut drho = zero;
+    for (s, e) in cells.fluid_ranges(cells.cell_of(i)) {
+        let mut j = s;
+        while j < e {
+            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let r2 = dot(&dx, &dx);
+            let m = neighbour_mask(r2, kernel.support2, j, e).and(F4::load(&pd.fluid, j).gt(zero));
+            if m.any() {
+                let fac = F4::select(m, kernel.grad_factor_unmasked(r2.sqrt()), zero);
+                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let vdotr = dot(&dv, &dx);
+                let mj = F4::load(&pd.mass, j);
+                if t.boundary_continuity {
+                    drho += continuity::continuity(mj, fac * vdotr);
+                }
+                if body {
+                    let inv_r2e = F4::splat(1.0) / (r2 + eta2);
+                    let c_sum = ci + F4::load(&pd.cs, j);
+                    let pi_ij = viscosity::artificial_viscosity(
+                        alpha,
+                        h,
+                        vdotr,
+                        inv_r2e,
+                        c_sum,
+                        rhoi + F4::load(&pd.rho, j),
+                    );
+                    let bracket =
+                        momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
+                    let coef = mj * bracket * fac;
+                    for k in 0..D {
+                        acc[k] -= dx[k] * coef;
+                    }
+                }
             }
-            let rij = me.pos - o.pos;
-            let r2 = rij.norm_squared();
-            if r2 >= kernel.support2 || r2 == 0.0 {
-                continue;
-            }
-            let fac = kernel.grad_factor(r2.sqrt());
-            let vij = me.vel - o.vel;
-            let vdotr = vij.dot(&rij);
-            if t.boundary_continuity {
-                drho += continuity::continuity(o.mass, fac * vdotr);
-            }
-            if body {
-                let inv_r2e = 1.0 / (r2 + t.eta2);
-                let pi_ij = viscosity::artificial_viscosity(
-                    t.alpha,
-                    t.h,
-                    vdotr,
-                    inv_r2e,
-                    me.cs + o.cs,
-                    me.rho + o.rho,
-                );
-                let bracket = momentum::pressure_bracket(me.p_over_rho2, o.p_over_rho2) + pi_ij;
-                acc -= rij * (o.mass * bracket * fac);
-            }
+            j += 4;
         }
-    });
+    }
     Rates {
-        acc,
-        drho,
+        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()),
+        drho: drho.sum(),
         ..Rates::default()
     }
+}
+
+#[inline(always)]
+fn dot<const D: usize>(a: &[F4; D], b: &[F4; D]) -> F4 {
+    let mut s = a[0] * b[0];
+    for k in 1..D {
+        s += a[k] * b[k];
+    }
+    s
 }

@@ -6,6 +6,7 @@
 //! The hot loops are generic over [`KernelShape`] so the kernel is inlined; [`Kernel`]
 //! is the run-time choice a case makes, and [`with_kernel!`](crate::with_kernel) dispatches once.
 
+use crate::lanes::Num;
 use crate::math::Real;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -33,10 +34,10 @@ pub trait KernelShape: Copy + Send + Sync + 'static {
     const KAPPA: Real;
     /// Normalisation α_D · h^D (dimensionless), for D = 2 or 3.
     fn alpha_hd(dim: usize) -> Real;
-    /// f(q), 0 ≤ q < κ.
-    fn f(q: Real) -> Real;
+    /// f(q), 0 ≤ q < κ (beyond κ the value is meaningless; callers mask it).
+    fn f<T: Num>(q: T) -> T;
     /// f'(q)/q, which is finite at q → 0 for all kernels here except the quadratic.
-    fn df_over_q(q: Real) -> Real;
+    fn df_over_q<T: Num>(q: T) -> T;
 }
 
 /// Wendland C2: f = (1 − q/2)⁴ (2q + 1), α₂ = 7/(4πh²), α₃ = 21/(16πh³) [Wendland 1995].
@@ -52,16 +53,16 @@ impl KernelShape for Wendland {
         }
     }
     #[inline(always)]
-    fn f(q: Real) -> Real {
-        let a = 1.0 - 0.5 * q;
+    fn f<T: Num>(q: T) -> T {
+        let a = T::splat(1.0) - T::splat(0.5) * q;
         let a2 = a * a;
-        a2 * a2 * (2.0 * q + 1.0)
+        a2 * a2 * (T::splat(2.0) * q + T::splat(1.0))
     }
     /// f'(q) = −5 q (1 − q/2)³, so f'/q = −5 (1 − q/2)³.
     #[inline(always)]
-    fn df_over_q(q: Real) -> Real {
-        let a = 1.0 - 0.5 * q;
-        -5.0 * a * a * a
+    fn df_over_q<T: Num>(q: T) -> T {
+        let a = T::splat(1.0) - T::splat(0.5) * q;
+        T::splat(-5.0) * a * a * a
     }
 }
 
@@ -79,23 +80,20 @@ impl KernelShape for CubicSpline {
         }
     }
     #[inline(always)]
-    fn f(q: Real) -> Real {
-        if q < 1.0 {
-            1.0 - 1.5 * q * q + 0.75 * q * q * q
-        } else {
-            let a = 2.0 - q;
-            0.25 * a * a * a
-        }
+    fn f<T: Num>(q: T) -> T {
+        let inner = T::splat(1.0) - T::splat(1.5) * q * q + T::splat(0.75) * q * q * q;
+        let a = T::splat(2.0) - q;
+        T::select(q.lt(T::splat(1.0)), inner, T::splat(0.25) * a * a * a)
     }
     /// f' = −3q + 2.25q² (q < 1), −0.75 (2 − q)² (1 ≤ q < 2).
     #[inline(always)]
-    fn df_over_q(q: Real) -> Real {
-        if q < 1.0 {
-            -3.0 + 2.25 * q
-        } else {
-            let a = 2.0 - q;
-            -0.75 * a * a / q
-        }
+    fn df_over_q<T: Num>(q: T) -> T {
+        let a = T::splat(2.0) - q;
+        T::select(
+            q.lt(T::splat(1.0)),
+            T::splat(-3.0) + T::splat(2.25) * q,
+            T::splat(-0.75) * a * a / q,
+        )
     }
 }
 
@@ -112,13 +110,13 @@ impl KernelShape for Quadratic {
         }
     }
     #[inline(always)]
-    fn f(q: Real) -> Real {
-        (3.0 / 16.0) * q * q - 0.75 * q + 0.75
+    fn f<T: Num>(q: T) -> T {
+        T::splat(3.0 / 16.0) * q * q - T::splat(0.75) * q + T::splat(0.75)
     }
     /// f' = 3/8 q − 3/4; f'/q = 3/8 − 3/(4q) (the kernel has a cusp at q = 0; pairs never sit there).
     #[inline(always)]
-    fn df_over_q(q: Real) -> Real {
-        0.375 - 0.75 / q
+    fn df_over_q<T: Num>(q: T) -> T {
+        T::splat(0.375) - T::splat(0.75) / q
     }
 }
 
@@ -138,12 +136,12 @@ impl KernelShape for Gaussian {
         }
     }
     #[inline(always)]
-    fn f(q: Real) -> Real {
-        (-q * q).exp()
+    fn f<T: Num>(q: T) -> T {
+        (-(q * q)).exp()
     }
     #[inline(always)]
-    fn df_over_q(q: Real) -> Real {
-        -2.0 * (-q * q).exp()
+    fn df_over_q<T: Num>(q: T) -> T {
+        T::splat(-2.0) * (-(q * q)).exp()
     }
 }
 
@@ -185,6 +183,16 @@ impl<K: KernelShape> KernelFn<K> {
         } else {
             self.alpha * K::f(q)
         }
+    }
+    /// W(r) without the support test, for lanes that the caller masks.
+    #[inline(always)]
+    pub fn w_unmasked<T: Num>(&self, r: T) -> T {
+        T::splat(self.alpha) * K::f(r * T::splat(self.inv_h))
+    }
+    /// F(r) without the support test, for lanes that the caller masks.
+    #[inline(always)]
+    pub fn grad_factor_unmasked<T: Num>(&self, r: T) -> T {
+        T::splat(self.grad_scale) * K::df_over_q(r * T::splat(self.inv_h))
     }
     /// F(r) with ∇_i W_ij = F · r_ij, F = α_D f'(q)/(h r) = α_D (f'(q)/q) / h²; 0 beyond κh.
     #[inline(always)]

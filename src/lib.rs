@@ -10,6 +10,7 @@ pub mod error;
 pub mod integrator;
 pub mod interactions;
 pub mod kernel;
+pub mod lanes;
 pub mod math;
 pub mod neighbours;
 pub mod particles;

@@ -6,6 +6,7 @@
 //! full-support ones: 25 (κh/2)² against 9 (κh)² of area in 2D, 125/8 against 27 (κh)³ in 3D.
 
 use crate::math::{Real, Vect};
+use rayon::prelude::*;
 
 /// The grid and the cell ranges of the current particle order.
 #[derive(Debug, Clone)]
@@ -29,6 +30,8 @@ pub struct CellList<const D: usize> {
     /// Permutation found by the last [`CellList::sort`]: new slot k holds old particle perm[k].
     pub perm: Vec<u32>,
     counts: Vec<u32>,
+    fluid_counts: Vec<u32>,
+    cell_tmp: Vec<u32>,
 }
 
 impl<const D: usize> CellList<D> {
@@ -70,6 +73,8 @@ impl<const D: usize> CellList<D> {
             fluid_before: vec![0; stride + 1],
             perm: Vec::new(),
             counts: vec![0; stride],
+            fluid_counts: vec![0; stride],
+            cell_tmp: Vec::new(),
         }
     }
 
@@ -94,43 +99,48 @@ impl<const D: usize> CellList<D> {
     /// Finds the cell of every position and the stable counting-sort permutation by cell, and
     /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
     /// The caller then permutes its arrays with `self.perm`.
-    pub fn sort(&mut self, pos: &[Vect<D>], is_fluid: impl Fn(usize) -> bool) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        self.cell_of.clear();
-        for p in pos {
-            let c = self.cell_index(p);
-            self.cell_of.push(c as u32);
-            self.counts[c] += 1;
+    pub fn sort(&mut self, pos: &[Vect<D>], is_fluid: impl Fn(usize) -> bool + Sync) {
+        let n = pos.len();
+        // Cell of every particle (parallel), then the histograms of particles and of fluid.
+        let mut tmp = std::mem::take(&mut self.cell_tmp);
+        tmp.resize(n, 0);
+        tmp.par_iter_mut()
+            .zip(pos)
+            .with_min_len(4096)
+            .for_each(|(c, p)| *c = self.cell_index(p) as u32);
+        self.cell_tmp = tmp;
+        self.counts.fill(0);
+        self.fluid_counts.fill(0);
+        for (i, &c) in self.cell_tmp.iter().enumerate() {
+            self.counts[c as usize] += 1;
+            self.fluid_counts[c as usize] += is_fluid(i) as u32;
         }
-        let mut acc = 0u32;
-        for (c, n) in self.counts.iter().enumerate() {
+        // One pass over the cells: starts, fluid prefix, and the insertion cursors (in counts).
+        let (mut acc, mut fluid) = (0u32, 0u32);
+        for c in 0..self.counts.len() {
             self.cell_start[c] = acc;
-            acc += n;
+            self.fluid_before[c] = fluid;
+            acc += self.counts[c];
+            fluid += self.fluid_counts[c];
+            self.counts[c] = self.cell_start[c];
         }
         let nc = self.counts.len();
         self.cell_start[nc] = acc;
-        self.perm.clear();
-        self.perm.resize(pos.len(), 0);
-        // Reuse counts as the running insertion cursor of each cell.
-        for c in 0..nc {
-            self.counts[c] = self.cell_start[c];
-        }
-        for (i, &c) in self.cell_of.iter().enumerate() {
+        self.fluid_before[nc] = fluid;
+        // Stable scatter, then the cell of each sorted slot.
+        self.perm.resize(n, 0);
+        for (i, &c) in self.cell_tmp.iter().enumerate() {
             let slot = &mut self.counts[c as usize];
             self.perm[*slot as usize] = i as u32;
             *slot += 1;
         }
-        // After the caller permutes, the cell of slot k is the cell of old particle perm[k].
-        let mut fluid = 0u32;
-        for c in 0..nc {
-            self.fluid_before[c] = fluid;
-            let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-            for k in s..e {
-                self.cell_of[k] = c as u32;
-                fluid += is_fluid(self.perm[k] as usize) as u32;
-            }
-        }
-        self.fluid_before[nc] = fluid;
+        self.cell_of.resize(n, 0);
+        let tmp = &self.cell_tmp;
+        self.cell_of
+            .par_iter_mut()
+            .zip(&self.perm[..])
+            .with_min_len(4096)
+            .for_each(|(c, &p)| *c = tmp[p as usize]);
     }
 
     /// Cell of particle `i` in the sorted order.
@@ -154,6 +164,29 @@ impl<const D: usize> CellList<D> {
         }
     }
 
+    /// The contiguous particle ranges that can hold neighbours of a point in cell `c`, as an
+    /// iterator (no closure, so the caller's loop body stays in the caller's function).
+    #[inline(always)]
+    pub fn ranges(&self, c: usize) -> Ranges<'_, D> {
+        Ranges {
+            cells: self,
+            c,
+            row: 0,
+            fluid_only: false,
+        }
+    }
+
+    /// Like [`CellList::ranges`], but only the ranges that hold fluid particles.
+    #[inline(always)]
+    pub fn fluid_ranges(&self, c: usize) -> Ranges<'_, D> {
+        Ranges {
+            cells: self,
+            c,
+            row: 0,
+            fluid_only: true,
+        }
+    }
+
     /// Like [`CellList::for_each_range`], but only the ranges that hold fluid particles.
     #[inline(always)]
     pub fn for_each_fluid_range(&self, c: usize, mut f: impl FnMut(usize, usize)) {
@@ -173,6 +206,40 @@ impl<const D: usize> CellList<D> {
     #[inline]
     pub fn for_each_range_at(&self, p: &Vect<D>, f: impl FnMut(usize, usize)) {
         self.for_each_range(self.cell_index(p), f)
+    }
+}
+
+/// Iterator over the neighbour ranges of a cell ([`CellList::ranges`]).
+pub struct Ranges<'a, const D: usize> {
+    cells: &'a CellList<D>,
+    c: usize,
+    row: usize,
+    fluid_only: bool,
+}
+
+impl<const D: usize> Iterator for Ranges<'_, D> {
+    type Item = (usize, usize);
+    #[inline(always)]
+    fn next(&mut self) -> Option<(usize, usize)> {
+        let cl = self.cells;
+        let r = cl.reach;
+        while self.row < cl.row_offsets.len() {
+            let mid = (self.c as isize + cl.row_offsets[self.row]) as usize;
+            self.row += 1;
+            let (s, e) = (
+                cl.cell_start[mid - r] as usize,
+                cl.cell_start[mid + r + 1] as usize,
+            );
+            let keep = if self.fluid_only {
+                cl.fluid_before[mid + r + 1] > cl.fluid_before[mid - r]
+            } else {
+                e > s
+            };
+            if keep {
+                return Some((s, e));
+            }
+        }
+        None
     }
 }
 

@@ -81,8 +81,10 @@ pub struct PermuteScratch<const D: usize> {
     index: Vec<u32>,
 }
 
-fn gather<T: Copy>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+    use rayon::prelude::*;
     scratch.clear();
-    scratch.extend(perm.iter().map(|&p| v[p as usize]));
+    let src = &v[..];
+    scratch.par_extend(perm.par_iter().with_min_len(4096).map(|&p| src[p as usize]));
     std::mem::swap(v, scratch);
 }

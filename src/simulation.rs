@@ -3,8 +3,8 @@
 use crate::case::{Case, SoundSpeedChoice};
 use crate::eos::Tait;
 use crate::error::{Error, GuardKind};
-use crate::integrator::{self, SavedState, StepOptions};
-use crate::interactions::{self, Neighbour, PairTerms, Rates};
+use crate::integrator::{self, Integrator, SavedState, StepOptions};
+use crate::interactions::{self, PairData, PairTerms, Rates};
 use crate::kernel::{KernelFn, KernelKind, KernelShape};
 use crate::math::{to3, Real, Vect, UP};
 use crate::neighbours::CellList;
@@ -33,6 +33,7 @@ pub struct Params<const D: usize> {
     pub shepard_every: Option<u32>,
     pub thermal_energy: bool,
     pub wall_model: WallModel,
+    pub integrator: Integrator,
     pub cfl: Real,
     pub fixed_dt: Option<Real>,
     /// The run stops when dt falls below this (s).
@@ -61,9 +62,12 @@ pub struct Simulation<const D: usize> {
     permute_scratch: PermuteScratch<D>,
     saved: SavedState<D>,
     rates: Vec<Rates<D>>,
+    /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
+    rates_current: bool,
+    rates_scratch: Vec<Rates<D>>,
     press: Vec<Real>,
     rho_h: Vec<Real>,
-    neighbours: Vec<Neighbour<D>>,
+    pair_data: PairData<D>,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
     body_acc: Vec<Vect<D>>,
@@ -143,7 +147,13 @@ impl<const D: usize> Simulation<D> {
 
         let (lo, hi) = case.domain::<D>();
         let search = case.sph.kernel.kappa() * h * CELL_SKIN;
-        let cells = CellList::new(lo, hi, search, 2);
+        // The grid covers the tank with its walls and a margin of two supports; particles
+        // beyond it (spray above an open top) are clamped into the edge cells, which keeps the
+        // search exact (clamping never separates two neighbours) at some cost in candidates.
+        let margin = case.tank.layers as Real * dp + 2.0 * search;
+        let grid_lo = Vect::<D>::from_fn(|k, _| case.tank.min[k] - margin);
+        let grid_hi = Vect::<D>::from_fn(|k, _| case.tank.max[k] + margin);
+        let cells = CellList::new(grid_lo, grid_hi, search, 2);
         let probes = case
             .probes
             .iter()
@@ -170,6 +180,7 @@ impl<const D: usize> Simulation<D> {
             shepard_every: case.sph.shepard_every,
             thermal_energy: case.sph.thermal_energy,
             wall_model: case.sph.wall_model,
+            integrator: case.time_step.integrator,
             cfl,
             fixed_dt: case.time_step.fixed,
             dt_floor: case.time_step.min.unwrap_or(1e-3 * dt0),
@@ -192,6 +203,8 @@ impl<const D: usize> Simulation<D> {
             permute_scratch: PermuteScratch::default(),
             saved: SavedState::default(),
             rates: vec![Rates::default(); n],
+            rates_current: false,
+            rates_scratch: Vec::with_capacity(n),
             press: vec![0.0; n],
             rho_h: if matches!(
                 case.sph.density_diffusion,
@@ -201,7 +214,7 @@ impl<const D: usize> Simulation<D> {
             } else {
                 Vec::new()
             },
-            neighbours: vec![Neighbour::default(); n],
+            pair_data: PairData::default(),
             wall_state: vec![(0.0, 0.0); n],
             filtered: vec![0.0; n],
             body_acc: Vec::new(),
@@ -210,12 +223,20 @@ impl<const D: usize> Simulation<D> {
 
     /// Advances the state by one time step and returns the dt taken.
     ///
+    /// Symplectic integrator:
     /// 1. Sort particles by cell (memory locality) and rebuild the cell list; the list serves
     ///    the whole step (cells carry a skin of [`CELL_SKIN`] for the motion within it).
     /// 2. Predictor: pressure from the EOS and the wall model at state n, pair loop, half step.
     /// 3. Corrector: the same at state n+½, then the full step.
+    ///
+    /// Leapfrog integrator (one pair-loop evaluation):
+    /// 1. Kick by ½dt with the last rates and drift by dt; sort by cell at the new positions.
+    /// 2. Predict v and ρ to n+1 for the velocity-dependent terms.
+    /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
+    ///
+    /// Then, for both:
     /// 4. Shepard density filter every N steps, if the case asks for it.
-    /// 5. Next dt (Monaghan–Kos, from the corrector's rates) unless dt is fixed.
+    /// 5. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
     /// 6. Guards: non-finite values, particles out of the domain, density out of its band,
     ///    dt below its floor; the first violation stops the step with an error.
     pub fn step(&mut self) -> Result<Real, Error> {
@@ -225,47 +246,89 @@ impl<const D: usize> Simulation<D> {
     fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
         let kernel = KernelFn::<K>::new(self.params.h, D);
         let dt = self.dt;
-        // 1. Neighbour search.
-        let kind = &self.particles.kind;
-        self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
-        self.particles
-            .permute(&self.cells.perm, &mut self.permute_scratch);
         let opts = StepOptions {
             xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
             boundary_density: self.params.wall_model == WallModel::Dynamic,
             rho0: self.params.eos.rho0,
         };
-        // 2. Predictor.
-        self.evaluate_rates(&kernel);
-        {
-            let p = &mut self.particles;
-            integrator::predictor(
-                dt,
-                &opts,
-                &p.kind,
-                &self.rates,
-                &mut p.pos,
-                &mut p.vel,
-                &mut p.rho,
-                &mut p.energy,
-                &mut self.saved,
-            );
-        }
-        // 3. Corrector.
-        self.evaluate_rates(&kernel);
-        {
-            let p = &mut self.particles;
-            integrator::corrector(
-                dt,
-                &opts,
-                &p.kind,
-                &self.rates,
-                &self.saved,
-                &mut p.pos,
-                &mut p.vel,
-                &mut p.rho,
-                &mut p.energy,
-            );
+        match self.params.integrator {
+            Integrator::Symplectic => {
+                // 1. Neighbour search.
+                self.sort_by_cell(false);
+                // 2. Predictor.
+                self.evaluate_rates(&kernel);
+                let p = &mut self.particles;
+                integrator::predictor(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                    &mut self.saved,
+                );
+                // 3. Corrector.
+                self.evaluate_rates(&kernel);
+                let p = &mut self.particles;
+                integrator::corrector(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &self.saved,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+            }
+            Integrator::Leapfrog => {
+                if !self.rates_current {
+                    self.sort_by_cell(false);
+                    self.evaluate_rates(&kernel);
+                }
+                // 1. Kick and drift, then sort at the new positions (rates move along).
+                let p = &mut self.particles;
+                integrator::leapfrog_kick_drift(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+                self.sort_by_cell(true);
+                // 2. Predict.
+                let p = &mut self.particles;
+                integrator::leapfrog_predict(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                    &mut self.saved,
+                );
+                // 3. Rates at n+1 and the closing kick.
+                self.evaluate_rates(&kernel);
+                let p = &mut self.particles;
+                integrator::leapfrog_kick(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &self.saved,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+                self.rates_current = true;
+            }
         }
         self.time += dt;
         self.step_count += 1;
@@ -287,12 +350,7 @@ impl<const D: usize> Simulation<D> {
         }
         // 5. Next time step.
         if self.params.fixed_dt.is_none() {
-            let c_max = self
-                .neighbours
-                .par_iter()
-                .map(|n| n.cs)
-                .reduce(|| 0.0, Real::max)
-                .max(self.params.eos.c0);
+            let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
                 self.params.cfl,
                 self.params.h,
@@ -364,7 +422,7 @@ impl<const D: usize> Simulation<D> {
                     }
                 });
         }
-        interactions::pack(
+        self.pair_data.fill(
             &eos,
             &p.pos,
             &p.vel,
@@ -373,7 +431,6 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &self.press,
             &self.rho_h,
-            &mut self.neighbours,
         );
         let terms = PairTerms {
             h: self.params.h,
@@ -395,7 +452,7 @@ impl<const D: usize> Simulation<D> {
             &self.cells,
             &terms,
             &p.kind,
-            &self.neighbours,
+            &self.pair_data,
             &mut self.rates,
         );
     }
@@ -507,10 +564,30 @@ impl<const D: usize> Simulation<D> {
     /// Refreshes the cell list for the current positions (after changing particles from outside
     /// a step, before [`Simulation::probe_pressures`]).
     pub fn refresh_cells(&mut self) {
+        self.sort_by_cell(self.rates_current);
+    }
+
+    /// Sorts the particles by cell and rebuilds the cell list; `keep_rates` permutes the last
+    /// rates along (the leapfrog reuses them), otherwise they are marked stale.
+    fn sort_by_cell(&mut self, keep_rates: bool) {
         let kind = &self.particles.kind;
         self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
+        if keep_rates {
+            self.rates_scratch.clear();
+            let rates = &self.rates[..];
+            self.rates_scratch.par_extend(
+                self.cells
+                    .perm
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&k| rates[k as usize]),
+            );
+            std::mem::swap(&mut self.rates, &mut self.rates_scratch);
+        } else {
+            self.rates_current = false;
+        }
     }
 
     /// Pairs within the kernel support in the current state (each ordered pair counted once),
@@ -571,8 +648,11 @@ impl<const D: usize> Simulation<D> {
 /// of 2·dt·v_max ≤ 0.04 h at CFL 0.2 and Mach 0.1, well under the 0.1 h of skin).
 pub const CELL_SKIN: Real = 1.05;
 
-/// Hydrostatic density at a point: ρ^H = ρ₀(1 + ρ₀ g·(x − x_s)/B)^(1/γ), x_s on the still-water
-/// surface (the reference of the Fourtakas term; above the surface it falls below ρ₀ smoothly).
+/// Hydrostatic density at a point: ρ^H = ρ₀(1 + x)^(1/γ), x = ρ₀ g·(r − r_s)/B, r_s on the
+/// still-water surface (the reference of the Fourtakas term; above the surface it falls below
+/// ρ₀ smoothly). For |x| ≤ 0.05 (about 35 m of depth at c₀ = 100 m/s) the binomial series to
+/// x³ is used, whose error (≈ 0.03 x⁴ relative, under 2e-7) is far below any density
+/// difference the term acts on; beyond, `powf`.
 #[inline]
 pub fn hydrostatic_density<const D: usize>(
     eos: &Tait,
@@ -582,7 +662,35 @@ pub fn hydrostatic_density<const D: usize>(
 ) -> Real {
     let mut xs = *x;
     xs[UP] -= surface;
-    eos.density(eos.rho0 * g.dot(&xs))
+    let p = eos.rho0 * g.dot(&xs);
+    let x = p / eos.b;
+    if x.abs() <= 0.05 {
+        let a = 1.0 / eos.gamma;
+        eos.rho0
+            * (1.0 + x * (a + x * (0.5 * a * (a - 1.0) + x * (a * (a - 1.0) * (a - 2.0) / 6.0))))
+    } else {
+        eos.density(p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hydrostatic_density_series_matches_the_inverse_eos() {
+        let eos = Tait::new(1000.0, 40.0, 7.0);
+        let g = Vect::<2>::new(0.0, -9.81);
+        for depth in [-0.5, 0.0, 0.3, 1.0, 5.0, 20.0] {
+            let x = Vect::<2>::new(0.1, 2.0 - depth);
+            let exact = eos.density(1000.0 * 9.81 * depth);
+            let approx = hydrostatic_density(&eos, &g, 2.0, &x);
+            assert!(
+                (approx - exact).abs() < 1e-9 * exact + 2e-4,
+                "depth {depth}: {approx} vs {exact}"
+            );
+        }
+    }
 }
 
 /// Calls `f` for every multi-index in `[0, counts)`, x varying fastest.

@@ -9,6 +9,7 @@
 //! (inviscid SPH runs ahead of the experiment, whose gate release delays the early front;
 //! PySPH 1.0b2 on this set-up at dp = 0.02 m is +12.6 % to +15 %).
 
+use splashdown::integrator::Integrator;
 use splashdown::{Case, Simulation};
 
 fn reference(series: &str) -> Vec<(f64, f64)> {
@@ -58,9 +59,9 @@ fn front(sim: &Simulation<2>, a: f64) -> f64 {
     best / a
 }
 
-#[test]
-fn dam_break_surge_front_follows_martin_moyce() {
+fn surge_front(integrator: Integrator) {
     let mut case = Case::from_json(include_str!("../cases/dam_break_2d.json")).unwrap();
+    case.time_step.integrator = integrator;
     let a = 1.0;
     case.particle_spacing = a / 50.0;
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
@@ -79,7 +80,7 @@ fn dam_break_surge_front_follows_martin_moyce() {
         let (zr, zs) = (interp(&big, t_star), interp(&small, t_star));
         let err = (z - zr) / zr;
         println!(
-            "T = {t_star}: front Z = {z:.3}; Martin & Moyce a=2.25in {zr:.3} ({:+.1} %), a=1.125in {zs:.3} ({:+.1} %)",
+            "{integrator:?}, T = {t_star}: front Z = {z:.3}; Martin & Moyce a=2.25in {zr:.3} ({:+.1} %), a=1.125in {zs:.3} ({:+.1} %)",
             100.0 * err,
             100.0 * (z - zs) / zs
         );
@@ -90,5 +91,15 @@ fn dam_break_surge_front_follows_martin_moyce() {
             100.0 * err
         );
     }
-    println!("largest deviation {:.1} %", 100.0 * worst);
+    println!("{integrator:?}: largest deviation {:.1} %", 100.0 * worst);
+}
+
+#[test]
+fn dam_break_surge_front_follows_martin_moyce_symplectic() {
+    surge_front(Integrator::Symplectic);
+}
+
+#[test]
+fn dam_break_surge_front_follows_martin_moyce_leapfrog() {
+    surge_front(Integrator::Leapfrog);
 }

@@ -5,12 +5,14 @@
 //! Tolerances from the acceptance criteria: every probe within 2 % of ρ₀g(1 − y), and
 //! the largest particle speed below 1 % of sqrt(g·1 m).
 
+use splashdown::integrator::Integrator;
 use splashdown::walls::WallModel;
 use splashdown::{Case, Simulation};
 
-fn run_tank(model: WallModel) -> (Vec<(String, f64, f64)>, f64) {
+fn run_tank(model: WallModel, integrator: Integrator) -> (Vec<(String, f64, f64)>, f64) {
     let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
     case.sph.wall_model = model;
+    case.time_step.integrator = integrator;
     assert!((case.particle_spacing - 1.0 / 40.0).abs() < 1e-12);
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
     while sim.time < 2.0 {
@@ -33,8 +35,8 @@ fn run_tank(model: WallModel) -> (Vec<(String, f64, f64)>, f64) {
     (rows, sim.max_fluid_speed())
 }
 
-fn check(model: WallModel) {
-    let (rows, vmax) = run_tank(model);
+fn check(model: WallModel, integrator: Integrator) {
+    let (rows, vmax) = run_tank(model, integrator);
     let (rho0, g, depth) = (1000.0, 9.81, 1.0);
     for (name, y, p) in &rows {
         let exact = rho0 * g * (depth - y);
@@ -50,7 +52,7 @@ fn check(model: WallModel) {
         );
     }
     let limit = 0.01 * (g * depth).sqrt();
-    println!("{model:?}: max speed {vmax:.5} m/s (limit {limit:.5})");
+    println!("{model:?}, {integrator:?}: max speed {vmax:.5} m/s (limit {limit:.5})");
     assert!(
         vmax < limit,
         "{model:?}: max speed {vmax} m/s ≥ {limit} m/s"
@@ -59,10 +61,12 @@ fn check(model: WallModel) {
 
 #[test]
 fn hydrostatic_tank_extrapolated_walls() {
-    check(WallModel::Extrapolated);
+    check(WallModel::Extrapolated, Integrator::Symplectic);
+    check(WallModel::Extrapolated, Integrator::Leapfrog);
 }
 
 #[test]
 fn hydrostatic_tank_dynamic_boundary_particles() {
-    check(WallModel::Dynamic);
+    check(WallModel::Dynamic, Integrator::Symplectic);
+    check(WallModel::Dynamic, Integrator::Leapfrog);
 }

@@ -1,5 +1,6 @@
 //! Density diffusion terms added to the continuity equation (δ-SPH family).
 
+use crate::lanes::Num;
 use crate::math::Real;
 use serde::{Deserialize, Serialize};
 
@@ -44,20 +45,20 @@ impl DensityDiffusion {
 /// (ρ_j − ρ_i here, or its dynamic part for Fourtakas, see [`fourtakas_psi`]), `inv_r2_eta2`
 /// is 1/(|r_ij|² + η²) and `vol_j` is m_j/ρ_j.
 #[inline(always)]
-pub fn molteni_colagrossi(
-    two_delta_h_c0: Real,
-    psi: Real,
-    grad_factor: Real,
-    r2: Real,
-    inv_r2_eta2: Real,
-    vol_j: Real,
-) -> Real {
+pub fn molteni_colagrossi<T: Num>(
+    two_delta_h_c0: T,
+    psi: T,
+    grad_factor: T,
+    r2: T,
+    inv_r2_eta2: T,
+    vol_j: T,
+) -> T {
     two_delta_h_c0 * psi * (-grad_factor * r2) * inv_r2_eta2 * vol_j
 }
 
 /// Fourtakas: ψ_ij = (ρ_j − ρ_i) − (ρ^H_j − ρ^H_i), ρ^H the hydrostatic density at each
 /// particle's depth [Fourtakas, Dominguez, Vacondio & Rogers 2019, Comput. Fluids 190:346].
 #[inline(always)]
-pub fn fourtakas_psi(rho_i: Real, rho_j: Real, rho_h_i: Real, rho_h_j: Real) -> Real {
+pub fn fourtakas_psi<T: Num>(rho_i: T, rho_j: T, rho_h_i: T, rho_h_j: T) -> T {
     (rho_j - rho_i) - (rho_h_j - rho_h_i)
 }

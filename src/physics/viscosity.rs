@@ -1,24 +1,20 @@
 //! Monaghan artificial viscosity (seed eq. 6-21).
 
-use crate::math::Real;
+use crate::lanes::Num;
 
 /// Π_ij = −α c̄_ij μ_ij / ρ̄_ij for v_ij·r_ij < 0, else 0; μ_ij = h v_ij·r_ij / (|r_ij|² + η²),
 /// c̄_ij = (c_i + c_j)/2, ρ̄_ij = (ρ_i + ρ_j)/2, η² = 0.01h² [Monaghan 1992, seed eq. 6-21].
 /// Takes 1/(|r_ij|² + η²) and the sums c_i + c_j, ρ_i + ρ_j (c̄/ρ̄ = Σc/Σρ), so that the pair
-/// costs one division.
+/// costs one division; the switch on v_ij·r_ij < 0 is min(v_ij·r_ij, 0), branch-free.
 #[inline(always)]
-pub fn artificial_viscosity(
-    alpha: Real,
-    h: Real,
-    v_dot_r: Real,
-    inv_r2_eta2: Real,
-    c_sum: Real,
-    rho_sum: Real,
-) -> Real {
-    if v_dot_r < 0.0 {
-        let mu = h * v_dot_r * inv_r2_eta2;
-        -alpha * c_sum * mu / rho_sum
-    } else {
-        0.0
-    }
+pub fn artificial_viscosity<T: Num>(
+    alpha: T,
+    h: T,
+    v_dot_r: T,
+    inv_r2_eta2: T,
+    c_sum: T,
+    rho_sum: T,
+) -> T {
+    let mu = h * v_dot_r.min(T::splat(0.0)) * inv_r2_eta2;
+    -(alpha * c_sum * mu) / rho_sum
 }

@@ -669,8 +669,16 @@ pub fn hydrostatic_density<const D: usize>(
         eos.rho0
             * (1.0 + x * (a + x * (0.5 * a * (a - 1.0) + x * (a * (a - 1.0) * (a - 2.0) / 6.0))))
     } else {
-        eos.density(p)
+        deep_hydrostatic_density(eos, p)
     }
+}
+
+/// The exact inverse EOS, out of line: otherwise the vectoriser if-converts the branch above and
+/// calls `powf` for every particle.
+#[cold]
+#[inline(never)]
+fn deep_hydrostatic_density(eos: &Tait, p: Real) -> Real {
+    eos.density(p)
 }
 
 #[cfg(test)]

@@ -18,3 +18,21 @@ pub fn artificial_viscosity<T: Num>(
     let mu = h * v_dot_r.min(T::splat(0.0)) * inv_r2_eta2;
     -(alpha * c_sum * mu) / rho_sum
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn viscosity_acts_only_on_approaching_pairs() {
+        let (alpha, h, r2e, c, rho) = (0.1, 0.02, 1e-4, 60.0, 2000.0);
+        // Approaching (v·r < 0): Π = −α c̄ μ / ρ̄ > 0, a repulsive bracket.
+        let pi = artificial_viscosity(alpha, h, -0.5, 1.0 / r2e, c, rho);
+        let mu = h * -0.5 / r2e;
+        let expected = -alpha * (c / 2.0) * mu / (rho / 2.0);
+        assert!((pi - expected).abs() < 1e-12 * expected.abs());
+        assert!(pi > 0.0);
+        // Receding: no viscosity.
+        assert_eq!(artificial_viscosity(alpha, h, 0.5, 1.0 / r2e, c, rho), 0.0);
+    }
+}

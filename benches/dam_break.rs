@@ -81,7 +81,10 @@ fn bench<const D: usize>(case: &Case, end: f64) {
         "particles            {n} ({fluid} fluid, {} boundary)",
         n - fluid
     );
-    println!("steps                {steps} to t = {:.4} s", sim.time);
+    println!(
+        "steps                {steps} to t = {:.4} s ({} cell sorts)",
+        sim.time, sim.sorts
+    );
     println!("wall time            {timed:.3} s");
     println!(
         "particle-steps/s     {:.3} M",

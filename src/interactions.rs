@@ -218,13 +218,31 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     pd: &PairData<D>,
     rates: &mut [Rates<D>],
 ) {
+    // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
+    // are off their accumulators do not occupy registers.
+    match (terms.xsph, terms.energy) {
+        (false, false) => rates_with::<D, K, false, false>(kernel, cells, terms, kind, pd, rates),
+        (true, false) => rates_with::<D, K, true, false>(kernel, cells, terms, kind, pd, rates),
+        (false, true) => rates_with::<D, K, false, true>(kernel, cells, terms, kind, pd, rates),
+        (true, true) => rates_with::<D, K, true, true>(kernel, cells, terms, kind, pd, rates),
+    }
+}
+
+fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    rates: &mut [Rates<D>],
+) {
     rates
         .par_iter_mut()
         .with_min_len(128)
         .enumerate()
         .for_each(|(i, out)| {
             *out = match kind[i] {
-                Kind::Fluid => fluid_rates(i, kernel, cells, terms, pd),
+                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY>(i, kernel, cells, terms, pd),
                 Kind::Wall if !terms.boundary_continuity => Rates::default(),
                 Kind::Wall => boundary_rates(i, false, kernel, cells, terms, pd),
                 Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, pd),
@@ -241,7 +259,7 @@ fn neighbour_mask(r2: F4, support2: Real, j: usize, end: usize) -> M4 {
 }
 
 #[inline(always)]
-fn fluid_rates<const D: usize, K: KernelShape>(
+fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
     i: usize,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
@@ -291,7 +309,7 @@ fn fluid_rates<const D: usize, K: KernelShape>(
                 for k in 0..D {
                     acc[k] -= dx[k] * coef;
                 }
-                if t.energy {
+                if ENERGY {
                     du += energy::thermal_energy(mj, bracket, vdg);
                 }
                 vmax = vmax.max(F4::select(m, (h * vdotr * inv_r2e).abs(), zero));
@@ -305,7 +323,7 @@ fn fluid_rates<const D: usize, K: KernelShape>(
                     let vol = F4::load(&pd.vol, j) * fl;
                     drho += density_diffusion::molteni_colagrossi(tdhc, psi, fac, r2, inv_r2e, vol);
                 }
-                if t.xsph {
+                if XSPH {
                     let w = F4::select(m, kernel.w_unmasked(r), zero) * fl;
                     let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
                     for k in 0..D {

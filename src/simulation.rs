@@ -65,6 +65,10 @@ pub struct Simulation<const D: usize> {
     /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
     rates_current: bool,
     rates_scratch: Vec<Rates<D>>,
+    /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
+    pos_at_sort: Vec<Vect<D>>,
+    /// Sorts by cell so far.
+    pub sorts: u64,
     press: Vec<Real>,
     rho_h: Vec<Real>,
     pair_data: PairData<D>,
@@ -205,6 +209,8 @@ impl<const D: usize> Simulation<D> {
             rates: vec![Rates::default(); n],
             rates_current: false,
             rates_scratch: Vec::with_capacity(n),
+            pos_at_sort: Vec::with_capacity(n),
+            sorts: 0,
             press: vec![0.0; n],
             rho_h: if matches!(
                 case.sph.density_diffusion,
@@ -224,13 +230,14 @@ impl<const D: usize> Simulation<D> {
     /// Advances the state by one time step and returns the dt taken.
     ///
     /// Symplectic integrator:
-    /// 1. Sort particles by cell (memory locality) and rebuild the cell list; the list serves
-    ///    the whole step (cells carry a skin of [`CELL_SKIN`] for the motion within it).
+    /// 1. Sort particles by cell (memory locality) and rebuild the cell list, unless the last
+    ///    list still holds for the whole step (cells carry a skin of [`CELL_SKIN`]).
     /// 2. Predictor: pressure from the EOS and the wall model at state n, pair loop, half step.
     /// 3. Corrector: the same at state n+½, then the full step.
     ///
     /// Leapfrog integrator (one pair-loop evaluation):
-    /// 1. Kick by ½dt with the last rates and drift by dt; sort by cell at the new positions.
+    /// 1. Kick by ½dt with the last rates and drift by dt; re-sort by cell if particles have
+    ///    moved too far for the last cell list.
     /// 2. Predict v and ρ to n+1 for the velocity-dependent terms.
     /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
     ///
@@ -253,8 +260,9 @@ impl<const D: usize> Simulation<D> {
         };
         match self.params.integrator {
             Integrator::Symplectic => {
-                // 1. Neighbour search.
-                self.sort_by_cell(false);
+                // 1. Neighbour search (valid until the end of the step).
+                let lookahead = dt * self.max_speed();
+                self.update_cells(false, lookahead);
                 // 2. Predictor.
                 self.evaluate_rates(&kernel);
                 let p = &mut self.particles;
@@ -289,7 +297,7 @@ impl<const D: usize> Simulation<D> {
                     self.sort_by_cell(false);
                     self.evaluate_rates(&kernel);
                 }
-                // 1. Kick and drift, then sort at the new positions (rates move along).
+                // 1. Kick and drift, then the cell list for the new positions (rates move along).
                 let p = &mut self.particles;
                 integrator::leapfrog_kick_drift(
                     dt,
@@ -301,7 +309,7 @@ impl<const D: usize> Simulation<D> {
                     &mut p.rho,
                     &mut p.energy,
                 );
-                self.sort_by_cell(true);
+                self.update_cells(true, 0.0);
                 // 2. Predict.
                 let p = &mut self.particles;
                 integrator::leapfrog_predict(
@@ -567,6 +575,38 @@ impl<const D: usize> Simulation<D> {
         self.sort_by_cell(self.rates_current);
     }
 
+    /// Keeps the cell list valid for the current positions and `lookahead` (m) of further
+    /// motion: the list built at the last sort still finds every neighbour while no particle has
+    /// moved more than half the cells' skin since, |r − r_sort| + lookahead ≤ (CELL_SKIN − 1)κh/2
+    /// (two particles then close by at most the whole skin). Otherwise sorts again.
+    fn update_cells(&mut self, keep_rates: bool, lookahead: Real) {
+        let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h;
+        let moved = if self.pos_at_sort.len() == self.particles.len() {
+            (&self.particles.pos[..], &self.pos_at_sort[..])
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|(a, b)| (a - b).norm_squared())
+                .reduce(|| 0.0, Real::max)
+                .sqrt()
+        } else {
+            Real::INFINITY
+        };
+        if !(moved + lookahead <= allowed) {
+            self.sort_by_cell(keep_rates);
+        }
+    }
+
+    /// Largest particle speed (m/s).
+    fn max_speed(&self) -> Real {
+        self.particles
+            .vel
+            .par_iter()
+            .with_min_len(4096)
+            .map(|v| v.norm_squared())
+            .reduce(|| 0.0, Real::max)
+            .sqrt()
+    }
+
     /// Sorts the particles by cell and rebuilds the cell list; `keep_rates` permutes the last
     /// rates along (the leapfrog reuses them), otherwise they are marked stale.
     fn sort_by_cell(&mut self, keep_rates: bool) {
@@ -574,6 +614,9 @@ impl<const D: usize> Simulation<D> {
         self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
+        self.pos_at_sort.clear();
+        self.pos_at_sort.extend_from_slice(&self.particles.pos);
+        self.sorts += 1;
         if keep_rates {
             self.rates_scratch.clear();
             let rates = &self.rates[..];
@@ -643,9 +686,9 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
-/// Cells are this factor wider than the kernel support, so that the list built at the start of
-/// a step still holds every neighbour after the motion within the step (a relative displacement
-/// of 2·dt·v_max ≤ 0.04 h at CFL 0.2 and Mach 0.1, well under the 0.1 h of skin).
+/// Cells are this factor wider than the kernel support, so that a cell list stays valid while
+/// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
+/// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
 pub const CELL_SKIN: Real = 1.05;
 
 /// Hydrostatic density at a point: ρ^H = ρ₀(1 + x)^(1/γ), x = ρ₀ g·(r − r_s)/B, r_s on the

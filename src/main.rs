@@ -62,18 +62,16 @@ fn real_main() -> Result<()> {
             threads,
             max_steps,
             end_time,
-        } => {
-            set_threads(threads)?;
-            run(
-                &case,
-                out,
-                RunOptions {
-                    max_steps,
-                    end_time,
-                    stop: None,
-                },
-            )
-        }
+        } => run(
+            &case,
+            out,
+            RunOptions {
+                max_steps,
+                end_time,
+                stop: None,
+                threads,
+            },
+        ),
         Command::Check { case, threads } => {
             set_threads(threads)?;
             check(&case)

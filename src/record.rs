@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 pub const FLUSH_EVERY: Duration = Duration::from_secs(2);
 
 /// Where records go. [`McapRecorder`] writes a file; [`NullRecorder`] drops everything (tests).
-pub trait Recorder {
+pub trait Recorder: Send {
     /// Registers a JSON topic with a JSON Schema; returns its channel id.
     fn json_channel(
         &mut self,

@@ -21,6 +21,8 @@ pub struct RunOptions {
     pub end_time: Option<Real>,
     /// Set from outside (Ctrl-C) to stop after the current step.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Worker threads (default: one per core).
+    pub threads: Option<usize>,
 }
 
 /// What the progress callback sees.
@@ -75,17 +77,29 @@ impl RunSummary {
 
 /// Runs a validated case, recording into `recorder`; returns the summary, or the error that
 /// stopped the run after recording the summary and closing the recorder.
+///
+/// The run executes inside its own rayon pool of `opts.threads` workers, so the parallel loops
+/// of every step start from a worker thread (a loop started from outside a pool goes through
+/// rayon's global queue, which allocates a block every 63 such calls).
 pub fn run_case(
     case: &Case,
     case_json: &str,
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<RunSummary, Error> {
-    match case.dim() {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = opts.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().map_err(|e| Error::Record {
+        context: "thread pool".into(),
+        message: e.to_string(),
+    })?;
+    pool.install(|| match case.dim() {
         2 => run_dim::<2>(case, case_json, recorder, opts, progress),
         _ => run_dim::<3>(case, case_json, recorder, opts, progress),
-    }
+    })
 }
 
 fn run_dim<const D: usize>(
@@ -93,7 +107,7 @@ fn run_dim<const D: usize>(
     case_json: &str,
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<RunSummary, Error> {
     let start = Instant::now();
     let mut sim = Simulation::<D>::from_case(case)?;
@@ -137,7 +151,7 @@ fn step_loop<const D: usize>(
     end_time: Real,
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut (dyn FnMut(&Progress) + Send),
     start: Instant,
 ) -> Result<&'static str, Error> {
     let schema = record::probe_schema();

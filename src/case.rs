@@ -45,6 +45,9 @@ pub struct Case {
     pub output: OutputSpec,
     #[serde(default)]
     pub guards: GuardSpec,
+    /// Rigid bodies.
+    #[serde(default)]
+    pub bodies: Vec<crate::body::BodySpec>,
 }
 
 /// The water.
@@ -227,6 +230,10 @@ pub struct OutputSpec {
     /// Probe sampling interval (s); default end_time/500.
     #[serde(default)]
     pub probe_interval: Option<Real>,
+    /// Body wrench and state sampling interval (s); default every step, which resolves a
+    /// slamming peak.
+    #[serde(default)]
+    pub body_interval: Option<Real>,
 }
 
 /// Checks that stop a run that has gone wrong.
@@ -497,6 +504,30 @@ impl Case {
         }
         if let Some(dt) = self.output.probe_interval {
             positive("output.probe_interval", dt)?;
+        }
+        if let Some(dt) = self.output.body_interval {
+            positive("output.body_interval", dt)?;
+        }
+        let mut body_names = std::collections::HashSet::new();
+        for (i, b) in self.bodies.iter().enumerate() {
+            let p = format!("bodies[{i}]");
+            b.validate(&p, d)?;
+            if !body_names.insert(b.name.clone()) {
+                return Err(CaseError::new(
+                    format!("{p}.name"),
+                    format!("duplicate body name {:?}", b.name),
+                ));
+            }
+            for k in 0..d {
+                if b.position[k] < self.tank.min[k]
+                    || b.position[k] > self.tank.max[k] + self.tank.max[UP]
+                {
+                    return Err(CaseError::new(
+                        format!("{p}.position"),
+                        format!("outside the tank along {}", axis(k)),
+                    ));
+                }
+            }
         }
         let [lo, hi] = self.guards.density_band;
         if !(lo > 0.0 && lo < 1.0 && hi > 1.0) {

@@ -24,3 +24,4 @@ pub mod walls;
 pub use case::Case;
 pub use error::{CaseError, Error};
 pub use simulation::Simulation;
+pub mod body;

@@ -36,6 +36,8 @@ pub struct Particles<const D: usize> {
     pub kind: Vec<Kind>,
     /// Creation index, stable across reorderings.
     pub id: Vec<u32>,
+    /// Body-frame coordinates of body particles (zero for the others).
+    pub local: Vec<Vect<D>>,
 }
 
 impl<const D: usize> Particles<D> {
@@ -52,6 +54,27 @@ impl<const D: usize> Particles<D> {
         self.rho.push(rho);
         self.mass.push(mass);
         self.kind.push(kind);
+        self.local.push(Vect::<D>::zeros());
+    }
+
+    /// Removes the particles for which `drop` is true (before the run starts).
+    pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
+        let idx: Vec<usize> = (0..self.len()).filter(|&i| keep(i)).collect();
+        macro_rules! take {
+            ($v:expr) => {
+                if !$v.is_empty() {
+                    $v = idx.iter().map(|&i| $v[i]).collect();
+                }
+            };
+        }
+        take!(self.pos);
+        take!(self.vel);
+        take!(self.rho);
+        take!(self.mass);
+        take!(self.energy);
+        take!(self.kind);
+        take!(self.local);
+        self.id = (0..idx.len() as u32).collect();
     }
     pub fn fluid_count(&self) -> usize {
         self.kind.iter().filter(|k| k.is_fluid()).count()
@@ -69,6 +92,7 @@ impl<const D: usize> Particles<D> {
         }
         gather(&mut self.kind, perm, &mut scratch.kind);
         gather(&mut self.id, perm, &mut scratch.index);
+        gather(&mut self.local, perm, &mut scratch.vect);
     }
 }
 

@@ -246,3 +246,66 @@ pub fn probe_message(time: Real, pressure: Option<Real>, position: [Real; 3]) ->
     }))
     .expect("probe message serialises")
 }
+
+/// Schema of `/bodies/<name>/wrench` messages.
+pub fn wrench_schema() -> Value {
+    json!({
+        "title": "splashdown.BodyWrench",
+        "type": "object",
+        "properties": {
+            "timestamp": timestamp_schema(),
+            "time": {"type": "number", "description": "simulated time (s)"},
+            "force": vector3_schema(),
+            "torque": vector3_schema()
+        },
+        "description": "hydrodynamic force (N; N per metre of span in 2D, gravity excluded) and its torque about the centre of mass (N m)",
+        "required": ["timestamp", "time", "force", "torque"]
+    })
+}
+
+/// Schema of `/bodies/<name>/state` messages.
+pub fn state_schema() -> Value {
+    json!({
+        "title": "splashdown.BodyState",
+        "type": "object",
+        "properties": {
+            "timestamp": timestamp_schema(),
+            "time": {"type": "number", "description": "simulated time (s)"},
+            "position": vector3_schema(),
+            "orientation": {
+                "type": "object",
+                "properties": { "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"} },
+                "required": ["x", "y", "z", "w"]
+            },
+            "linear_velocity": vector3_schema(),
+            "angular_velocity": vector3_schema()
+        },
+        "description": "position of the body frame's origin (m), orientation quaternion, velocity of the centre of mass (m/s), angular velocity (rad/s)",
+        "required": ["timestamp", "time", "position", "orientation", "linear_velocity", "angular_velocity"]
+    })
+}
+
+fn xyz(v: &nalgebra::Vector3<Real>) -> Value {
+    json!({"x": v.x, "y": v.y, "z": v.z})
+}
+
+/// One wrench message.
+pub fn wrench_message(time: Real, b: &crate::body::coupling::BodyState) -> Vec<u8> {
+    serde_json::to_vec(&json!({
+        "timestamp": timestamp(time), "time": time, "force": xyz(&b.force), "torque": xyz(&b.torque),
+    }))
+    .expect("wrench serialises")
+}
+
+/// One state message.
+pub fn state_message(time: Real, b: &crate::body::coupling::BodyState) -> Vec<u8> {
+    let q = b.pose.rotation.quaternion();
+    serde_json::to_vec(&json!({
+        "timestamp": timestamp(time), "time": time,
+        "position": xyz(&b.pose.origin),
+        "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+        "linear_velocity": xyz(&b.pose.linvel),
+        "angular_velocity": xyz(&b.pose.angvel),
+    }))
+    .expect("state serialises")
+}

@@ -166,6 +166,27 @@ fn step_loop<const D: usize>(
             )
         })
         .collect::<Result<_, _>>()?;
+    let (wrench_schema, state_schema) = (record::wrench_schema(), record::state_schema());
+    let body_channels: Vec<(u16, u16)> = sim
+        .bodies
+        .iter()
+        .map(|b| {
+            Ok((
+                recorder.json_channel(
+                    &format!("/bodies/{}/wrench", b.name),
+                    "splashdown.BodyWrench",
+                    &wrench_schema,
+                )?,
+                recorder.json_channel(
+                    &format!("/bodies/{}/state", b.name),
+                    "splashdown.BodyState",
+                    &state_schema,
+                )?,
+            ))
+        })
+        .collect::<Result<_, Error>>()?;
+    let body_interval = case.output.body_interval.unwrap_or(0.0);
+    let mut next_body_sample = 0.0;
     let interval = case.output.probe_interval.unwrap_or(case.end_time / 500.0);
     let mut next_sample = 0.0;
     let mut pressures = Vec::with_capacity(sim.probes.len());
@@ -184,6 +205,13 @@ fn step_loop<const D: usize>(
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
             }
+        }
+        if !sim.bodies.is_empty() && sim.time >= next_body_sample - 1e-12 {
+            for (b, &(wc, sc)) in sim.bodies.iter().zip(&body_channels) {
+                recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
+                recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
+            }
+            next_body_sample = sim.time + body_interval;
         }
         recorder.maybe_flush()?;
         if last_progress.elapsed() >= Duration::from_millis(200) {

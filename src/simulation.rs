@@ -58,6 +58,8 @@ pub struct Simulation<const D: usize> {
     pub step_count: u64,
     /// The time step the next step will take (s).
     pub dt: Real,
+    /// The time step the last step took (s).
+    pub last_dt: Real,
     cells: CellList<D>,
     permute_scratch: PermuteScratch<D>,
     saved: SavedState<D>,
@@ -74,7 +76,12 @@ pub struct Simulation<const D: usize> {
     pair_data: PairData<D>,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
-    body_acc: Vec<Vect<D>>,
+    /// Acceleration of each body (for the extrapolated wall pressure).
+    pub(crate) body_acc: Vec<Vect<D>>,
+    /// The bodies, their rapier world, and the specs (prescribed motions).
+    pub bodies: Vec<crate::body::coupling::BodyState>,
+    pub(crate) world: Option<crate::body::rapier_edge::World>,
+    pub(crate) body_specs: Vec<crate::body::BodySpec>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -145,6 +152,7 @@ impl<const D: usize> Simulation<D> {
                 .max(rho0);
             particles.push(Kind::Wall, p, rho, mass);
         });
+        let (world, bodies) = crate::body::coupling::add_bodies::<D>(case, &eos, &mut particles)?;
         if case.sph.thermal_energy {
             particles.energy = vec![0.0; particles.len()];
         }
@@ -203,6 +211,7 @@ impl<const D: usize> Simulation<D> {
             time: 0.0,
             step_count: 0,
             dt: dt0,
+            last_dt: 0.0,
             cells,
             permute_scratch: PermuteScratch::default(),
             saved: SavedState::default(),
@@ -223,7 +232,10 @@ impl<const D: usize> Simulation<D> {
             pair_data: PairData::default(),
             wall_state: vec![(0.0, 0.0); n],
             filtered: vec![0.0; n],
-            body_acc: Vec::new(),
+            body_acc: vec![Vect::<D>::zeros(); bodies.len()],
+            bodies,
+            world,
+            body_specs: case.bodies.clone(),
         })
     }
 
@@ -260,6 +272,9 @@ impl<const D: usize> Simulation<D> {
         };
         match self.params.integrator {
             Integrator::Symplectic => {
+                // Bodies move to n+1 first (first order in the body coupling); both evaluations
+                // see them there.
+                self.advance_bodies(dt);
                 // 1. Neighbour search (valid until the end of the step).
                 let lookahead = dt * self.max_speed();
                 self.update_cells(false, lookahead);
@@ -291,11 +306,13 @@ impl<const D: usize> Simulation<D> {
                     &mut p.rho,
                     &mut p.energy,
                 );
+                self.sum_body_wrenches();
             }
             Integrator::Leapfrog => {
                 if !self.rates_current {
                     self.sort_by_cell(false);
                     self.evaluate_rates(&kernel);
+                    self.sum_body_wrenches();
                 }
                 // 1. Kick and drift, then the cell list for the new positions (rates move along).
                 let p = &mut self.particles;
@@ -309,6 +326,8 @@ impl<const D: usize> Simulation<D> {
                     &mut p.rho,
                     &mut p.energy,
                 );
+                // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
+                self.advance_bodies(dt);
                 self.update_cells(true, 0.0);
                 // 2. Predict.
                 let p = &mut self.particles;
@@ -322,8 +341,9 @@ impl<const D: usize> Simulation<D> {
                     &mut p.energy,
                     &mut self.saved,
                 );
-                // 3. Rates at n+1 and the closing kick.
+                // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
                 self.evaluate_rates(&kernel);
+                self.sum_body_wrenches();
                 let p = &mut self.particles;
                 integrator::leapfrog_kick(
                     dt,
@@ -339,6 +359,7 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.time += dt;
+        self.last_dt = dt;
         self.step_count += 1;
         // 4. Shepard filter.
         if let Some(n) = self.params.shepard_every {
@@ -567,6 +588,33 @@ impl<const D: usize> Simulation<D> {
                 ));
             }
         });
+    }
+
+    /// Moves the bodies by dt (rapier) and places their particles.
+    fn advance_bodies(&mut self, dt: Real) {
+        if let Some(world) = self.world.as_mut() {
+            crate::body::coupling::advance(
+                world,
+                &self.body_specs,
+                &mut self.bodies,
+                self.time,
+                dt,
+                &mut self.body_acc,
+            );
+            let p = &mut self.particles;
+            crate::body::coupling::place(&self.bodies, &p.kind, &p.local, &mut p.pos, &mut p.vel);
+        }
+    }
+
+    /// The fluid's force and torque on each body from the last evaluation.
+    fn sum_body_wrenches(&mut self) {
+        if !self.bodies.is_empty() {
+            let p = &self.particles;
+            let rates = &self.rates;
+            crate::body::coupling::sum_wrenches(&mut self.bodies, &p.kind, &p.pos, &p.mass, |i| {
+                rates[i].acc
+            });
+        }
     }
 
     /// Refreshes the cell list for the current positions (after changing particles from outside

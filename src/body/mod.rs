@@ -1,0 +1,306 @@
+//! Rigid bodies in the fluid: case specification, seeding with boundary particles, and the
+//! coupling with rapier (all rapier/parry/glam code lives in [`rapier_edge`]).
+//!
+//! A body's boundary particles keep body-frame coordinates; each step they are placed from the
+//! body's pose, with velocity v + ω × r. The fluid's force on them, summed per body, is handed
+//! to rapier, which moves the body.
+
+pub mod coupling;
+pub mod rapier_edge;
+pub mod seeding;
+
+use crate::error::CaseError;
+use crate::math::Real;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A rigid body of a case.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Topic names use it: `/bodies/<name>/wrench`, `/bodies/<name>/state`.
+    pub name: String,
+    pub shape: ShapeSpec,
+    /// Position of the body frame's origin (m), one component per dimension (for a wedge, the
+    /// keel).
+    pub position: Vec<Real>,
+    /// Rotation of the body frame (degrees): about z in 2D; in 3D [rx, ry, rz] applied as a
+    /// rotation vector.
+    #[serde(default)]
+    pub rotation_deg: Vec<Real>,
+    /// Mass (kg; kg per metre of span in 2D). Give `mass` or `density`.
+    #[serde(default)]
+    pub mass: Option<Real>,
+    /// Density (kg/m³), from which mass and inertia follow.
+    #[serde(default)]
+    pub density: Option<Real>,
+    pub motion: MotionSpec,
+    /// Degrees of freedom of a free body: `planar` (x, y, rotation about z; the 2D default),
+    /// `heave` (y only), `all` (the 3D default).
+    #[serde(default)]
+    pub dof: Option<Dof>,
+    /// Layers of boundary particles inside the surface.
+    #[serde(default = "default_layers")]
+    pub layers: usize,
+}
+
+fn default_layers() -> usize {
+    3
+}
+
+/// Body shapes. In 2D a shape is its section in the x–y plane (extruded 1 m along z for rapier).
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// Symmetric wedge, keel at the body origin pointing down (−y): faces rising at the deadrise
+    /// angle to knuckles at ±half_breadth, then vertical sides of `side_height`.
+    Wedge {
+        deadrise_deg: Real,
+        half_breadth: Real,
+        side_height: Real,
+        /// Length along z (3D only, m).
+        #[serde(default)]
+        span: Option<Real>,
+    },
+    /// Box centred on the body origin.
+    Box { half_extents: Vec<Real> },
+    /// Circle (2D) or sphere (3D) centred on the body origin.
+    Sphere { radius: Real },
+    /// Cylinder with its axis along z (2D: a circle section; 3D: length `span`).
+    Cylinder {
+        radius: Real,
+        #[serde(default)]
+        span: Option<Real>,
+    },
+}
+
+/// How a body moves.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// Does not move.
+    Fixed,
+    /// Kinematic: a constant velocity (m/s), or a velocity history `[[t, vx, vy(, vz)], ...]`
+    /// interpolated linearly in time (held constant beyond its ends).
+    Prescribed {
+        #[serde(default)]
+        velocity: Option<Vec<Real>>,
+        #[serde(default)]
+        history: Option<Vec<Vec<Real>>>,
+    },
+    /// Dynamic: gravity and the fluid's force; initial velocity (m/s) and angular velocity
+    /// (rad/s: a number about z in 2D, [wx, wy, wz] in 3D).
+    Free {
+        #[serde(default)]
+        velocity: Option<Vec<Real>>,
+        #[serde(default)]
+        angular_velocity: Option<Vec<Real>>,
+    },
+}
+
+/// Degrees of freedom of a free body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Dof {
+    All,
+    Planar,
+    Heave,
+}
+
+impl BodySpec {
+    /// Checks the values the types do not; `path` is this body's JSON path.
+    pub fn validate(&self, path: &str, dim: usize) -> Result<(), CaseError> {
+        let len = |p: &str, v: &[Real], n: usize| -> Result<(), CaseError> {
+            if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+                Err(CaseError::new(
+                    format!("{path}.{p}"),
+                    format!("expected {n} finite components for a {dim}D case, got {v:?}"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let pos = |p: &str, x: Real| -> Result<(), CaseError> {
+            if x > 0.0 && x.is_finite() {
+                Ok(())
+            } else {
+                Err(CaseError::new(
+                    format!("{path}.{p}"),
+                    format!("must be positive, got {x}"),
+                ))
+            }
+        };
+        if self.name.is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        {
+            return Err(CaseError::new(
+                format!("{path}.name"),
+                format!(
+                    "must be non-empty letters, digits, '_' or '-', got {:?}",
+                    self.name
+                ),
+            ));
+        }
+        len("position", &self.position, dim)?;
+        if !self.rotation_deg.is_empty() {
+            len(
+                "rotation_deg",
+                &self.rotation_deg,
+                if dim == 2 { 1 } else { 3 },
+            )?;
+        }
+        match (self.mass, self.density) {
+            (Some(m), None) => pos("mass", m)?,
+            (None, Some(r)) => pos("density", r)?,
+            (None, None) if matches!(self.motion, MotionSpec::Free { .. }) => {
+                return Err(CaseError::new(
+                    path,
+                    "a free body needs `mass` or `density`",
+                ));
+            }
+            (None, None) => {}
+            (Some(_), Some(_)) => {
+                return Err(CaseError::new(
+                    format!("{path}.mass"),
+                    "give `mass` or `density`, not both",
+                ))
+            }
+        }
+        if self.layers < 3 {
+            return Err(CaseError::new(
+                format!("{path}.layers"),
+                format!("at least 3 layers are needed, got {}", self.layers),
+            ));
+        }
+        match &self.shape {
+            ShapeSpec::Wedge {
+                deadrise_deg,
+                half_breadth,
+                side_height,
+                span,
+            } => {
+                if !(*deadrise_deg > 0.0 && *deadrise_deg < 90.0) {
+                    return Err(CaseError::new(
+                        format!("{path}.shape.deadrise_deg"),
+                        format!("must be in (0, 90), got {deadrise_deg}"),
+                    ));
+                }
+                pos("shape.half_breadth", *half_breadth)?;
+                if *side_height < 0.0 {
+                    return Err(CaseError::new(
+                        format!("{path}.shape.side_height"),
+                        "must not be negative",
+                    ));
+                }
+                if dim == 3 {
+                    pos("shape.span", span.unwrap_or(-1.0))?;
+                }
+            }
+            ShapeSpec::Box { half_extents } => {
+                len("shape.half_extents", half_extents, dim)?;
+                for &h in half_extents {
+                    pos("shape.half_extents", h)?;
+                }
+            }
+            ShapeSpec::Sphere { radius } => pos("shape.radius", *radius)?,
+            ShapeSpec::Cylinder { radius, span } => {
+                pos("shape.radius", *radius)?;
+                if dim == 3 {
+                    pos("shape.span", span.unwrap_or(-1.0))?;
+                }
+            }
+        }
+        match &self.motion {
+            MotionSpec::Fixed => {}
+            MotionSpec::Prescribed { velocity, history } => match (velocity, history) {
+                (Some(v), None) => len("motion.velocity", v, dim)?,
+                (None, Some(h)) => {
+                    if h.is_empty() {
+                        return Err(CaseError::new(format!("{path}.motion.history"), "is empty"));
+                    }
+                    for (i, row) in h.iter().enumerate() {
+                        len(&format!("motion.history[{i}]"), row, dim + 1)?;
+                        if i > 0 && row[0] <= h[i - 1][0] {
+                            return Err(CaseError::new(
+                                format!("{path}.motion.history[{i}]"),
+                                "times must increase",
+                            ));
+                        }
+                    }
+                }
+                _ => {
+                    return Err(CaseError::new(
+                        format!("{path}.motion"),
+                        "give `velocity` or `history`",
+                    ))
+                }
+            },
+            MotionSpec::Free {
+                velocity,
+                angular_velocity,
+            } => {
+                if let Some(v) = velocity {
+                    len("motion.velocity", v, dim)?;
+                }
+                if let Some(w) = angular_velocity {
+                    len("motion.angular_velocity", w, if dim == 2 { 1 } else { 3 })?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Degrees of freedom, with the default for the dimension.
+    pub fn dof(&self, dim: usize) -> Dof {
+        self.dof
+            .unwrap_or(if dim == 2 { Dof::Planar } else { Dof::All })
+    }
+
+    /// Velocity prescribed at time t (m/s), or None for a body that is not prescribed.
+    pub fn prescribed_velocity(&self, t: Real) -> Option<Vec<Real>> {
+        match &self.motion {
+            MotionSpec::Prescribed {
+                velocity: Some(v), ..
+            } => Some(v.clone()),
+            MotionSpec::Prescribed {
+                history: Some(h), ..
+            } => Some(interpolate_history(h, t)),
+            _ => None,
+        }
+    }
+}
+
+/// Linear interpolation in a `[t, v...]` table, constant beyond its ends.
+pub fn interpolate_history(h: &[Vec<Real>], t: Real) -> Vec<Real> {
+    if t <= h[0][0] {
+        return h[0][1..].to_vec();
+    }
+    for w in h.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if t <= b[0] {
+            let s = (t - a[0]) / (b[0] - a[0]);
+            return a[1..]
+                .iter()
+                .zip(&b[1..])
+                .map(|(x, y)| x + s * (y - x))
+                .collect();
+        }
+    }
+    h[h.len() - 1][1..].to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn history_interpolates_and_holds_at_the_ends() {
+        let h = vec![vec![0.0, 0.0, -6.0], vec![0.01, 0.0, -5.0]];
+        assert_eq!(interpolate_history(&h, -1.0), vec![0.0, -6.0]);
+        assert_eq!(interpolate_history(&h, 0.005), vec![0.0, -5.5]);
+        assert_eq!(interpolate_history(&h, 1.0), vec![0.0, -5.0]);
+    }
+}

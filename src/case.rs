@@ -140,6 +140,10 @@ pub struct SphSpec {
     /// Monaghan artificial viscosity α (seed eq. 6-21).
     #[serde(default = "default_alpha")]
     pub viscosity_alpha: Real,
+    /// Factor on α between fluid and boundary particles (walls and bodies); DualSPHysics'
+    /// ViscoBoundFactor.
+    #[serde(default = "default_boundary_viscosity")]
+    pub boundary_viscosity_factor: Real,
     #[serde(default)]
     pub density_diffusion: DensityDiffusion,
     /// XSPH ε (seed eq. 6-22); off when absent.
@@ -161,6 +165,9 @@ fn default_gamma() -> Real {
 fn default_alpha() -> Real {
     0.01
 }
+fn default_boundary_viscosity() -> Real {
+    1.0
+}
 
 impl Default for SphSpec {
     fn default() -> Self {
@@ -170,6 +177,7 @@ impl Default for SphSpec {
             sound_speed: SoundSpeed::default(),
             gamma: default_gamma(),
             viscosity_alpha: default_alpha(),
+            boundary_viscosity_factor: default_boundary_viscosity(),
             density_diffusion: DensityDiffusion::default(),
             xsph_epsilon: None,
             shepard_every: None,
@@ -429,6 +437,12 @@ impl Case {
             return Err(CaseError::new(
                 "sph.gamma",
                 format!("must be at least 1, got {}", sph.gamma),
+            ));
+        }
+        if sph.boundary_viscosity_factor < 0.0 {
+            return Err(CaseError::new(
+                "sph.boundary_viscosity_factor",
+                "must not be negative",
             ));
         }
         if sph.viscosity_alpha < 0.0 {

@@ -55,6 +55,8 @@ pub struct PairTerms<const D: usize> {
     pub eta2: Real,
     /// Artificial viscosity α.
     pub alpha: Real,
+    /// Factor on α for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
+    pub boundary_viscosity: Real,
     /// 2δhc₀ for density diffusion, 0 when it is off.
     pub two_delta_h_c0: Real,
     /// Use the Fourtakas dynamic density difference (needs `rho_h`).
@@ -275,6 +277,7 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
     );
     let rhohi = F4::splat(pd.rho_h[i]);
     let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let boundary_factor = F4::splat(t.boundary_viscosity);
     let tdhc = F4::splat(t.two_delta_h_c0);
     let zero = F4::splat(0.0);
     let mut acc = [zero; D];
@@ -295,8 +298,11 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
                 let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
                 let inv_r2e = F4::splat(1.0) / (r2 + eta2);
                 drho += continuity::continuity(mj, vdg);
+                // Fluid–boundary pairs use α·(boundary factor).
+                let fl = F4::load(&pd.fluid, j);
+                let alpha_ij = alpha * (fl + (F4::splat(1.0) - fl) * boundary_factor);
                 let pi_ij = viscosity::artificial_viscosity(
-                    alpha,
+                    alpha_ij,
                     h,
                     vdotr,
                     inv_r2e,
@@ -313,7 +319,6 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
                     du += energy::thermal_energy(mj, bracket, vdg);
                 }
                 vmax = vmax.max(F4::select(m, (h * vdotr * inv_r2e).abs(), zero));
-                let fl = F4::load(&pd.fluid, j);
                 if t.two_delta_h_c0 != 0.0 {
                     let psi = if t.fourtakas {
                         density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
@@ -360,6 +365,7 @@ fn boundary_rates<const D: usize, K: KernelShape>(
         F4::splat(pd.cs[i]),
     );
     let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let boundary_factor = F4::splat(t.boundary_viscosity);
     let zero = F4::splat(0.0);
     let mut acc = [zero; D];
     let mut drho = zero;
@@ -381,7 +387,7 @@ fn boundary_rates<const D: usize, K: KernelShape>(
                     let inv_r2e = F4::splat(1.0) / (r2 + eta2);
                     let c_sum = ci + F4::load(&pd.cs, j);
                     let pi_ij = viscosity::artificial_viscosity(
-                        alpha,
+                        alpha * boundary_factor,
                         h,
                         vdotr,
                         inv_r2e,

@@ -28,6 +28,7 @@ pub struct Params<const D: usize> {
     /// How c₀ was chosen.
     pub sound_speed: SoundSpeedChoice,
     pub viscosity_alpha: Real,
+    pub boundary_viscosity: Real,
     pub density_diffusion: DensityDiffusion,
     pub xsph_epsilon: Option<Real>,
     pub shepard_every: Option<u32>,
@@ -187,6 +188,7 @@ impl<const D: usize> Simulation<D> {
             eos,
             sound_speed,
             viscosity_alpha: case.sph.viscosity_alpha,
+            boundary_viscosity: case.sph.boundary_viscosity_factor,
             density_diffusion: case.sph.density_diffusion,
             xsph_epsilon: case.sph.xsph_epsilon,
             shepard_every: case.sph.shepard_every,
@@ -465,6 +467,7 @@ impl<const D: usize> Simulation<D> {
             h: self.params.h,
             eta2: 0.01 * self.params.h * self.params.h,
             alpha: self.params.viscosity_alpha,
+            boundary_viscosity: self.params.boundary_viscosity,
             two_delta_h_c0: self
                 .params
                 .density_diffusion

@@ -633,13 +633,23 @@ impl Case {
                 v_ref: free_fall,
             },
             SoundSpeed::Auto { reference_velocity } => {
-                let (v, why) = match reference_velocity {
+                let (mut v, mut why) = match reference_velocity {
                     Some(v) => (v, format!("reference velocity {v} m/s")),
                     None => (
                         free_fall,
                         format!("free-fall speed sqrt(2g·{depth:.4} m) = {free_fall:.3} m/s"),
                     ),
                 };
+                if reference_velocity.is_none() {
+                    let surface = self.still_water_level();
+                    for b in &self.bodies {
+                        let (speed, what) = b.reference_speed(self.dim(), g, surface);
+                        if speed > v {
+                            v = speed;
+                            why = format!("{what} of body {} = {speed:.3} m/s", b.name);
+                        }
+                    }
+                }
                 let v = v.max(1e-3);
                 SoundSpeedChoice {
                     c0: 10.0 * v,
@@ -648,6 +658,56 @@ impl Case {
                 }
             }
         }
+    }
+
+    /// Warnings for tank walls so close to a body that pressure waves from its impact reflect
+    /// back within the impact: a wall nearer than c₀T/2, T the impact's duration (for a wedge,
+    /// the time for Wagner's wetted half-width to reach the knuckles, b·tanβ/((π/2)V); for
+    /// other shapes, the time to immerse their half-width at the entry speed).
+    pub fn acoustic_clearance_warnings(&self) -> Vec<String> {
+        let c0 = self.sound_speed().c0;
+        let g = self.gravity_magnitude();
+        let surface = self.still_water_level();
+        let d = self.dim();
+        let mut out = Vec::new();
+        for b in &self.bodies {
+            let (v, _) = b.reference_speed(d, g, surface);
+            let entry = match b.shape {
+                crate::body::ShapeSpec::Wedge {
+                    deadrise_deg,
+                    half_breadth,
+                    ..
+                } => {
+                    let wagner = std::f64::consts::FRAC_PI_2 * v / deadrise_deg.to_radians().tan();
+                    (wagner > 0.0).then(|| half_breadth / wagner)
+                }
+                crate::body::ShapeSpec::Box { ref half_extents } => {
+                    (v > 0.0).then(|| half_extents[0] / v)
+                }
+                crate::body::ShapeSpec::Sphere { radius }
+                | crate::body::ShapeSpec::Cylinder { radius, .. } => (v > 0.0).then(|| radius / v),
+            };
+            let Some(t) = entry else { continue };
+            let need = 0.5 * c0 * t;
+            let mut nearest = Real::INFINITY;
+            for k in 0..d {
+                if k == UP {
+                    nearest = nearest.min(surface - self.tank.min[k]);
+                } else {
+                    nearest = nearest
+                        .min(b.position[k] - self.tank.min[k])
+                        .min(self.tank.max[k] - b.position[k]);
+                }
+            }
+            if nearest < need {
+                out.push(format!(
+                    "body {}: a tank wall is {nearest:.3} m away, closer than c0·T/2 = {need:.3} m (c0 = {c0:.1} m/s, impact T ≈ {:.2} ms): pressure waves reflect back into the impact; make the tank reach at least {need:.3} m from the body (water depth and each side)",
+                    b.name,
+                    1e3 * t
+                ));
+            }
+        }
+        out
     }
 
     /// The box outside which a particle counts as lost: the tank with its wall layers, plus

@@ -233,7 +233,8 @@ fn check_dim<const D: usize>(case: &Case) -> Result<()> {
             ss.v_ref / ss.c0
         ));
     }
-    if case.probes.is_empty() {
+    warnings.extend(case.acoustic_clearance_warnings());
+    if case.probes.is_empty() && case.bodies.is_empty() {
         warnings.push("no probes: the recording will hold no pressure history".to_string());
     }
     for w in &warnings {

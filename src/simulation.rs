@@ -705,6 +705,12 @@ impl<const D: usize> Simulation<D> {
             .sum()
     }
 
+    /// Pressure of every particle from the last evaluation (Pa), in the current order; for
+    /// boundary particles, the wall model's.
+    pub fn pressure(&self) -> &[Real] {
+        &self.press
+    }
+
     /// Total linear momentum of the fluid (kg·m/s, per metre in 2D).
     pub fn fluid_momentum(&self) -> Vect<D> {
         let p = &self.particles;

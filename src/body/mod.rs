@@ -259,6 +259,42 @@ impl BodySpec {
             .unwrap_or(if dim == 2 { Dof::Planar } else { Dof::All })
     }
 
+    /// The largest flow speed the body's entry will cause (m/s), and what it is: the entry
+    /// speed V (the largest prescribed speed; for a free body its initial speed plus the speed
+    /// gained falling to the surface), and for a wedge Wagner's contact-point speed
+    /// dc/dt = (π/2) V / tan β, the speed of the jet root, which is usually the larger.
+    pub fn reference_speed(&self, dim: usize, g: Real, surface: Real) -> (Real, &'static str) {
+        let norm = |v: &[Real]| v.iter().map(|x| x * x).sum::<Real>().sqrt();
+        let v = match &self.motion {
+            MotionSpec::Fixed => 0.0,
+            MotionSpec::Prescribed {
+                velocity: Some(v), ..
+            } => norm(v),
+            MotionSpec::Prescribed {
+                history: Some(h), ..
+            } => h.iter().map(|r| norm(&r[1..])).fold(0.0, Real::max),
+            MotionSpec::Prescribed { .. } => 0.0,
+            MotionSpec::Free { velocity, .. } => {
+                let v0 = velocity.as_ref().map_or(0.0, |v| norm(v));
+                // Ballistic: |v|² = |v₀|² + 2 g h at the surface.
+                let fall = (self.position[crate::math::UP] - surface).max(0.0);
+                (v0 * v0 + 2.0 * g * fall).sqrt()
+            }
+        };
+        let _ = dim;
+        match self.shape {
+            ShapeSpec::Wedge { deadrise_deg, .. } => {
+                let c = std::f64::consts::FRAC_PI_2 * v / deadrise_deg.to_radians().tan();
+                if c > v {
+                    (c, "Wagner contact-point speed (π/2)V/tanβ")
+                } else {
+                    (v, "entry speed")
+                }
+            }
+            _ => (v, "entry speed"),
+        }
+    }
+
     /// Velocity prescribed at time t (m/s), or None for a body that is not prescribed.
     pub fn prescribed_velocity(&self, t: Real) -> Option<Vec<Real>> {
         match &self.motion {

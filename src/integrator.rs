@@ -69,6 +69,46 @@ pub struct StepOptions {
     pub rho0: Real,
 }
 
+impl<const D: usize> SavedState<D> {
+    /// Keeps copies of velocity, density and (when present) energy; no allocation once warm.
+    fn save(&mut self, vel: &[Vect<D>], rho: &[Real], energy: &[Real]) {
+        self.vel.clear();
+        self.vel.extend_from_slice(vel);
+        self.rho.clear();
+        self.rho.extend_from_slice(rho);
+        self.energy.clear();
+        self.energy.extend_from_slice(energy);
+    }
+}
+
+/// Half kick of one particle: fluid v += ½dt a, ρ += ½dt Dρ; dynamic boundary particles
+/// ρ = max(ρ + ½dt Dρ, ρ₀).
+#[inline(always)]
+fn half_kick<const D: usize>(
+    half: Real,
+    opt: &StepOptions,
+    k: &Kind,
+    rt: &Rates<D>,
+    v: &mut Vect<D>,
+    d: &mut Real,
+) {
+    if k.is_fluid() {
+        *v += rt.acc * half;
+        *d += half * rt.drho;
+    } else if opt.boundary_density {
+        *d = (*d + half * rt.drho).max(opt.rho0);
+    }
+}
+
+/// u += ½dt du/dt for every particle (when thermal energy is on).
+fn half_kick_energy<const D: usize>(half: Real, rates: &[Rates<D>], energy: &mut [Real]) {
+    if !energy.is_empty() {
+        (energy, rates)
+            .into_par_iter()
+            .for_each(|(u, rt)| *u += half * rt.du);
+    }
+}
+
 /// Predictor half step (see the module doc). Saves state n into `saved`.
 #[allow(clippy::too_many_arguments)]
 pub fn predictor<const D: usize>(
@@ -85,29 +125,18 @@ pub fn predictor<const D: usize>(
     let half = 0.5 * dt;
     saved.pos.clear();
     saved.pos.extend_from_slice(pos);
-    saved.vel.clear();
-    saved.vel.extend_from_slice(vel);
-    saved.rho.clear();
-    saved.rho.extend_from_slice(rho);
+    saved.save(vel, rho, energy);
     (pos, vel, rho, kind, rates)
         .into_par_iter()
         .with_min_len(512)
         .for_each(|(r, v, d, k, rt)| {
+            // The drift uses v^n, so it comes before the kick.
             if k.is_fluid() {
-                *d += half * rt.drho;
                 *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
-                *v += rt.acc * half;
-            } else if opt.boundary_density {
-                *d = (*d + half * rt.drho).max(opt.rho0);
             }
+            half_kick(half, opt, k, rt, v, d);
         });
-    if !energy.is_empty() {
-        saved.energy.clear();
-        saved.energy.extend_from_slice(energy);
-        (energy, rates)
-            .into_par_iter()
-            .for_each(|(u, rt)| *u += half * rt.du);
-    }
+    half_kick_energy(half, rates, energy);
 }
 
 /// Corrector full step (see the module doc), from `saved` state n and the rates at n+½.
@@ -159,19 +188,12 @@ pub fn leapfrog_kick_drift<const D: usize>(
         .into_par_iter()
         .with_min_len(512)
         .for_each(|(r, v, d, k, rt)| {
+            half_kick(half, opt, k, rt, v, d);
             if k.is_fluid() {
-                *v += rt.acc * half;
-                *d += half * rt.drho;
                 *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
-            } else if opt.boundary_density {
-                *d = (*d + half * rt.drho).max(opt.rho0);
             }
         });
-    if !energy.is_empty() {
-        (energy, rates)
-            .into_par_iter()
-            .for_each(|(u, rt)| *u += half * rt.du);
-    }
+    half_kick_energy(half, rates, energy);
 }
 
 /// Leapfrog, before the evaluation: keeps (v^{n+½}, ρ^{n+½}) in `saved` and predicts v and ρ to
@@ -188,28 +210,12 @@ pub fn leapfrog_predict<const D: usize>(
     saved: &mut SavedState<D>,
 ) {
     let half = 0.5 * dt;
-    saved.vel.clear();
-    saved.vel.extend_from_slice(vel);
-    saved.rho.clear();
-    saved.rho.extend_from_slice(rho);
+    saved.save(vel, rho, energy);
     (vel, rho, kind, rates)
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(v, d, k, rt)| {
-            if k.is_fluid() {
-                *v += rt.acc * half;
-                *d += half * rt.drho;
-            } else if opt.boundary_density {
-                *d = (*d + half * rt.drho).max(opt.rho0);
-            }
-        });
-    if !energy.is_empty() {
-        saved.energy.clear();
-        saved.energy.extend_from_slice(energy);
-        (energy, rates)
-            .into_par_iter()
-            .for_each(|(u, rt)| *u += half * rt.du);
-    }
+        .for_each(|(v, d, k, rt)| half_kick(half, opt, k, rt, v, d));
+    half_kick_energy(half, rates, energy);
 }
 
 /// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.

@@ -670,8 +670,14 @@ impl Case {
         let surface = self.still_water_level();
         let d = self.dim();
         let mut out = Vec::new();
+        let free_fall = (2.0 * g * self.still_water_depth()).sqrt();
         for b in &self.bodies {
             let (v, _) = b.reference_speed(d, g, surface);
+            // Only impacts: a body slower than the fluid's own free-fall speed (a floating or
+            // slowly lowered body) makes no acoustic pulse worth the warning.
+            if v <= free_fall {
+                continue;
+            }
             let entry = match b.shape {
                 crate::body::ShapeSpec::Wedge {
                     deadrise_deg,

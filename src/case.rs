@@ -227,8 +227,11 @@ impl Default for TimeStepSpec {
 pub struct ProbeSpec {
     /// Topic name: `/probes/<name>`.
     pub name: String,
-    /// Position (m), one component per dimension.
+    /// Position (m), one component per dimension; in the body's frame when `body` is given.
     pub position: Vec<Real>,
+    /// Name of a body the probe is attached to (it moves with the body).
+    #[serde(default)]
+    pub body: Option<String>,
 }
 
 /// What is recorded and how often.
@@ -507,6 +510,15 @@ impl Case {
                 ));
             }
             check_len(&format!("{p}.position"), &pr.position, d)?;
+            if let Some(b) = &pr.body {
+                if !self.bodies.iter().any(|body| &body.name == b) {
+                    return Err(CaseError::new(
+                        format!("{p}.body"),
+                        format!("no body named {b:?}"),
+                    ));
+                }
+                continue;
+            }
             for k in 0..d {
                 if pr.position[k] < self.tank.min[k] || pr.position[k] > self.tank.max[k] {
                     return Err(CaseError::new(

@@ -6,11 +6,14 @@ use crate::math::{Real, Vect};
 use crate::neighbours::CellList;
 use crate::particles::Kind;
 
-/// A fixed probe.
+/// A pressure probe, fixed or attached to a body.
 #[derive(Debug, Clone)]
 pub struct Probe<const D: usize> {
     pub name: String,
+    /// Current position (m).
     pub position: Vect<D>,
+    /// The body it rides with and its position in the body frame.
+    pub attached: Option<(usize, Vect<D>)>,
 }
 
 /// Shepard-normalised kernel interpolation over fluid neighbours [Shepard 1968; seed eq. 6-17]:

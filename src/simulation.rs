@@ -170,9 +170,22 @@ impl<const D: usize> Simulation<D> {
         let probes = case
             .probes
             .iter()
-            .map(|p| Probe {
-                name: p.name.clone(),
-                position: Vect::<D>::from_fn(|k, _| p.position[k]),
+            .map(|p| {
+                let local = Vect::<D>::from_fn(|k, _| p.position[k]);
+                let attached = p.body.as_ref().map(|b| {
+                    (
+                        case.bodies
+                            .iter()
+                            .position(|x| &x.name == b)
+                            .expect("validated"),
+                        local,
+                    )
+                });
+                Probe {
+                    name: p.name.clone(),
+                    position: local,
+                    attached,
+                }
             })
             .collect();
         let cfl = case.time_step.cfl;
@@ -580,7 +593,17 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Pressure at every probe (Pa), `None` where the probe is dry.
-    pub fn probe_pressures(&self, out: &mut Vec<Option<Real>>) {
+    pub fn probe_pressures(&mut self, out: &mut Vec<Option<Real>>) {
+        // Probes attached to a body move with it: r = x + R·r_local.
+        for probe in &mut self.probes {
+            if let Some((k, local)) = probe.attached {
+                let pose = &self.bodies[k].pose;
+                let r = pose.origin
+                    + pose.rotation
+                        * nalgebra::Vector3::from_fn(|i, _| if i < D { local[i] } else { 0.0 });
+                probe.position = Vect::<D>::from_fn(|i, _| r[i]);
+            }
+        }
         out.clear();
         let p = &self.particles;
         with_kernel!(self.params.kernel, K => {

@@ -6,14 +6,51 @@ use splashdown::{Case, Simulation};
 
 /// A tank with a little water in one corner, far from the body.
 fn case_with_body(body: &str) -> Case {
+    case_with_body_and_probes(body, "[]")
+}
+
+fn case_with_body_and_probes(body: &str, probes: &str) -> Case {
     Case::from_json(&format!(
         r#"{{ "name": "bodies", "dimension": 2, "particle_spacing": 0.02, "end_time": 1.0,
              "fluid": {{ "blocks": [ {{ "min": [0.0, 0.0], "max": [0.2, 0.2] }} ] }},
              "tank": {{ "min": [0.0, 0.0], "max": [2.0, 2.0] }},
              "sph": {{ "sound_speed": {{ "rule": "explicit", "value": 20.0 }} }},
-             "bodies": [ {body} ] }}"#
+             "bodies": [ {body} ], "probes": {probes} }}"#
     ))
     .unwrap()
+}
+
+#[test]
+fn probe_attached_to_a_body_moves_with_it() {
+    let case = case_with_body_and_probes(
+        r#"{ "name": "box", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
+             "rotation_deg": [90.0], "motion": {"type": "prescribed", "velocity": [0.5, -2.0]} }"#,
+        r#"[ { "name": "under", "position": [0.0, -0.06], "body": "box" } ]"#,
+    );
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let mut p = Vec::new();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    sim.probe_pressures(&mut p);
+    let t = sim.time;
+    // Body frame turned by 90°: the local point (0, −0.06) lies at (+0.06, 0) from the origin.
+    let pos = sim.probes[0].position;
+    assert!(
+        (pos[0] - (1.0 + 0.5 * t + 0.06)).abs() < 1e-12 && (pos[1] - (1.5 - 2.0 * t)).abs() < 1e-12,
+        "{pos:?}"
+    );
+    assert_eq!(p[0], None, "the probe is in the air");
+    let bad = Case::from_json(
+        &serde_json::to_string(&{
+            let mut v = serde_json::to_value(&case).unwrap();
+            v["probes"][0]["body"] = "boat".into();
+            v
+        })
+        .unwrap(),
+    )
+    .unwrap_err();
+    assert_eq!(bad.path, "probes[0].body");
 }
 
 #[test]

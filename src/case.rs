@@ -489,20 +489,7 @@ impl Case {
         let mut names = std::collections::HashSet::new();
         for (i, pr) in self.probes.iter().enumerate() {
             let p = format!("probes[{i}]");
-            if pr.name.is_empty()
-                || !pr
-                    .name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-            {
-                return Err(CaseError::new(
-                    format!("{p}.name"),
-                    format!(
-                        "must be non-empty letters, digits, '_' or '-', got {:?}",
-                        pr.name
-                    ),
-                ));
-            }
+            check_topic_name(&format!("{p}.name"), &pr.name)?;
             if !names.insert(pr.name.clone()) {
                 return Err(CaseError::new(
                     format!("{p}.name"),
@@ -756,6 +743,21 @@ fn positive(path: &str, v: Real) -> Result<(), CaseError> {
             format!("must be positive and finite, got {v}"),
         ))
     }
+}
+
+/// A name that becomes part of an MCAP topic: non-empty ASCII letters, digits, `_` and `-`.
+pub(crate) fn check_topic_name(path: &str, name: &str) -> Result<(), CaseError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(CaseError::new(
+            path,
+            format!("must be non-empty letters, digits, '_' or '-', got {name:?}"),
+        ));
+    }
+    Ok(())
 }
 
 fn check_len(path: &str, v: &[Real], d: usize) -> Result<(), CaseError> {

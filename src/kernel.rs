@@ -357,8 +357,9 @@ mod tests {
                 let h = 0.1;
                 let g = crate::with_kernel!(kind, K => lattice_grad_sum::<K>(h, dim));
                 // |∇W| is of order 1/h^(D+1); ask the sum to vanish to 1e-6 of that scale
-                // (the shifted midpoint rule is far more accurate than this for C² kernels;
-                // the quadratic kernel's cusp at the origin limits it to about 1e-8 here).
+                // (the shifted midpoint rule is far more accurate than this for C² kernels; the
+                // quadratic kernel's cusp at the origin is what needs the finer 2D lattice: on a
+                // 320² lattice it left 1.25e-6 of the scale).
                 let scale = 1.0 / h.powi(dim as i32 + 1);
                 for c in g {
                     assert!(c.abs() < 1e-6 * scale, "{kind:?} {dim}D: ∫∇W = {g:?}");

@@ -130,20 +130,7 @@ impl BodySpec {
                 ))
             }
         };
-        if self.name.is_empty()
-            || !self
-                .name
-                .chars()
-                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
-        {
-            return Err(CaseError::new(
-                format!("{path}.name"),
-                format!(
-                    "must be non-empty letters, digits, '_' or '-', got {:?}",
-                    self.name
-                ),
-            ));
-        }
+        crate::case::check_topic_name(&format!("{path}.name"), &self.name)?;
         len("position", &self.position, dim)?;
         if !self.rotation_deg.is_empty() {
             len(

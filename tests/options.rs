@@ -2,7 +2,7 @@
 //! still: the hydrostatic tank of `cases/hydrostatic_tank_2d.json` run for 0.3 s with each.
 //!
 //! Tolerance: the hydrostatic acceptance of 2 % of ρ₀g(1 − y) at every probe
-//! (reference `tests/data/hydrostatic_column.csv`) and the largest speed below 1 % of
+//! (reference `cases/reference/hydrostatic_column.csv`) and the largest speed below 1 % of
 //! sqrt(g·1 m). At 0.3 s the column still rings at its acoustic period 4H/c₀ ≈ 0.064 s (about
 //! ±1 % at the bottom), so the probe pressure is averaged over t ∈ [0.15, 0.3] s, more than two
 //! periods, instead of read at one instant as the 2 s test does.

@@ -1,7 +1,7 @@
 //! Dam break 2D against Martin & Moyce (1952): surge-front position on the floor.
 //!
 //! Set-up: the benchmark geometry of `cases/dam_break_2d.json` (column a = 1 m wide, 2a high,
-//! tank 4 m × 3 m) at dp = a/50. Reference: `tests/data/martin_moyce_1952_surge_front_pysph.csv`
+//! tank 4 m × 3 m) at dp = a/50. Reference: `cases/reference/martin_moyce_1952_surge_front_pysph.csv`
 //! (Phil. Trans. R. Soc. A 244:312, Fig. 3, both columns with n² = 2, digitised by the PySPH
 //! developers), Z = z/a against T = t·sqrt(2g/a), interpolated linearly in the a = 2.25 in
 //! series (the larger model, least affected by surface tension) and, for the report, the
@@ -13,7 +13,7 @@ use splashdown::integrator::Integrator;
 use splashdown::{Case, Simulation};
 
 fn reference(series: &str) -> Vec<(f64, f64)> {
-    include_str!("data/martin_moyce_1952_surge_front_pysph.csv")
+    include_str!("../cases/reference/martin_moyce_1952_surge_front_pysph.csv")
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("case"))
         .filter_map(|l| {

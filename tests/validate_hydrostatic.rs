@@ -1,7 +1,7 @@
 //! Still water stays still: the hydrostatic tank of `cases/hydrostatic_tank_2d.json`
 //! (1.0 m deep, dp = 1/40 m) after 2 s of simulated time, with each wall model.
 //!
-//! Reference: p = ρ₀ g (H − y), `tests/data/hydrostatic_column.csv` (exact).
+//! Reference: p = ρ₀ g (H − y), `cases/reference/hydrostatic_column.csv` (exact).
 //! Tolerances from the acceptance criteria: every probe within 2 % of ρ₀g(1 − y), and
 //! the largest particle speed below 1 % of sqrt(g·1 m).
 

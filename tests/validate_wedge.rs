@@ -2,7 +2,7 @@
 //! dp = 5 mm): in the self-similar phase, before the jet reaches the knuckles, the vertical
 //! force grows linearly, F = C ρ V³ (t − t₀).
 //!
-//! References (tests/data): the similarity solution of Dobrovol'skaya (1969) as tabulated by
+//! References (cases/reference): the similarity solution of Dobrovol'skaya (1969) as tabulated by
 //! Zhao & Faltinsen (1993), C(30°) = 14.139 (`zhao_faltinsen_1993_similarity_table.csv`,
 //! quoted with ±10 % provenance uncertainty), and Wagner's bound 23.25
 //! (`wedge_constant_speed_theory.csv`). Tolerances as the issue sets them: C within 10 % of the
@@ -25,12 +25,12 @@ fn table_value(csv: &str, column: &str, beta: f64) -> f64 {
 #[test]
 fn wedge30_constant_speed_force_coefficient() {
     let similarity = table_value(
-        include_str!("data/zhao_faltinsen_1993_similarity_table.csv"),
+        include_str!("../cases/reference/zhao_faltinsen_1993_similarity_table.csv"),
         "F_over_rhoV3t",
         30.0,
     );
     let wagner = table_value(
-        include_str!("data/wedge_constant_speed_theory.csv"),
+        include_str!("../cases/reference/wedge_constant_speed_theory.csv"),
         "Wagner_F_over_rhoV3t",
         30.0,
     );

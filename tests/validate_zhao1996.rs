@@ -1,5 +1,5 @@
 //! The drop test of Zhao, Faltinsen & Aarsnes (1996): a 30° wedge (half-breadth 0.25 m, 241 kg
-//! per metre) meeting the water at 6.15 m/s. Reference: `tests/data/
+//! per metre) meeting the water at 6.15 m/s. Reference: `cases/reference/
 //! zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv` (Fig. 15 of the paper, digitised by
 //! eye, ±250 N and ±0.05 m/s): the force on the 0.2 m measuring section, measured and from the
 //! authors' fully nonlinear 2D computation (peak 6.65 kN at about 15.5 ms), and the measured
@@ -11,7 +11,7 @@ use splashdown::{Case, Simulation};
 const SECTION: f64 = 0.2;
 
 fn reference(kind: &str) -> Vec<(f64, f64)> {
-    include_str!("data/zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv")
+    include_str!("../cases/reference/zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv")
         .lines()
         .filter(|l| l.starts_with(kind))
         .map(|l| {

@@ -94,8 +94,16 @@ pub struct TankSpec {
 fn default_layers() -> usize {
     3
 }
-fn default_true() -> bool {
-    true
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            probe_interval: None,
+            body_interval: None,
+            snapshots: true,
+            snapshot_interval: None,
+            snapshot_decimation: None,
+        }
+    }
 }
 
 /// How c₀ is chosen.
@@ -235,7 +243,7 @@ pub struct ProbeSpec {
 }
 
 /// What is recorded and how often.
-#[derive(Debug, Clone, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
     /// Probe sampling interval (s); default end_time/500.
@@ -245,6 +253,20 @@ pub struct OutputSpec {
     /// slamming peak.
     #[serde(default)]
     pub body_interval: Option<Real>,
+    /// Whether to record particle snapshots and body frames for a viewer (`/scene/...`,
+    /// `/bodies/<name>/frame|shape`); default true.
+    #[serde(default = "default_true")]
+    pub snapshots: bool,
+    /// Particle snapshot interval (s); default end_time/200 (about 200 frames a run).
+    #[serde(default)]
+    pub snapshot_interval: Option<Real>,
+    /// Keep every n-th particle (by creation index) in snapshots; default 1 (all).
+    #[serde(default)]
+    pub snapshot_decimation: Option<u32>,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// Checks that stop a run that has gone wrong.
@@ -517,6 +539,15 @@ impl Case {
         }
         if let Some(dt) = self.output.probe_interval {
             positive("output.probe_interval", dt)?;
+        }
+        if let Some(dt) = self.output.snapshot_interval {
+            positive("output.snapshot_interval", dt)?;
+        }
+        if self.output.snapshot_decimation == Some(0) {
+            return Err(CaseError::new(
+                "output.snapshot_decimation",
+                "must be at least 1 (1 keeps every particle)".to_string(),
+            ));
         }
         if let Some(dt) = self.output.body_interval {
             positive("output.body_interval", dt)?;

@@ -19,14 +19,27 @@ pub const FLUSH_EVERY: Duration = Duration::from_secs(2);
 
 /// Where records go. [`McapRecorder`] writes a file; [`NullRecorder`] drops everything (tests).
 pub trait Recorder: Send {
+    /// Registers a topic with its schema (`schema_encoding` "jsonschema" or "protobuf", the
+    /// schema's bytes) and message encoding ("json" or "protobuf"); returns its channel id.
+    fn channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+        schema_encoding: &str,
+        schema_data: &[u8],
+        message_encoding: &str,
+    ) -> Result<u16, Error>;
     /// Registers a JSON topic with a JSON Schema; returns its channel id.
     fn json_channel(
         &mut self,
         topic: &str,
         schema_name: &str,
         schema: &Value,
-    ) -> Result<u16, Error>;
-    /// Writes one JSON message at simulated time `time` (s).
+    ) -> Result<u16, Error> {
+        let data = serde_json::to_vec(schema).expect("schema serialises");
+        self.channel(topic, schema_name, "jsonschema", &data, "json")
+    }
+    /// Writes one message (JSON or protobuf bytes) at simulated time `time` (s).
     fn message(&mut self, channel: u16, time: Real, data: &[u8]) -> Result<(), Error>;
     /// Stores a named string map (run summary, parameters).
     fn metadata(&mut self, name: &str, entries: BTreeMap<String, String>) -> Result<(), Error>;
@@ -38,6 +51,22 @@ pub trait Recorder: Send {
     fn finish(&mut self) -> Result<(), Error>;
 }
 
+/// Registers a topic carrying the Foxglove schema type `T` in its protobuf encoding (the form
+/// both Foxglove and Rerun recognise).
+pub fn foxglove_channel<T: foxglove::Encode>(
+    recorder: &mut dyn Recorder,
+    topic: &str,
+) -> Result<u16, Error> {
+    let schema = T::get_schema().expect("foxglove types carry their schema");
+    recorder.channel(
+        topic,
+        &schema.name,
+        &schema.encoding,
+        &schema.data,
+        &T::get_message_encoding(),
+    )
+}
+
 /// Records nothing.
 #[derive(Debug, Default)]
 pub struct NullRecorder {
@@ -45,7 +74,7 @@ pub struct NullRecorder {
 }
 
 impl Recorder for NullRecorder {
-    fn json_channel(&mut self, _: &str, _: &str, _: &Value) -> Result<u16, Error> {
+    fn channel(&mut self, _: &str, _: &str, _: &str, _: &[u8], _: &str) -> Result<u16, Error> {
         self.channels += 1;
         Ok(self.channels)
     }
@@ -123,19 +152,20 @@ pub fn timestamp(t: Real) -> Value {
 }
 
 impl Recorder for McapRecorder {
-    fn json_channel(
+    fn channel(
         &mut self,
         topic: &str,
         schema_name: &str,
-        schema: &Value,
+        schema_encoding: &str,
+        schema_data: &[u8],
+        message_encoding: &str,
     ) -> Result<u16, Error> {
         let path = self.path.clone();
         let w = self.writer()?;
-        let data = serde_json::to_vec(schema).expect("schema serialises");
         let sid = w
-            .add_schema(schema_name, "jsonschema", &data)
+            .add_schema(schema_name, schema_encoding, schema_data)
             .map_err(|e| record_err(&path, e))?;
-        w.add_channel(sid, topic, "json", &BTreeMap::new())
+        w.add_channel(sid, topic, message_encoding, &BTreeMap::new())
             .map_err(|e| record_err(&path, e))
     }
 

@@ -5,6 +5,7 @@ use crate::case::Case;
 use crate::error::Error;
 use crate::math::{to3, Real};
 use crate::record::{self, Recorder};
+use crate::scene::SceneRecorder;
 use crate::simulation::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -185,6 +186,19 @@ fn step_loop<const D: usize>(
             ))
         })
         .collect::<Result<_, Error>>()?;
+    let mut scene = match case.output.snapshots {
+        true => Some(SceneRecorder::new::<D>(
+            recorder,
+            &case.bodies,
+            case.output.snapshot_decimation.unwrap_or(1),
+        )?),
+        false => None,
+    };
+    let snapshot_interval = case
+        .output
+        .snapshot_interval
+        .unwrap_or(case.end_time / 200.0);
+    let mut next_snapshot = 0.0;
     let body_interval = case.output.body_interval.unwrap_or(0.0);
     let mut next_body_sample = 0.0;
     let interval = case.output.probe_interval.unwrap_or(case.end_time / 500.0);
@@ -192,7 +206,18 @@ fn step_loop<const D: usize>(
     let mut pressures = Vec::with_capacity(sim.probes.len());
     let mut last_progress = Instant::now();
     sim.refresh_cells();
+    if let Some(scene) = scene.as_mut() {
+        scene.write_static(recorder, sim)?;
+    }
     loop {
+        if let Some(scene) = scene.as_mut() {
+            if sim.time >= next_snapshot - 1e-12 * snapshot_interval.max(1.0) {
+                scene.snapshot(recorder, sim)?;
+                while next_snapshot <= sim.time + 1e-12 {
+                    next_snapshot += snapshot_interval;
+                }
+            }
+        }
         if sim.time >= next_sample - 1e-12 * interval.max(1.0) {
             sim.probe_pressures(&mut pressures);
             for ((probe, &ch), p) in sim.probes.iter().zip(&channels).zip(&pressures) {
@@ -210,6 +235,9 @@ fn step_loop<const D: usize>(
             for (b, &(wc, sc)) in sim.bodies.iter().zip(&body_channels) {
                 recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
                 recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
+            }
+            if let Some(scene) = scene.as_mut() {
+                scene.frames(recorder, sim)?;
             }
             next_body_sample = sim.time + body_interval;
         }

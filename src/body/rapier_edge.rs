@@ -260,3 +260,25 @@ impl World {
         }
     }
 }
+
+impl BodyShape {
+    /// The surface as triangles in the body frame (vertices, index triples), for drawing the
+    /// body in a viewer: round shapes are faceted (`subdivisions` around their axis).
+    pub fn surface_mesh(&self, subdivisions: u32) -> (Vec<Vector3<Real>>, Vec<[u32; 3]>) {
+        use rapier3d_f64::parry::shape::TypedShape;
+        let (vertices, indices) = match self.shape.as_typed_shape() {
+            TypedShape::Cuboid(s) => s.to_trimesh(),
+            TypedShape::Ball(s) => s.to_trimesh(subdivisions, subdivisions / 2),
+            TypedShape::Cylinder(s) => s.to_trimesh(subdivisions),
+            TypedShape::Cone(s) => s.to_trimesh(subdivisions),
+            TypedShape::ConvexPolyhedron(s) => s.to_trimesh(),
+            TypedShape::TriMesh(s) => (s.vertices().to_vec(), s.indices().to_vec()),
+            _ => (Vec::new(), Vec::new()),
+        };
+        let vertices = vertices
+            .into_iter()
+            .map(|v| from_glam(self.local.transform_point(v)))
+            .collect();
+        (vertices, indices)
+    }
+}

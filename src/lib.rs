@@ -4,8 +4,11 @@
 //! file ([`case::Case`]) describes the scene; [`run::run_case`] steps it and records the
 //! histories to MCAP ([`record`]).
 
+pub mod analysis;
 pub mod case;
+pub mod compare;
 pub mod eos;
+pub mod export;
 pub mod error;
 pub mod integrator;
 pub mod interactions;
@@ -15,9 +18,13 @@ pub mod math;
 pub mod neighbours;
 pub mod particles;
 pub mod physics;
+pub mod plot;
 pub mod probes;
 pub mod record;
+pub mod reference;
+pub mod replay;
 pub mod run;
+pub mod scene;
 pub mod simulation;
 pub mod walls;
 

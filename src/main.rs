@@ -1,4 +1,4 @@
-//! The `splashdown` command line: run, check and schema.
+//! The `splashdown` command line: run, check, schema, export, compare and plot.
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
@@ -6,7 +6,11 @@ use splashdown::case::{self, Case};
 use splashdown::record::McapRecorder;
 use splashdown::run::{self, Progress, RunOptions};
 use splashdown::Simulation;
+use splashdown::compare::{self, Comparison};
+use splashdown::replay::Recording;
 use std::io::IsTerminal;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -44,6 +48,37 @@ enum Command {
     },
     /// Print the JSON Schema of the case format.
     Schema,
+    /// Write every history topic of a recording as CSV (also from a run that was killed).
+    Export {
+        recording: PathBuf,
+        /// Directory for the CSV files (one per topic).
+        #[arg(long)]
+        csv: PathBuf,
+    },
+    /// Error metrics of a run against a shipped reference curve.
+    Compare {
+        recording: PathBuf,
+        /// Reference name (`--reference list` lists them).
+        #[arg(long)]
+        reference: String,
+        /// Body to compare (default: the first).
+        #[arg(long)]
+        body: Option<String>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Draw a run's force (and velocity) beside a shipped reference curve, as PNG.
+    Plot {
+        recording: PathBuf,
+        #[arg(long)]
+        reference: String,
+        #[arg(long)]
+        body: Option<String>,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -62,16 +97,56 @@ fn real_main() -> Result<()> {
             threads,
             max_steps,
             end_time,
-        } => run(
-            &case,
+        } => {
+            // Ctrl-C (or SIGTERM) asks the run to stop after the current step; it then writes
+            // the summary and closes the recording. A second Ctrl-C exits at once.
+            let stop = Arc::new(AtomicBool::new(false));
+            let flag = stop.clone();
+            ctrlc::set_handler(move || {
+                if flag.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+                eprintln!("interrupt: finishing the step and closing the recording");
+            })
+            .context("installing the Ctrl-C handler")?;
+            run(
+                &case,
+                out,
+                RunOptions {
+                    max_steps,
+                    end_time,
+                    stop: Some(stop),
+                    threads,
+                },
+            )
+        }
+        Command::Export { recording, csv } => export(&recording, &csv),
+        Command::Compare {
+            recording,
+            reference,
+            body,
+            json,
+        } => {
+            let c = comparison(&recording, &reference, body.as_deref())?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&c)?);
+            } else {
+                print!("{c}");
+            }
+            Ok(())
+        }
+        Command::Plot {
+            recording,
+            reference,
+            body,
             out,
-            RunOptions {
-                max_steps,
-                end_time,
-                stop: None,
-                threads,
-            },
-        ),
+        } => {
+            let c = comparison(&recording, &reference, body.as_deref())?;
+            splashdown::plot::plot(&c, &out)?;
+            print!("{c}");
+            eprintln!("figure written to {}", out.display());
+            Ok(())
+        }
         Command::Check { case, threads } => {
             set_threads(threads)?;
             check(&case)
@@ -81,6 +156,41 @@ fn real_main() -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn read_recording(path: &Path) -> Result<Recording> {
+    let rec = Recording::read(path)?;
+    if let Some(d) = &rec.damage {
+        eprintln!(
+            "warning: {} is incomplete ({d}); using every complete chunk",
+            path.display()
+        );
+    }
+    Ok(rec)
+}
+
+fn export(path: &Path, dir: &Path) -> Result<()> {
+    let rec = read_recording(path)?;
+    let written = splashdown::export::export_csv(&rec, dir)?;
+    if written.is_empty() {
+        anyhow::bail!("{} holds no history topics", path.display());
+    }
+    for (file, rows) in written {
+        println!("{} ({rows} rows)", file.display());
+    }
+    Ok(())
+}
+
+fn comparison(path: &Path, reference: &str, body: Option<&str>) -> Result<Comparison> {
+    if reference == "list" {
+        for (name, what) in compare::REFERENCES {
+            println!("{name:<24} {what}");
+        }
+        std::process::exit(0);
+    }
+    let rec = read_recording(path)?;
+    compare::compare(&rec, reference, body)
+        .with_context(|| format!("comparing {} with {reference}", path.display()))
 }
 
 fn set_threads(threads: Option<usize>) -> Result<()> {
@@ -165,6 +275,10 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
             / 1e6,
         summary.exit_reason
     );
+    if summary.exit_reason == "interrupted" {
+        // The recording is complete and closed; the exit code still says the run was cut short.
+        std::process::exit(130);
+    }
     Ok(())
 }
 

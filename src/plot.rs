@@ -68,7 +68,9 @@ fn panel(
     let (lo, hi) = curves
         .iter()
         .flat_map(|c| c.points.iter().filter(in_range).map(|p| p.1))
-        .fold((0.0f64, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    // Start the axis at zero when the values come near it (forces), not for speeds far above.
+    let lo = if lo > 0.0 && lo < 0.3 * hi { 0.0 } else { lo };
     let pad = 0.05 * (hi - lo).max(1e-12);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 22))

@@ -110,8 +110,23 @@ fn run_dim<const D: usize>(
     opts: &RunOptions,
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<RunSummary, Error> {
-    let start = Instant::now();
     let mut sim = Simulation::<D>::from_case(case)?;
+    run_simulation(&mut sim, case, case_json, recorder, opts, progress, &mut |_| {})
+}
+
+/// Runs an already built simulation of `case` to its end, recording as [`run_case`] does, and
+/// calls `after_step` after every step (for analyses that need more than the recording, such
+/// as the largest pressure on a body at every step).
+pub fn run_simulation<const D: usize>(
+    sim: &mut Simulation<D>,
+    case: &Case,
+    case_json: &str,
+    recorder: &mut dyn Recorder,
+    opts: &RunOptions,
+    progress: &mut (dyn FnMut(&Progress) + Send),
+    after_step: &mut dyn FnMut(&Simulation<D>),
+) -> Result<RunSummary, Error> {
+    let start = Instant::now();
     let end_time = opts.end_time.unwrap_or(case.end_time);
     let fluid = sim.particles.fluid_count();
     let mut summary = RunSummary {
@@ -130,7 +145,7 @@ fn run_dim<const D: usize>(
         exit_reason: String::new(),
     };
     recorder.attach("case.json", "application/json", case_json.as_bytes())?;
-    let result = step_loop(&mut sim, case, end_time, recorder, opts, progress, start);
+    let result = step_loop(sim, case, end_time, recorder, opts, progress, after_step, start);
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
     summary.wall_time_s = start.elapsed().as_secs_f64();
@@ -153,6 +168,7 @@ fn step_loop<const D: usize>(
     recorder: &mut dyn Recorder,
     opts: &RunOptions,
     progress: &mut (dyn FnMut(&Progress) + Send),
+    after_step: &mut dyn FnMut(&Simulation<D>),
     start: Instant,
 ) -> Result<&'static str, Error> {
     let schema = record::probe_schema();
@@ -270,5 +286,6 @@ fn step_loop<const D: usize>(
             sim.dt = (end_time - sim.time).max(1e-15);
         }
         sim.step()?;
+        after_step(sim);
     }
 }

@@ -48,6 +48,11 @@ pub struct Case {
     /// Rigid bodies.
     #[serde(default)]
     pub bodies: Vec<crate::body::BodySpec>,
+    /// Directory that relative file names in the case (mesh files) are taken from: the case
+    /// file's directory for [`Case::load`], the current directory for [`Case::from_json`].
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub base_dir: std::path::PathBuf,
 }
 
 /// The water.
@@ -290,16 +295,23 @@ impl Case {
             context: format!("reading case file {}", path.display()),
             source: e,
         })?;
-        Case::from_json(&text).map_err(|source| Error::Case {
+        let dir = path.parent().unwrap_or(Path::new(""));
+        Case::from_json_in(&text, dir).map_err(|source| Error::Case {
             file: path.to_path_buf(),
             source,
         })
     }
 
-    /// Parses and validates case JSON.
+    /// Parses and validates case JSON; relative file names are taken from the current
+    /// directory.
     pub fn from_json(text: &str) -> Result<Case, CaseError> {
+        Case::from_json_in(text, Path::new(""))
+    }
+
+    /// Parses and validates case JSON whose relative file names are relative to `base_dir`.
+    pub fn from_json_in(text: &str, base_dir: &Path) -> Result<Case, CaseError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
             // serde_json's message ends with "at line L column C", which helps find the spot.
@@ -313,6 +325,7 @@ impl Case {
                 msg,
             )
         })?;
+        case.base_dir = base_dir.to_path_buf();
         case.validate()?;
         Ok(case)
     }
@@ -525,6 +538,9 @@ impl Case {
         for (i, b) in self.bodies.iter().enumerate() {
             let p = format!("bodies[{i}]");
             b.validate(&p, d)?;
+            // Builds the shape once, so a degenerate hull or a bad mesh file fails here.
+            crate::body::rapier_edge::BodyShape::new(&b.shape, d, &self.base_dir)
+                .map_err(|e| e.at(&format!("{p}.shape")))?;
             if !body_names.insert(b.name.clone()) {
                 return Err(CaseError::new(
                     format!("{p}.name"),
@@ -677,21 +693,9 @@ impl Case {
             if v <= free_fall {
                 continue;
             }
-            let entry = match b.shape {
-                crate::body::ShapeSpec::Wedge {
-                    deadrise_deg,
-                    half_breadth,
-                    ..
-                } => {
-                    let wagner = std::f64::consts::FRAC_PI_2 * v / deadrise_deg.to_radians().tan();
-                    (wagner > 0.0).then(|| half_breadth / wagner)
-                }
-                crate::body::ShapeSpec::Box { ref half_extents } => {
-                    (v > 0.0).then(|| half_extents[0] / v)
-                }
-                crate::body::ShapeSpec::Sphere { radius }
-                | crate::body::ShapeSpec::Cylinder { radius, .. } => (v > 0.0).then(|| radius / v),
-            };
+            // The impact lasts while the body enters at its entry speed (not the contact-point
+            // speed that `reference_speed` may return).
+            let entry = b.impact_duration(d, b.entry_speed(g, surface));
             let Some(t) = entry else { continue };
             let need = 0.5 * c0 * t;
             let mut nearest = Real::INFINITY;

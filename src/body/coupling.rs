@@ -14,7 +14,7 @@ use super::rapier_edge::{BodyPose, BodyShape, World};
 use super::{seeding, BodySpec};
 use crate::case::Case;
 use crate::eos::Tait;
-use crate::error::{CaseError, Error};
+use crate::error::Error;
 use crate::math::{Real, Vect};
 use crate::particles::{Kind, Particles};
 use nalgebra::Vector3;
@@ -32,6 +32,8 @@ pub struct BodyState {
     pub torque: Vector3<Real>,
     /// Boundary particles of the body.
     pub particles: usize,
+    /// Volume of its shape (m³; m² × 1 m in 2D).
+    pub volume: Real,
 }
 
 fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {
@@ -58,12 +60,8 @@ pub fn add_bodies<const D: usize>(
     let mut states = Vec::new();
     let mass = eos.rho0 * dp.powi(D as i32);
     for (k, spec) in case.bodies.iter().enumerate() {
-        let shape = BodyShape::new(&spec.shape, D).ok_or_else(|| {
-            Error::CaseValue(CaseError::new(
-                format!("bodies[{k}].shape"),
-                "the shape is degenerate",
-            ))
-        })?;
+        let shape = BodyShape::new(&spec.shape, D, &case.base_dir)
+            .map_err(|e| Error::CaseValue(e.at(&format!("bodies[{k}].shape"))))?;
         let origin = Vector3::from_fn(|i, _| if i < D { spec.position[i] } else { 0.0 });
         let rotvec = rotation_vector(spec, D);
         let idx = world.add(spec, D, &shape, origin, rotvec);
@@ -94,6 +92,7 @@ pub fn add_bodies<const D: usize>(
             force: Vector3::zeros(),
             torque: Vector3::zeros(),
             particles: seeds.len(),
+            volume: shape.volume(),
         });
     }
     Ok((Some(world), states))

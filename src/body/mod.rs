@@ -28,12 +28,22 @@ pub struct BodySpec {
     /// rotation vector.
     #[serde(default)]
     pub rotation_deg: Vec<Real>,
-    /// Mass (kg; kg per metre of span in 2D). Give `mass` or `density`.
+    /// Mass (kg; kg per metre of span in 2D). Give `mass` or `density`. Without `inertia` the
+    /// inertia is the shape's at the uniform density mass/volume.
     #[serde(default)]
     pub mass: Option<Real>,
     /// Density (kg/m³), from which mass and inertia follow.
     #[serde(default)]
     pub density: Option<Real>,
+    /// Explicit principal moments of inertia about the centre of mass, along the body-frame
+    /// axes (needs `mass`): in 2D `[I_zz]` (kg·m²/m, per metre of span), in 3D
+    /// `[I_xx, I_yy, I_zz]` (kg·m²), each no larger than the sum of the other two.
+    #[serde(default)]
+    pub inertia: Option<Vec<Real>>,
+    /// Centre of mass in the body frame (m; needs `mass` and `inertia`); default the shape's
+    /// centroid.
+    #[serde(default)]
+    pub center_of_mass: Option<Vec<Real>>,
     pub motion: MotionSpec,
     /// Degrees of freedom of a free body: `planar` (x, y, rotation about z; the 2D default),
     /// `heave` (y only), `all` (the 3D default).
@@ -72,6 +82,46 @@ pub enum ShapeSpec {
         #[serde(default)]
         span: Option<Real>,
     },
+    /// Right circular cone, apex pointing down (−y) at the body origin, axis along y: its
+    /// surface rises at the deadrise angle β to a flat top of `radius` at height radius·tan β.
+    /// Give `deadrise_deg` (β) or `half_angle_deg` (90° − β). In 2D the section is the
+    /// triangle with apex (0, 0) and top corners (±radius, radius·tan β): a wedge of that
+    /// deadrise and half-breadth without vertical sides, extruded 1 m along z like every 2D
+    /// shape (so forces are per metre of span, as for a wedge, not those of a cone).
+    Cone {
+        #[serde(default)]
+        deadrise_deg: Option<Real>,
+        #[serde(default)]
+        half_angle_deg: Option<Real>,
+        radius: Real,
+    },
+    /// Convex hull of `points` in the body frame (m): `[x, y]` pairs in 2D (the section,
+    /// extruded 1 m along z), `[x, y, z]` in 3D.
+    ConvexHull { points: Vec<Vec<Real>> },
+    /// A closed, consistently oriented triangle mesh (3D cases only), read from `file`: a path
+    /// relative to the directory of the case file (or absolute), format from the extension,
+    /// `.obj` (Wavefront, faces triangulated) or `.stl` (ASCII or binary). Vertices are in the
+    /// body frame, multiplied by `scale` (default 1). Triangles must wind counter-clockwise
+    /// seen from outside (outward normals), every edge shared by exactly two triangles.
+    Mesh {
+        file: String,
+        #[serde(default)]
+        scale: Option<Real>,
+    },
+}
+
+impl ShapeSpec {
+    /// Deadrise β (degrees) of a cone, from whichever angle was given.
+    pub fn cone_deadrise_deg(&self) -> Option<Real> {
+        match *self {
+            ShapeSpec::Cone {
+                deadrise_deg,
+                half_angle_deg,
+                ..
+            } => deadrise_deg.or(half_angle_deg.map(|a| 90.0 - a)),
+            _ => None,
+        }
+    }
 }
 
 /// How a body moves.
@@ -156,6 +206,38 @@ impl BodySpec {
                 ))
             }
         }
+        if let Some(inertia) = &self.inertia {
+            if self.mass.is_none() {
+                return Err(CaseError::new(
+                    format!("{path}.inertia"),
+                    "an explicit inertia needs an explicit `mass` (with `density`, mass and inertia follow from the shape)",
+                ));
+            }
+            len("inertia", inertia, if dim == 2 { 1 } else { 3 })?;
+            for &i in inertia {
+                pos("inertia", i)?;
+            }
+            // Principal moments of a real body: I_a = ∫(r² − x_a²) dm, so I_a + I_b − I_c =
+            // 2∫x_c² dm ≥ 0 for every permutation.
+            if dim == 3 {
+                let (a, b, c) = (inertia[0], inertia[1], inertia[2]);
+                if a > b + c || b > a + c || c > a + b {
+                    return Err(CaseError::new(
+                        format!("{path}.inertia"),
+                        format!("principal moments {inertia:?} break the triangle inequality (each must be at most the sum of the other two)"),
+                    ));
+                }
+            }
+        }
+        if let Some(com) = &self.center_of_mass {
+            if self.inertia.is_none() {
+                return Err(CaseError::new(
+                    format!("{path}.center_of_mass"),
+                    "give it together with `mass` and `inertia` (without them the centre of mass is the shape's centroid)",
+                ));
+            }
+            len("center_of_mass", com, dim)?;
+        }
         if self.layers < 3 {
             return Err(CaseError::new(
                 format!("{path}.layers"),
@@ -197,6 +279,59 @@ impl BodySpec {
                 pos("shape.radius", *radius)?;
                 if dim == 3 {
                     pos("shape.span", span.unwrap_or(-1.0))?;
+                }
+            }
+            ShapeSpec::Cone {
+                deadrise_deg,
+                half_angle_deg,
+                radius,
+            } => {
+                let (field, angle) = match (deadrise_deg, half_angle_deg) {
+                    (Some(b), None) => ("deadrise_deg", *b),
+                    (None, Some(a)) => ("half_angle_deg", *a),
+                    _ => return Err(CaseError::new(
+                        format!("{path}.shape"),
+                        "give `deadrise_deg` or `half_angle_deg` (= 90 − deadrise), one of them",
+                    )),
+                };
+                if !(angle > 0.0 && angle < 90.0) {
+                    return Err(CaseError::new(
+                        format!("{path}.shape.{field}"),
+                        format!("must be in (0, 90), got {angle}"),
+                    ));
+                }
+                pos("shape.radius", *radius)?;
+            }
+            ShapeSpec::ConvexHull { points } => {
+                if points.len() < dim + 1 {
+                    return Err(CaseError::new(
+                        format!("{path}.shape.points"),
+                        format!(
+                            "a {dim}D hull needs at least {} points, got {}",
+                            dim + 1,
+                            points.len()
+                        ),
+                    ));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    len(&format!("shape.points[{i}]"), p, dim)?;
+                }
+            }
+            ShapeSpec::Mesh { file, scale } => {
+                if dim != 3 {
+                    return Err(CaseError::new(
+                        format!("{path}.shape"),
+                        "a mesh is a 3D body; in a 2D case give its section as a `convex_hull` of [x, y] points (or a wedge, box, sphere, cylinder or cone)",
+                    ));
+                }
+                if mesh_format(file).is_none() {
+                    return Err(CaseError::new(
+                        format!("{path}.shape.file"),
+                        format!("{file:?}: unknown mesh format, expected a .obj or .stl file"),
+                    ));
+                }
+                if let Some(s) = scale {
+                    pos("shape.scale", *s)?;
                 }
             }
         }
@@ -251,8 +386,34 @@ impl BodySpec {
     /// gained falling to the surface), and for a wedge Wagner's contact-point speed
     /// dc/dt = (π/2) V / tan β, the speed of the jet root, which is usually the larger.
     pub fn reference_speed(&self, dim: usize, g: Real, surface: Real) -> (Real, &'static str) {
+        let v = self.entry_speed(g, surface);
+        match (&self.shape, self.shape.cone_deadrise_deg()) {
+            (ShapeSpec::Wedge { deadrise_deg, .. }, _) => wagner_or_entry(
+                std::f64::consts::FRAC_PI_2 * v / deadrise_deg.to_radians().tan(),
+                v,
+                "Wagner contact-point speed (π/2)V/tanβ",
+            ),
+            (_, Some(beta)) if dim == 2 => wagner_or_entry(
+                std::f64::consts::FRAC_PI_2 * v / beta.to_radians().tan(),
+                v,
+                "Wagner contact-point speed (π/2)V/tanβ",
+            ),
+            // The 3D Wagner condition for a cone gives a wetted radius a = (4/π) V t / tanβ
+            // (tests/data/axisymmetric_entry_theory.csv), so da/dt = (4/π) V / tanβ.
+            (_, Some(beta)) => wagner_or_entry(
+                4.0 / std::f64::consts::PI * v / beta.to_radians().tan(),
+                v,
+                "Wagner contact-line speed (4/π)V/tanβ",
+            ),
+            _ => (v, "entry speed"),
+        }
+    }
+
+    /// The entry speed V (m/s): the largest prescribed speed; for a free body its initial speed
+    /// plus the speed gained falling to the surface.
+    pub fn entry_speed(&self, g: Real, surface: Real) -> Real {
         let norm = |v: &[Real]| v.iter().map(|x| x * x).sum::<Real>().sqrt();
-        let v = match &self.motion {
+        match &self.motion {
             MotionSpec::Fixed => 0.0,
             MotionSpec::Prescribed {
                 velocity: Some(v), ..
@@ -267,18 +428,39 @@ impl BodySpec {
                 let fall = (self.position[crate::math::UP] - surface).max(0.0);
                 (v0 * v0 + 2.0 * g * fall).sqrt()
             }
-        };
-        let _ = dim;
-        match self.shape {
-            ShapeSpec::Wedge { deadrise_deg, .. } => {
-                let c = std::f64::consts::FRAC_PI_2 * v / deadrise_deg.to_radians().tan();
-                if c > v {
-                    (c, "Wagner contact-point speed (π/2)V/tanβ")
-                } else {
-                    (v, "entry speed")
-                }
+        }
+    }
+
+    /// Duration T of the impact at entry speed v (s), for the acoustic-clearance check: for a
+    /// wedge (and a 2D cone) the time for Wagner's wetted half-width to reach the knuckles,
+    /// b·tanβ/((π/2)v); for a 3D cone the time for the wetted radius (4/π)vt/tanβ to reach the
+    /// base, R·tanβ/((4/π)v); otherwise the time to immerse the half-width at v. None for a
+    /// mesh (its size is only known once the file is read) or v = 0.
+    pub fn impact_duration(&self, dim: usize, v: Real) -> Option<Real> {
+        if v <= 0.0 {
+            return None;
+        }
+        let pi = std::f64::consts::PI;
+        match &self.shape {
+            ShapeSpec::Wedge {
+                deadrise_deg,
+                half_breadth,
+                ..
+            } => Some(half_breadth * deadrise_deg.to_radians().tan() / (0.5 * pi * v)),
+            ShapeSpec::Cone { radius, .. } => {
+                let tan = self.shape.cone_deadrise_deg()?.to_radians().tan();
+                let k = if dim == 2 { 0.5 * pi } else { 4.0 / pi };
+                Some(radius * tan / (k * v))
             }
-            _ => (v, "entry speed"),
+            ShapeSpec::Box { half_extents } => Some(half_extents[0] / v),
+            ShapeSpec::Sphere { radius } | ShapeSpec::Cylinder { radius, .. } => Some(radius / v),
+            ShapeSpec::ConvexHull { points } => {
+                let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
+                    (lo.min(p[0]), hi.max(p[0]))
+                });
+                Some(0.5 * (hi - lo) / v)
+            }
+            ShapeSpec::Mesh { .. } => None,
         }
     }
 
@@ -293,6 +475,34 @@ impl BodySpec {
             } => Some(interpolate_history(h, t)),
             _ => None,
         }
+    }
+}
+
+fn wagner_or_entry(c: Real, v: Real, what: &'static str) -> (Real, &'static str) {
+    if c > v {
+        (c, what)
+    } else {
+        (v, "entry speed")
+    }
+}
+
+/// Mesh file formats, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshFormat {
+    Obj,
+    Stl,
+}
+
+/// The format of a mesh file from its extension (case-insensitive), None if not .obj/.stl.
+pub fn mesh_format(file: &str) -> Option<MeshFormat> {
+    let ext = std::path::Path::new(file)
+        .extension()?
+        .to_str()?
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "obj" => Some(MeshFormat::Obj),
+        "stl" => Some(MeshFormat::Stl),
+        _ => None,
     }
 }
 

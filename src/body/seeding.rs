@@ -134,7 +134,7 @@ mod tests {
             side_height: side,
             span: None,
         };
-        let shape = BodyShape::new(&wedge, 2).unwrap();
+        let shape = BodyShape::new(&wedge, 2, std::path::Path::new("")).unwrap();
         let seeds = seed(&shape, 2, dp, 3);
         for layer in 0..3 {
             // The perimeter of the polygon at depth (layer + ½)dp inside the surface.
@@ -169,6 +169,7 @@ mod tests {
                 span: None,
             },
             2,
+            std::path::Path::new(""),
         )
         .unwrap();
         let seeds = seed(&circle, 2, dp, 3);
@@ -194,7 +195,12 @@ mod tests {
     #[test]
     fn layer_counts_match_area_over_spacing_3d() {
         let (r, dp) = (0.1, 0.01);
-        let shape = BodyShape::new(&ShapeSpec::Sphere { radius: r }, 3).unwrap();
+        let shape = BodyShape::new(
+            &ShapeSpec::Sphere { radius: r },
+            3,
+            std::path::Path::new(""),
+        )
+        .unwrap();
         let seeds = seed(&shape, 3, dp, 3);
         for layer in 0..3 {
             let rr = r - (layer as Real + 0.5) * dp;

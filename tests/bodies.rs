@@ -150,3 +150,503 @@ fn free_body_out_of_the_water_falls_at_g() {
         "drop {drop} at t = {t}"
     );
 }
+
+// ---- New shapes: seeding, meshes, explicit mass properties ----
+
+use splashdown::body::rapier_edge::{BodyShape, ShapeError, World};
+use splashdown::body::seeding::{seed, Seed};
+use splashdown::body::{BodySpec, ShapeSpec};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+fn project_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn shape(spec: &ShapeSpec, dim: usize) -> BodyShape {
+    BodyShape::new(spec, dim, &project_dir()).unwrap()
+}
+
+fn layer_count(seeds: &[Seed], layer: usize) -> usize {
+    seeds.iter().filter(|s| s.layer == layer).count()
+}
+
+/// The 30° cone of `bodies/cone30_r0p1.*` (tools/make_cone_mesh.py): R = 0.1 m.
+const CONE_R: f64 = 0.1;
+const CONE_BETA_DEG: f64 = 30.0;
+
+fn cone_spec() -> ShapeSpec {
+    ShapeSpec::Cone {
+        deadrise_deg: Some(CONE_BETA_DEG),
+        half_angle_deg: None,
+        radius: CONE_R,
+    }
+}
+
+/// Every seed lies inside its shape, and there are at least three non-empty layers.
+fn assert_inside_with_layers(what: &str, shape: &BodyShape, seeds: &[Seed]) {
+    assert!(
+        seeds.iter().all(|s| shape.depth(&s.local).is_some()),
+        "{what}: a seeded particle lies outside"
+    );
+    for layer in 0..3 {
+        assert!(
+            layer_count(seeds, layer) > 0,
+            "{what}: layer {layer} is empty"
+        );
+    }
+}
+
+/// 3D cone (lattice seeding): layer k holds A(d)/dp² particles within 5 % (the issue's seeding
+/// criterion), A(d) the area of the surface at depth d = (k + ½)dp. A cone is circumscribed
+/// about its inscribed sphere (radius r = R·H/(R + L), L the slant length), so its inner
+/// parallel body at depth d is the cone scaled by (1 − d/r) about the sphere's centre, and
+/// A(d) = (πR² + πRL)(1 − d/r)².
+#[test]
+fn cone_layers_match_area_over_spacing_3d() {
+    let dp = 0.0025;
+    let cone = shape(&cone_spec(), 3);
+    let h = CONE_R * CONE_BETA_DEG.to_radians().tan();
+    let l = (CONE_R * CONE_R + h * h).sqrt();
+    let r_in = CONE_R * h / (CONE_R + l);
+    let area = PI * CONE_R * CONE_R + PI * CONE_R * l;
+    // Exact volume πR²H/3 (parry's cone, placed apex down).
+    assert!((cone.volume() / (PI * CONE_R * CONE_R * h / 3.0) - 1.0).abs() < 1e-9);
+    let (lo, hi) = cone.bounds();
+    assert!(
+        lo.y.abs() < 1e-12 && (hi.y - h).abs() < 1e-12,
+        "apex at the origin, top at H"
+    );
+    assert!(cone
+        .depth(&nalgebra::Vector3::new(0.0, -1e-4, 0.0))
+        .is_none());
+    let seeds = seed(&cone, 3, dp, 3);
+    for layer in 0..3 {
+        let d = (layer as f64 + 0.5) * dp;
+        let expected = area * (1.0 - d / r_in).powi(2) / (dp * dp);
+        let n = layer_count(&seeds, layer) as f64;
+        assert!(
+            (n / expected - 1.0).abs() < 0.05,
+            "cone layer {layer}: {n} vs A/dp² = {expected:.1}"
+        );
+    }
+    assert_inside_with_layers("cone", &cone, &seeds);
+}
+
+/// In 2D a cone's section is a wedge without sides: same surface, same seeds.
+#[test]
+fn cone_in_2d_is_a_wedge_without_sides() {
+    let dp = 0.005;
+    let cone = shape(&cone_spec(), 2);
+    let h = CONE_R * CONE_BETA_DEG.to_radians().tan();
+    // The triangle's area × 1 m of span.
+    assert!(
+        (cone.volume() - CONE_R * h).abs() < 1e-12,
+        "{}",
+        cone.volume()
+    );
+    let seeds = seed(&cone, 2, dp, 3);
+    assert_inside_with_layers("2D cone", &cone, &seeds);
+    // Conforming layers: the perimeter of the triangle inset by d, 2R/cosβ + 2R shrunk by
+    // 2d Σ cot(θ_i/2) over its interior angles θ_i (π − 2β at the apex, β at each corner).
+    let beta = CONE_BETA_DEG.to_radians();
+    for layer in 0..3 {
+        let d = (layer as f64 + 0.5) * dp;
+        let cot = |x: f64| 1.0 / x.tan();
+        let shrink = 2.0 * d * (cot((PI - 2.0 * beta) / 2.0) + 2.0 * cot(beta / 2.0));
+        let expected = (2.0 * CONE_R / beta.cos() + 2.0 * CONE_R - shrink) / dp;
+        let n = layer_count(&seeds, layer) as f64;
+        assert!(
+            (n / expected - 1.0).abs() < 0.05,
+            "2D cone layer {layer}: {n} vs perimeter/dp = {expected:.1}"
+        );
+    }
+}
+
+/// A convex hull of a primitive's points seeds like the primitive: exactly for a box (the same
+/// solid), within 2 % for a cone through 64 points on its rim (volume ratio 0.9984) and a 2D
+/// wedge section.
+#[test]
+fn convex_hull_seeds_like_the_equivalent_primitive() {
+    // 3D box from its eight corners.
+    let (hx, hy, hz, dp) = (0.1, 0.05, 0.07, 0.005);
+    let corners: Vec<Vec<f64>> = (0..8)
+        .map(|i| {
+            vec![
+                if i & 1 == 0 { -hx } else { hx },
+                if i & 2 == 0 { -hy } else { hy },
+                if i & 4 == 0 { -hz } else { hz },
+            ]
+        })
+        .collect();
+    let hull = shape(&ShapeSpec::ConvexHull { points: corners }, 3);
+    let cuboid = shape(
+        &ShapeSpec::Box {
+            half_extents: vec![hx, hy, hz],
+        },
+        3,
+    );
+    assert!((hull.volume() - 8.0 * hx * hy * hz).abs() < 1e-12);
+    let (a, b) = (seed(&hull, 3, dp, 3), seed(&cuboid, 3, dp, 3));
+    assert_inside_with_layers("box hull", &hull, &a);
+    assert_eq!(a.len(), b.len(), "box hull vs box");
+    // 3D cone from its apex and 64 rim points.
+    let h = CONE_R * CONE_BETA_DEG.to_radians().tan();
+    let mut pts = vec![vec![0.0, 0.0, 0.0]];
+    pts.extend((0..64).map(|i| {
+        let a = 2.0 * PI * i as f64 / 64.0;
+        vec![CONE_R * a.cos(), h, CONE_R * a.sin()]
+    }));
+    let hull = shape(&ShapeSpec::ConvexHull { points: pts }, 3);
+    let dp = 0.0025;
+    let (a, b) = (
+        seed(&hull, 3, dp, 3),
+        seed(&shape(&cone_spec(), 3), 3, dp, 3),
+    );
+    assert_inside_with_layers("cone hull", &hull, &a);
+    let ratio = a.len() as f64 / b.len() as f64;
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "cone hull {} vs cone {}",
+        a.len(),
+        b.len()
+    );
+    // 2D wedge section from its five corners (side height 0.05 m).
+    let (bb, k) = (0.1, 0.1 * CONE_BETA_DEG.to_radians().tan());
+    let section = vec![
+        vec![0.0, 0.0],
+        vec![bb, k],
+        vec![bb, k + 0.05],
+        vec![-bb, k + 0.05],
+        vec![-bb, k],
+    ];
+    let hull = shape(&ShapeSpec::ConvexHull { points: section }, 2);
+    let wedge = shape(
+        &ShapeSpec::Wedge {
+            deadrise_deg: CONE_BETA_DEG,
+            half_breadth: bb,
+            side_height: 0.05,
+            span: None,
+        },
+        2,
+    );
+    let (a, b) = (seed(&hull, 2, 0.005, 3), seed(&wedge, 2, 0.005, 3));
+    assert_inside_with_layers("wedge hull", &hull, &a);
+    let ratio = a.len() as f64 / b.len() as f64;
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "wedge hull {} vs wedge {}",
+        a.len(),
+        b.len()
+    );
+}
+
+/// The shipped cone meshes (STL and OBJ, 64 rim segments) load as closed solids with the
+/// inscribed polygon's volume, tell inside from outside, and seed within 2 % of parry's cone.
+#[test]
+fn mesh_cone_seeds_like_the_parry_cone() {
+    let h = CONE_R * CONE_BETA_DEG.to_radians().tan();
+    let n = 64.0;
+    // Volume of the pyramid over the inscribed 64-gon: (n/2)R² sin(2π/n)·H/3.
+    let volume = 0.5 * n * CONE_R * CONE_R * (2.0 * PI / n).sin() * h / 3.0;
+    let dp = 0.0025;
+    let cone_seeds = seed(&shape(&cone_spec(), 3), 3, dp, 3);
+    for file in ["bodies/cone30_r0p1.stl", "bodies/cone30_r0p1.obj"] {
+        let mesh = shape(
+            &ShapeSpec::Mesh {
+                file: file.into(),
+                scale: None,
+            },
+            3,
+        );
+        // STL stores single precision: the volume to 1e-6.
+        assert!(
+            (mesh.volume() / volume - 1.0).abs() < 1e-6,
+            "{file}: volume {} vs {volume}",
+            mesh.volume()
+        );
+        let inside = nalgebra::Vector3::new(0.0, 0.5 * h, 0.0);
+        assert!(mesh.depth(&inside).is_some(), "{file}: centre not inside");
+        assert!(mesh
+            .depth(&nalgebra::Vector3::new(0.0, -0.01, 0.0))
+            .is_none());
+        assert!(mesh
+            .depth(&nalgebra::Vector3::new(0.0, h + 0.01, 0.0))
+            .is_none());
+        assert!(mesh
+            .depth(&nalgebra::Vector3::new(0.9 * CONE_R, 0.5 * h, 0.0))
+            .is_none());
+        let seeds = seed(&mesh, 3, dp, 3);
+        assert_inside_with_layers(file, &mesh, &seeds);
+        let ratio = seeds.len() as f64 / cone_seeds.len() as f64;
+        assert!(
+            (ratio - 1.0).abs() < 0.02,
+            "{file}: {} seeds vs parry cone {}",
+            seeds.len(),
+            cone_seeds.len()
+        );
+    }
+    // `scale` multiplies the vertices: volume by scale³.
+    let big = shape(
+        &ShapeSpec::Mesh {
+            file: "bodies/cone30_r0p1.obj".into(),
+            scale: Some(2.0),
+        },
+        3,
+    );
+    assert!((big.volume() / (8.0 * volume) - 1.0).abs() < 1e-9);
+}
+
+fn mesh_error(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    let spec = ShapeSpec::Mesh {
+        file: name.into(),
+        scale: None,
+    };
+    match BodyShape::new(&spec, 3, dir) {
+        Err(e @ ShapeError::Mesh { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains(&path.display().to_string()), "{msg}");
+            msg
+        }
+        Err(e) => panic!("{name}: {e}"),
+        Ok(_) => panic!("{name}: accepted"),
+    }
+}
+
+/// A missing, empty, open, inconsistently wound or inside-out mesh is refused with an error
+/// that names the file and says what is wrong.
+#[test]
+fn bad_meshes_are_refused_naming_the_file() {
+    let dir = std::env::temp_dir().join(format!("splashdown-meshes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let v = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+    // Outward winding of the unit tetrahedron.
+    let good = "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    assert!(BodyShape::new(
+        &ShapeSpec::Mesh {
+            file: "ok.obj".into(),
+            scale: None
+        },
+        3,
+        &{
+            std::fs::write(dir.join("ok.obj"), format!("{v}{good}")).unwrap();
+            dir.clone()
+        }
+    )
+    .is_ok_and(|s| (s.volume() - 1.0 / 6.0).abs() < 1e-12));
+    let msg = match BodyShape::new(
+        &ShapeSpec::Mesh {
+            file: "missing.stl".into(),
+            scale: None,
+        },
+        3,
+        &dir,
+    ) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("missing file accepted"),
+    };
+    assert!(
+        msg.contains("missing.stl") && msg.contains("cannot be read"),
+        "{msg}"
+    );
+    let msg = mesh_error(&dir, "empty.obj", "# nothing\n");
+    assert!(msg.contains("no triangles"), "{msg}");
+    let msg = mesh_error(&dir, "open.obj", &format!("{v}f 1 3 2\nf 1 2 4\nf 1 4 3\n"));
+    assert!(msg.contains("not closed"), "{msg}");
+    let msg = mesh_error(
+        &dir,
+        "flipped.obj",
+        &format!("{v}f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 4 3\n"),
+    );
+    assert!(msg.contains("not consistently oriented"), "{msg}");
+    let msg = mesh_error(
+        &dir,
+        "inward.obj",
+        &format!("{v}f 1 2 3\nf 1 4 2\nf 1 3 4\nf 2 4 3\n"),
+    );
+    assert!(msg.contains("wind inward"), "{msg}");
+    let msg = mesh_error(&dir, "garbage.stl", "solid x\n facet normal oops\n");
+    assert!(msg.contains("STL"), "{msg}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Mesh paths are relative to the case file's directory; a bad mesh in a case names the JSON
+/// path and the file; a mesh in a 2D case is refused.
+#[test]
+fn mesh_case_paths_and_errors() {
+    let case_path = project_dir().join("cases/cone30_mesh_entry_3d.json");
+    let case = Case::load(&case_path).unwrap();
+    assert!(matches!(case.bodies[0].shape, ShapeSpec::Mesh { .. }));
+    let text = std::fs::read_to_string(&case_path).unwrap();
+    // From another directory the same relative name does not resolve.
+    let err = Case::from_json_in(&text, Path::new("/nonexistent")).unwrap_err();
+    assert_eq!(err.path, "bodies[0].shape.file");
+    assert!(
+        err.message
+            .contains("/nonexistent/../bodies/cone30_r0p1.stl"),
+        "{err}"
+    );
+    let two_d = case_with_body_json(
+        r#"{ "name": "m", "shape": {"type": "mesh", "file": "bodies/cone30_r0p1.stl"}, "position": [1.0, 1.5],
+             "motion": {"type": "fixed"} }"#,
+    )
+    .unwrap_err();
+    assert_eq!(two_d.path, "bodies[0].shape");
+    assert!(two_d.message.contains("3D"), "{two_d}");
+    let bad_ext = Case::from_json(&text.replace("cone30_r0p1.stl", "cone30_r0p1.ply")).unwrap_err();
+    assert_eq!(bad_ext.path, "bodies[0].shape.file");
+}
+
+fn case_with_body_json(body: &str) -> Result<Case, splashdown::CaseError> {
+    Case::from_json(&format!(
+        r#"{{ "name": "bodies", "dimension": 2, "particle_spacing": 0.02, "end_time": 1.0,
+             "fluid": {{ "blocks": [ {{ "min": [0.0, 0.0], "max": [0.2, 0.2] }} ] }},
+             "tank": {{ "min": [0.0, 0.0], "max": [2.0, 2.0] }},
+             "bodies": [ {body} ] }}"#
+    ))
+}
+
+/// Explicit mass, inertia and centre of mass are what rapier holds, and a torque τ on a body
+/// at rest gives ω = τ/I after one step (rapier's symplectic Euler, no gyroscopic term at
+/// ω = 0), exactly to round-off, about each principal axis.
+#[test]
+fn explicit_mass_properties_reach_rapier() {
+    let body: BodySpec = serde_json::from_str(
+        r#"{ "name": "c", "shape": {"type": "cone", "half_angle_deg": 60, "radius": 0.1},
+             "position": [0.0, 1.0, 0.0], "mass": 3.0, "inertia": [0.02, 0.03, 0.04],
+             "center_of_mass": [0.01, 0.04, -0.02], "motion": {"type": "free"} }"#,
+    )
+    .unwrap();
+    body.validate("bodies[0]", 3).unwrap();
+    let shape = shape(&body.shape, 3);
+    let mut world = World::new(nalgebra::Vector3::zeros());
+    let k = world.add(
+        &body,
+        3,
+        &shape,
+        nalgebra::Vector3::new(0.0, 1.0, 0.0),
+        nalgebra::Vector3::zeros(),
+    );
+    let mp = world.mass_properties(k);
+    assert_eq!(mp.mass, 3.0);
+    assert!((mp.center_of_mass - nalgebra::Vector3::new(0.01, 0.04, -0.02)).norm() < 1e-15);
+    // Principal moments in the body axes (the principal frame may permute them: compare the
+    // inertia tensor R·diag(I)·Rᵀ).
+    let r = mp.principal_frame.to_rotation_matrix();
+    let tensor = r.matrix()
+        * nalgebra::Matrix3::from_diagonal(&mp.principal_inertia)
+        * r.matrix().transpose();
+    let want = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.02, 0.03, 0.04));
+    assert!((tensor - want).norm() < 1e-15, "{tensor}");
+    assert!((world.pose(k).com - nalgebra::Vector3::new(0.01, 1.04, -0.02)).norm() < 1e-15);
+    // A torque about one principal axis keeps ω along it, so rapier's gyroscopic term
+    // ω × Iω vanishes and ω = τ/I·dt holds to round-off; likewise v = F/m·dt.
+    let dt = 1e-3;
+    for (axis, i_axis) in [0.02, 0.03, 0.04].into_iter().enumerate() {
+        let mut world = World::new(nalgebra::Vector3::zeros());
+        let origin = nalgebra::Vector3::new(0.0, 1.0, 0.0);
+        let k = world.add(&body, 3, &shape, origin, nalgebra::Vector3::zeros());
+        let tau = nalgebra::Vector3::from_fn(|j, _| if j == axis { 0.5 } else { 0.0 });
+        world.set_wrench(k, nalgebra::Vector3::new(0.0, 6.0, 0.0), tau);
+        world.step(dt);
+        let p = world.pose(k);
+        let expect = tau / i_axis * dt;
+        assert!(
+            (p.angvel - expect).norm() < 1e-12 * expect.norm(),
+            "axis {axis}: ω = {} vs {expect}",
+            p.angvel
+        );
+        assert!(
+            (p.linvel.y - 6.0 / 3.0 * dt).abs() < 1e-15,
+            "v = {}",
+            p.linvel
+        );
+    }
+
+    // 2D: I_zz per metre of span, about z.
+    let case = case_with_body_json(
+        r#"{ "name": "b", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
+             "mass": 10.0, "inertia": [0.5], "motion": {"type": "free"} }"#,
+    )
+    .unwrap();
+    let b = &case.bodies[0];
+    let shape = BodyShape::new(&b.shape, 2, Path::new("")).unwrap();
+    let mut world = World::new(nalgebra::Vector3::zeros());
+    let k = world.add(
+        b,
+        2,
+        &shape,
+        nalgebra::Vector3::new(1.0, 1.5, 0.0),
+        nalgebra::Vector3::zeros(),
+    );
+    assert_eq!(world.mass_properties(k).mass, 10.0);
+    world.set_wrench(
+        k,
+        nalgebra::Vector3::zeros(),
+        nalgebra::Vector3::new(0.0, 0.0, 2.0),
+    );
+    world.step(dt);
+    let w = world.pose(k).angvel;
+    assert!(
+        (w.z - 2.0 / 0.5 * dt).abs() < 1e-15 && w.x == 0.0 && w.y == 0.0,
+        "{w}"
+    );
+    // Without `inertia` the box's own: m(a² + b²)/3 for half-extents a, b.
+    let case = case_with_body_json(
+        r#"{ "name": "b", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
+             "mass": 10.0, "motion": {"type": "free"} }"#,
+    )
+    .unwrap();
+    let mut world = World::new(nalgebra::Vector3::zeros());
+    let k = world.add(
+        &case.bodies[0],
+        2,
+        &shape,
+        nalgebra::Vector3::new(1.0, 1.5, 0.0),
+        nalgebra::Vector3::zeros(),
+    );
+    let izz = world.mass_properties(k).principal_inertia.z;
+    assert!((izz - 10.0 * (0.01 + 0.0025) / 3.0).abs() < 1e-12, "{izz}");
+}
+
+/// Bad mass properties name their JSON path.
+#[test]
+fn bad_mass_properties_are_refused() {
+    let with = |extra: &str| {
+        case_with_body_json(&format!(
+            r#"{{ "name": "b", "shape": {{"type": "box", "half_extents": [0.1, 0.05]}}, "position": [1.0, 1.5],
+                 "motion": {{"type": "free"}}, {extra} }}"#
+        ))
+        .unwrap_err()
+    };
+    let e = with(r#""density": 500, "inertia": [0.5]"#);
+    assert_eq!(e.path, "bodies[0].inertia");
+    let e = with(r#""mass": 5, "inertia": [0.5, 0.5, 0.5]"#);
+    assert_eq!(e.path, "bodies[0].inertia");
+    let e = with(r#""mass": 5, "inertia": [-0.5]"#);
+    assert_eq!(e.path, "bodies[0].inertia");
+    let e = with(r#""mass": 5, "center_of_mass": [0.0, 0.0]"#);
+    assert_eq!(e.path, "bodies[0].center_of_mass");
+    let e = with(r#""mass": 5, "inertia": [0.5], "center_of_mass": [0.0]"#);
+    assert_eq!(e.path, "bodies[0].center_of_mass");
+    let body: BodySpec = serde_json::from_str(
+        r#"{ "name": "c", "shape": {"type": "sphere", "radius": 0.1}, "position": [0.0, 1.0, 0.0],
+             "mass": 3.0, "inertia": [0.01, 0.01, 0.03], "motion": {"type": "free"} }"#,
+    )
+    .unwrap();
+    let e = body.validate("bodies[0]", 3).unwrap_err();
+    assert!(e.message.contains("triangle inequality"), "{e}");
+    let e = case_with_body_json(
+        r#"{ "name": "c", "shape": {"type": "cone", "radius": 0.1}, "position": [1.0, 1.5], "motion": {"type": "fixed"} }"#,
+    )
+    .unwrap_err();
+    assert_eq!(e.path, "bodies[0].shape");
+    let e = case_with_body_json(
+        r#"{ "name": "c", "shape": {"type": "convex_hull", "points": [[0, 0], [1, 0], [2, 0]]}, "position": [1.0, 1.5], "motion": {"type": "fixed"} }"#,
+    )
+    .unwrap_err();
+    assert_eq!(e.path, "bodies[0].shape");
+    assert!(e.message.contains("degenerate"), "{e}");
+}

@@ -206,8 +206,9 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
 fn load(path: &Path) -> Result<(Case, String)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading case file {}", path.display()))?;
-    let case =
-        Case::from_json(&text).map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let case = Case::from_json_in(&text, dir)
+        .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     Ok((case, text))
 }
 

@@ -140,7 +140,12 @@ impl Recording {
             context: self.path.display().to_string(),
             message: "no case.json attachment".into(),
         })?;
-        crate::case::Case::from_json(text).map_err(|source| Error::Case {
+        let dir = self
+            .metadata
+            .get("splashdown.case")
+            .and_then(|m| m.get("case_dir"))
+            .map_or_else(|| std::path::PathBuf::from("."), std::path::PathBuf::from);
+        crate::case::Case::from_json_in(text, &dir).map_err(|source| Error::Case {
             file: self.path.join("case.json"),
             source,
         })

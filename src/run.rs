@@ -48,6 +48,8 @@ pub struct RunSummary {
     pub smoothing_length: Real,
     pub sound_speed: Real,
     pub sound_speed_rule: String,
+    /// Directory the case's relative file names (meshes) are resolved against.
+    pub case_dir: String,
     pub steps: u64,
     pub simulated_time: Real,
     pub wall_time_s: Real,
@@ -139,12 +141,21 @@ pub fn run_simulation<const D: usize>(
         smoothing_length: sim.params.h,
         sound_speed: sim.params.eos.c0,
         sound_speed_rule: sim.params.sound_speed.rule.clone(),
+        case_dir: std::fs::canonicalize(&case.base_dir)
+            .unwrap_or_else(|_| case.base_dir.clone())
+            .display()
+            .to_string(),
         steps: 0,
         simulated_time: 0.0,
         wall_time_s: 0.0,
         exit_reason: String::new(),
     };
     recorder.attach("case.json", "application/json", case_json.as_bytes())?;
+    // Written at the start, so a killed run's file still says where its meshes are.
+    recorder.metadata(
+        "splashdown.case",
+        BTreeMap::from([("case_dir".to_string(), summary.case_dir.clone())]),
+    )?;
     let result = step_loop(sim, case, end_time, recorder, opts, progress, after_step, start);
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
@@ -206,6 +217,7 @@ fn step_loop<const D: usize>(
         true => Some(SceneRecorder::new::<D>(
             recorder,
             &case.bodies,
+            &case.base_dir,
             case.output.snapshot_decimation.unwrap_or(1),
         )?),
         false => None,

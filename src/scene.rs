@@ -91,6 +91,7 @@ impl SceneRecorder {
     pub fn new<const D: usize>(
         recorder: &mut dyn Recorder,
         bodies: &[BodySpec],
+        base_dir: &std::path::Path,
         decimation: u32,
     ) -> Result<Self, Error> {
         let particles = foxglove_channel::<PointCloud>(recorder, "/scene/particles")?;
@@ -104,7 +105,7 @@ impl SceneRecorder {
             )?);
             let channel =
                 foxglove_channel::<SceneUpdate>(recorder, &format!("/bodies/{}/shape", b.name))?;
-            let update = BodyShape::new(&b.shape, D)
+            let update = BodyShape::new(&b.shape, D, base_dir)
                 .map(|s| shape_update(&b.name, &s, D))
                 .unwrap_or_default();
             shapes.push((channel, encode(&update)));

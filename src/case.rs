@@ -48,11 +48,28 @@ pub struct Case {
     /// Rigid bodies.
     #[serde(default)]
     pub bodies: Vec<crate::body::BodySpec>,
+    /// Run half of a scene that is symmetric about a plane x = const (see [`SymmetrySpec`]).
+    #[serde(default)]
+    pub symmetry: Option<SymmetrySpec>,
     /// Directory that relative file names in the case (mesh files) are taken from: the case
     /// file's directory for [`Case::load`], the current directory for [`Case::from_json`].
     #[serde(skip)]
     #[schemars(skip)]
     pub base_dir: std::path::PathBuf,
+}
+
+/// Half a symmetric scene: the tank's wall at x = `plane_x` (its `min[0]`) stands for the
+/// mirror image. Its wall particles take the extrapolated (or dynamic) pressure of the fluid
+/// beside them, so the fluid does not cross the plane and slides along it, as in the full
+/// scene. Each body must straddle the plane (origin on it, not rotated) and move along it; only
+/// its half at x ≥ `plane_x` is seeded, and its recorded force and torque are the whole body's:
+/// the half's force with F_x = 0 and the plane-parallel components doubled, and its torque's
+/// x component doubled (the others cancel). A free body keeps its whole mass and inertia.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SymmetrySpec {
+    /// Position of the symmetry plane on x (m); must equal `tank.min[0]`.
+    pub plane_x: Real,
 }
 
 /// The water.
@@ -357,6 +374,62 @@ impl Case {
     }
 
     /// Checks values that the types alone do not.
+    /// A half scene must be symmetric: the plane on the tank's low-x wall, bodies on the plane
+    /// moving along it.
+    fn validate_symmetry(&self, sym: &SymmetrySpec, d: usize) -> Result<(), CaseError> {
+        let tol = 1e-9 * self.particle_spacing.max(1e-300);
+        if (self.tank.min[0] - sym.plane_x).abs() > tol {
+            return Err(CaseError::new(
+                "symmetry.plane_x",
+                format!(
+                    "must equal tank.min[0] = {} (the tank's low-x wall is the plane), got {}",
+                    self.tank.min[0], sym.plane_x
+                ),
+            ));
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let p = format!("bodies[{i}]");
+            if (b.position[0] - sym.plane_x).abs() > tol {
+                return Err(CaseError::new(
+                    format!("{p}.position"),
+                    format!("a body of a half scene must sit on the symmetry plane x = {}", sym.plane_x),
+                ));
+            }
+            if b.rotation_deg.iter().any(|r| *r != 0.0) {
+                return Err(CaseError::new(
+                    format!("{p}.rotation_deg"),
+                    "a body of a half scene cannot be rotated (it must stay symmetric)",
+                ));
+            }
+            let along = |v: &[Real]| v.first().is_none_or(|x| *x == 0.0)
+                && (d == 2 || v.get(2).is_none_or(|_| true));
+            let moves_across = match &b.motion {
+                crate::body::MotionSpec::Prescribed { velocity, history } => {
+                    velocity.as_ref().is_some_and(|v| !along(v))
+                        || history
+                            .as_ref()
+                            .is_some_and(|h| h.iter().any(|r| r.len() > 1 && !along(&r[1..])))
+                }
+                crate::body::MotionSpec::Free { velocity, angular_velocity } => {
+                    b.dof(d) != crate::body::Dof::Heave
+                        || velocity.as_ref().is_some_and(|v| !along(v))
+                        || angular_velocity
+                            .as_ref()
+                            .is_some_and(|w| w.iter().any(|x| *x != 0.0))
+                }
+                _ => false,
+            };
+            if moves_across {
+                return Err(CaseError::new(
+                    format!("{p}.motion"),
+                    "a body of a half scene must move along the symmetry plane: no x velocity, \
+                     no rotation, and `dof: heave` for a free body",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     pub fn validate(&self) -> Result<(), CaseError> {
         if self.dimension != 2 && self.dimension != 3 {
             return Err(CaseError::new(
@@ -566,6 +639,9 @@ impl Case {
             positive("output.body_interval", dt)?;
         }
         let mut body_names = std::collections::HashSet::new();
+        if let Some(sym) = &self.symmetry {
+            self.validate_symmetry(sym, d)?;
+        }
         for (i, b) in self.bodies.iter().enumerate() {
             let p = format!("bodies[{i}]");
             b.validate(&p, d)?;
@@ -734,9 +810,11 @@ impl Case {
                 if k == UP {
                     nearest = nearest.min(surface - self.tank.min[k]);
                 } else {
-                    nearest = nearest
-                        .min(b.position[k] - self.tank.min[k])
-                        .min(self.tank.max[k] - b.position[k]);
+                    // The symmetry plane is no wall: the mirror half lies beyond it.
+                    if !(k == 0 && self.symmetry.is_some()) {
+                        nearest = nearest.min(b.position[k] - self.tank.min[k]);
+                    }
+                    nearest = nearest.min(self.tank.max[k] - b.position[k]);
                 }
             }
             if nearest < need {

@@ -84,6 +84,8 @@ pub enum Error {
     },
     #[error("recording {context}: {message}")]
     Record { context: String, message: String },
+    #[error("body {body}: {message}")]
+    Body { body: String, message: String },
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -116,7 +116,7 @@ impl Recording {
                 _ => {}
             }
         }
-        if complete && out.metadata.is_empty() && out.damage.is_none() {
+        if complete && !out.metadata.contains_key("splashdown.summary") {
             out.damage = Some("no summary metadata: the run did not finish".into());
         }
         Ok(out)

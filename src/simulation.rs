@@ -83,6 +83,8 @@ pub struct Simulation<const D: usize> {
     pub bodies: Vec<crate::body::coupling::BodyState>,
     pub(crate) world: Option<crate::body::rapier_edge::World>,
     pub(crate) body_specs: Vec<crate::body::BodySpec>,
+    /// Half a symmetric scene: body wrenches are the whole body's (see `SymmetrySpec`).
+    pub(crate) symmetric: bool,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -251,6 +253,7 @@ impl<const D: usize> Simulation<D> {
             bodies,
             world,
             body_specs: case.bodies.clone(),
+            symmetric: case.symmetry.is_some(),
         })
     }
 
@@ -637,9 +640,14 @@ impl<const D: usize> Simulation<D> {
         if !self.bodies.is_empty() {
             let p = &self.particles;
             let rates = &self.rates;
-            crate::body::coupling::sum_wrenches(&mut self.bodies, &p.kind, &p.pos, &p.mass, |i| {
-                rates[i].acc
-            });
+            crate::body::coupling::sum_wrenches(
+                &mut self.bodies,
+                &p.kind,
+                &p.pos,
+                &p.mass,
+                |i| rates[i].acc,
+                self.symmetric,
+            );
         }
     }
 
@@ -726,6 +734,30 @@ impl<const D: usize> Simulation<D> {
                 n
             })
             .sum()
+    }
+
+    /// Sets where an `external` body will be at the end of the next step: the pose (origin and
+    /// rotation of the body frame, centre of mass) and velocity its owner computed, for example
+    /// by stepping its own rapier body by [`Simulation::dt`] with the wrench in
+    /// `bodies[body]` (see `examples/drop_box.rs`). The body particles follow it, with the
+    /// acceleration (v_new − v_old)/dt in the wall model.
+    pub fn set_body_motion(
+        &mut self,
+        body: usize,
+        pose: crate::body::rapier_edge::BodyPose,
+    ) -> Result<(), Error> {
+        let spec = self.body_specs.get(body).ok_or_else(|| Error::Body {
+            body: body.to_string(),
+            message: format!("there are {} bodies", self.body_specs.len()),
+        })?;
+        if !matches!(spec.motion, crate::body::MotionSpec::External) {
+            return Err(Error::Body {
+                body: spec.name.clone(),
+                message: "only a body with motion `external` can be moved by the caller".into(),
+            });
+        }
+        self.bodies[body].commanded = Some(pose);
+        Ok(())
     }
 
     /// Pressure of every particle from the last evaluation (Pa), in the current order; for

@@ -91,6 +91,63 @@ fn kinematic_body_moves_at_its_prescribed_velocity() {
     }
 }
 
+/// A body the caller moves (`external`): it is exactly where the caller put it, rotated, with
+/// its particles' velocities v + ω × r; a body with another motion refuses to be moved.
+#[test]
+fn external_body_goes_where_its_owner_puts_it() {
+    use nalgebra::{UnitQuaternion, Vector3};
+    use splashdown::body::rapier_edge::BodyPose;
+    let case = case_with_body(
+        r#"{ "name": "box", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
+             "density": 500.0, "motion": {"type": "external"} }"#,
+    );
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let (v, w) = (Vector3::new(0.3, -1.0, 0.0), 2.0);
+    for _ in 0..200 {
+        let t = sim.time + sim.dt;
+        let origin = Vector3::new(1.0, 1.5, 0.0) + v * t;
+        sim.set_body_motion(
+            0,
+            BodyPose {
+                origin,
+                rotation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), w * t),
+                com: origin,
+                linvel: v,
+                angvel: Vector3::new(0.0, 0.0, w),
+            },
+        )
+        .unwrap();
+        sim.step().unwrap();
+    }
+    let t = sim.time;
+    let b = &sim.bodies[0];
+    assert!((b.pose.origin - (Vector3::new(1.0, 1.5, 0.0) + v * t)).norm() < 1e-12);
+    let p = &sim.particles;
+    let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), w * t);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Body(0)) {
+        let local = Vector3::new(p.local[i][0], p.local[i][1], 0.0);
+        let r = rot * local;
+        let expect = b.pose.origin + r;
+        assert!((p.pos[i][0] - expect.x).abs() < 1e-12 && (p.pos[i][1] - expect.y).abs() < 1e-12);
+        let u = v + Vector3::new(0.0, 0.0, w).cross(&r);
+        assert!((p.vel[i][0] - u.x).abs() < 1e-12 && (p.vel[i][1] - u.y).abs() < 1e-12);
+    }
+    // Without a new command the body stays put.
+    let before = sim.bodies[0].pose.origin;
+    sim.step().unwrap();
+    assert_eq!(sim.bodies[0].pose.origin, before);
+
+    let free = case_with_body(
+        r#"{ "name": "box", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
+             "density": 500.0, "motion": {"type": "free"} }"#,
+    );
+    let mut sim = Simulation::<2>::from_case(&free).unwrap();
+    let pose = sim.bodies[0].pose;
+    let err = sim.set_body_motion(0, pose).unwrap_err().to_string();
+    assert!(err.contains("box") && err.contains("external"), "{err}");
+    assert!(sim.set_body_motion(3, pose).is_err());
+}
+
 #[test]
 fn velocity_history_is_followed() {
     let case = case_with_body(

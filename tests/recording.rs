@@ -26,8 +26,15 @@ fn read(path: &PathBuf) -> Read {
     let mut log_times: BTreeMap<String, Vec<u64>> = BTreeMap::new();
     for m in mcap::MessageStream::new(&buf).unwrap() {
         let m = m.unwrap();
-        assert_eq!(m.channel.message_encoding, "json");
         let schema = m.channel.schema.as_ref().expect("every topic has a schema");
+        if m.channel.message_encoding == "protobuf" {
+            // Scene topics: Foxglove schema types with their descriptor sets.
+            assert_eq!(schema.encoding, "protobuf");
+            assert!(schema.name.starts_with("foxglove."), "{}", schema.name);
+            assert!(!schema.data.is_empty());
+            continue;
+        }
+        assert_eq!(m.channel.message_encoding, "json");
         assert_eq!(schema.encoding, "jsonschema");
         let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
         messages.entry(m.channel.topic.clone()).or_default().push(v);

@@ -11,7 +11,7 @@
 //! exactly the reaction of the force the fluid felt at that instant.
 
 use super::rapier_edge::{BodyPose, BodyShape, World};
-use super::{seeding, BodySpec};
+use super::{seeding, BodySpec, MotionSpec};
 use crate::case::Case;
 use crate::eos::Tait;
 use crate::error::Error;
@@ -34,6 +34,8 @@ pub struct BodyState {
     pub particles: usize,
     /// Volume of its shape (m³; m² × 1 m in 2D).
     pub volume: Real,
+    /// For an `external` body: the pose and velocity the caller set for the end of the next step.
+    pub commanded: Option<BodyPose>,
 }
 
 fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {
@@ -77,7 +79,11 @@ pub fn add_bodies<const D: usize>(
             })
             .collect();
         particles.retain(|i| keep[i]);
-        let seeds = seeding::seed(&shape, D, dp, spec.layers);
+        let mut seeds = seeding::seed(&shape, D, dp, spec.layers);
+        if case.symmetry.is_some() {
+            // The mirror half is the plane's business.
+            seeds.retain(|s| s.local.x >= -1e-9 * dp);
+        }
         for s in &seeds {
             let p = pose.origin + pose.rotation * s.local;
             particles.push(Kind::Body(k as u16), cut(&p), eos.rho0, mass);
@@ -93,6 +99,7 @@ pub fn add_bodies<const D: usize>(
             torque: Vector3::zeros(),
             particles: seeds.len(),
             volume: shape.volume(),
+            commanded: None,
         });
     }
     Ok((Some(world), states))
@@ -125,8 +132,11 @@ pub fn advance<const D: usize>(
         world.set_wrench(k, st.force, st.torque);
     }
     world.step(dt);
-    for (k, st) in states.iter_mut().enumerate() {
-        let new = world.pose(k);
+    for (k, (spec, st)) in specs.iter().zip(states.iter_mut()).enumerate() {
+        let new = match spec.motion {
+            MotionSpec::External => st.commanded.take().unwrap_or(st.pose),
+            _ => world.pose(k),
+        };
         acc[k] = cut(&((new.linvel - st.pose.linvel) / dt));
         st.pose = new;
     }
@@ -159,6 +169,7 @@ pub fn sum_wrenches<const D: usize>(
     pos: &[Vect<D>],
     mass: &[Real],
     acc: impl Fn(usize) -> Vect<D>,
+    symmetric: bool,
 ) {
     for st in states.iter_mut() {
         st.force = Vector3::zeros();
@@ -170,6 +181,14 @@ pub fn sum_wrenches<const D: usize>(
             let f = pad3(&acc(i)) * mass[i];
             st.force += f;
             st.torque += (pad3(&pos[i]) - st.pose.com).cross(&f);
+        }
+    }
+    if symmetric {
+        // Half body: add the mirror image about x = const. Force (−Fx, Fy, Fz); torque, a
+        // pseudo-vector, (τx, −τy, −τz).
+        for st in states.iter_mut() {
+            st.force = Vector3::new(0.0, 2.0 * st.force.y, 2.0 * st.force.z);
+            st.torque = Vector3::new(2.0 * st.torque.x, 0.0, 0.0);
         }
     }
 }

@@ -138,6 +138,10 @@ pub enum MotionSpec {
         #[serde(default)]
         history: Option<Vec<Vec<Real>>>,
     },
+    /// Moved by the calling program, which owns the body's dynamics (its own rapier world, say):
+    /// before each step it reads the body's wrench and sets the body's pose and velocity with
+    /// [`crate::Simulation::set_body_motion`]. Between calls the body keeps its last pose.
+    External,
     /// Dynamic: gravity and the fluid's force; initial velocity (m/s) and angular velocity
     /// (rad/s: a number about z in 2D, [wx, wy, wz] in 3D).
     Free {
@@ -336,7 +340,7 @@ impl BodySpec {
             }
         }
         match &self.motion {
-            MotionSpec::Fixed => {}
+            MotionSpec::Fixed | MotionSpec::External => {}
             MotionSpec::Prescribed { velocity, history } => match (velocity, history) {
                 (Some(v), None) => len("motion.velocity", v, dim)?,
                 (None, Some(h)) => {
@@ -414,7 +418,7 @@ impl BodySpec {
     pub fn entry_speed(&self, g: Real, surface: Real) -> Real {
         let norm = |v: &[Real]| v.iter().map(|x| x * x).sum::<Real>().sqrt();
         match &self.motion {
-            MotionSpec::Fixed => 0.0,
+            MotionSpec::Fixed | MotionSpec::External => 0.0,
             MotionSpec::Prescribed {
                 velocity: Some(v), ..
             } => norm(v),

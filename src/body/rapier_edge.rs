@@ -394,6 +394,8 @@ impl World {
         };
         let builder = match &spec.motion {
             MotionSpec::Fixed => RigidBodyBuilder::fixed(),
+            // Its pose comes from the caller; in this world it only holds the mass properties.
+            MotionSpec::External => RigidBodyBuilder::kinematic_position_based(),
             MotionSpec::Prescribed { .. } => {
                 let v = spec.prescribed_velocity(0.0).unwrap_or_default();
                 RigidBodyBuilder::kinematic_velocity_based().linvel(velocity(&Some(v)))

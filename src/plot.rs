@@ -80,7 +80,8 @@ fn panel(
         .build_cartesian_2d(1e3 * t_min..1e3 * t_max, (lo - pad)..(hi + pad))?;
     let digits = if hi - lo >= 100.0 { 0 } else if hi - lo >= 1.0 { 1 } else { 3 };
     let y_fmt = move |v: &f64| format!("{v:.digits$}");
-    let x_fmt = |v: &f64| format!("{v:.0}");
+    let x_digits = if 1e3 * (t_max - t_min) >= 10.0 { 0 } else { 1 };
+    let x_fmt = move |v: &f64| format!("{v:.x_digits$}");
     chart
         .configure_mesh()
         .x_label_formatter(&x_fmt)

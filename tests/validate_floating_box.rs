@@ -9,7 +9,11 @@ use splashdown::{Case, Simulation};
 
 ///
 /// Not met yet at dp = 10 mm (issue 3 stays open): the box floats level (roll 0.0000°) but at a
-/// draft of 0.0476 m, −4.9 %, as if it were about one particle spacing wider than it is.
+/// draft of 0.0476 m, −4.9 %: the fluid's force on it is about 5 % above ρ g w d at that draft.
+/// Not a resolution error: the same box as a half scene (symmetry plane, heave only) settles
+/// at −2.9 % with dp = 10 mm and −3.0 % with dp = 5 mm, with the body's mass (10.000 kg/m)
+/// and the free-surface level (near the wall and midway) checked; the bias is in the force the
+/// boundary particles of a body collect, and is still to be found.
 /// Run it with `cargo test --release --test validate_floating_box -- --ignored`.
 #[test]
 #[ignore = "draft −4.9 % against Archimedes, not yet within 2 %; see the doc comment"]

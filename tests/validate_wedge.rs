@@ -1,5 +1,5 @@
 //! Constant-speed entry of a 30° wedge (`cases/wedge30_constant_speed_2d.json`, V = 5 m/s,
-//! dp = 5 mm): in the self-similar phase, before the jet reaches the knuckles, the vertical
+//! dp = 5 mm) and a 10° one: in the self-similar phase, before the jet reaches the knuckles, the vertical
 //! force grows linearly, F = C ρ V³ (t − t₀).
 //!
 //! The run is recorded to MCAP and measured from the recording with `compare`'s
@@ -29,11 +29,11 @@ fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
     (m.value, m.reference)
 }
 
-#[test]
-fn wedge30_constant_speed_force_coefficient() {
-    let text = include_str!("../cases/wedge30_constant_speed_2d.json");
+/// Runs a constant-speed wedge case, checks C against the similarity value at its deadrise
+/// (within 10 %, below Wagner's) and the contact offset t₀ (within 0.5·dp/V).
+fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) {
     let case = Case::from_json(text).unwrap();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("validate_wedge30.mcap");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("validate_{name}.mcap"));
     let mut recorder = McapRecorder::create(&out).unwrap();
     run_case(&case, text, &mut recorder, &RunOptions::default(), &mut |_| {}).unwrap();
 
@@ -46,7 +46,7 @@ fn wedge30_constant_speed_force_coefficient() {
     let (_, wagner) = metric(&c, "C vs Wagner");
     let (t0, _) = metric(&c, "apparent contact offset t0");
     let (limit, _) = metric(&c, "offset limit 0.5 dp/V");
-    assert!((similarity - 14.139).abs() < 1e-9, "table value read");
+    assert!((similarity - similarity_expected).abs() < 1e-9, "table value read");
     assert!(
         (coefficient / similarity - 1.0).abs() < 0.10,
         "C = {coefficient} vs {similarity}"
@@ -59,4 +59,30 @@ fn wedge30_constant_speed_force_coefficient() {
     splashdown::plot::plot(&c, &png).unwrap();
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
+}
+
+#[test]
+fn wedge30_constant_speed_force_coefficient() {
+    check_constant_speed_wedge(
+        "wedge30",
+        include_str!("../cases/wedge30_constant_speed_2d.json"),
+        14.139,
+    );
+}
+
+/// 10°, run as a half scene (`cases/wedge10_constant_speed_2d.json`, dp = 2.5 mm, 106k
+/// particles, 68 s here). Similarity C(10°) = 213.98, Wagner 249.3.
+///
+/// Not met yet (issue 3 stays open): over the fit window 0.34–2.86 ms after contact C = 183.8
+/// (−14.1 %), and the force starts early, t₀ = −0.41 ms against the limit 0.25 ms: the nearly
+/// flat bottom feels the water about 0.8 dp before it touches it (the kernel support reaches
+/// across the gap), and at 10° that whole offset shows in t₀ and bends the early force.
+#[test]
+#[ignore = "C = 183.8 (−14.1 %) and t0 = −0.41 ms (limit 0.25 ms) at dp = 2.5 mm; see the doc comment"]
+fn wedge10_constant_speed_force_coefficient() {
+    check_constant_speed_wedge(
+        "wedge10",
+        include_str!("../cases/wedge10_constant_speed_2d.json"),
+        213.98,
+    );
 }

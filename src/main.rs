@@ -57,28 +57,32 @@ enum Command {
     },
     /// Error metrics of a run against a shipped reference curve.
     Compare {
-        recording: PathBuf,
-        /// Reference name (`--reference list` lists them).
-        #[arg(long)]
-        reference: String,
-        /// Body to compare (default: the first).
-        #[arg(long)]
-        body: Option<String>,
+        #[command(flatten)]
+        against: Against,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
     },
     /// Draw a run's force (and velocity) beside a shipped reference curve, as PNG.
     Plot {
-        recording: PathBuf,
-        #[arg(long)]
-        reference: String,
-        #[arg(long)]
-        body: Option<String>,
+        #[command(flatten)]
+        against: Against,
         /// Output PNG.
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+/// A recording and the reference to hold it against.
+#[derive(clap::Args)]
+struct Against {
+    recording: PathBuf,
+    /// Reference name (`--reference list` lists them).
+    #[arg(long)]
+    reference: String,
+    /// Body to compare (default: the first).
+    #[arg(long)]
+    body: Option<String>,
 }
 
 fn main() {
@@ -121,13 +125,8 @@ fn real_main() -> Result<()> {
             )
         }
         Command::Export { recording, csv } => export(&recording, &csv),
-        Command::Compare {
-            recording,
-            reference,
-            body,
-            json,
-        } => {
-            let c = comparison(&recording, &reference, body.as_deref())?;
+        Command::Compare { against, json } => {
+            let c = comparison(&against)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&c)?);
             } else {
@@ -135,13 +134,8 @@ fn real_main() -> Result<()> {
             }
             Ok(())
         }
-        Command::Plot {
-            recording,
-            reference,
-            body,
-            out,
-        } => {
-            let c = comparison(&recording, &reference, body.as_deref())?;
+        Command::Plot { against, out } => {
+            let c = comparison(&against)?;
             splashdown::plot::plot(&c, &out)?;
             print!("{c}");
             eprintln!("figure written to {}", out.display());
@@ -181,7 +175,8 @@ fn export(path: &Path, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn comparison(path: &Path, reference: &str, body: Option<&str>) -> Result<Comparison> {
+fn comparison(a: &Against) -> Result<Comparison> {
+    let (path, reference, body) = (&a.recording, a.reference.as_str(), a.body.as_deref());
     if reference == "list" {
         for (name, what) in compare::REFERENCES {
             println!("{name:<24} {what}");

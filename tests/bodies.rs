@@ -241,6 +241,19 @@ fn cone_spec() -> ShapeSpec {
 }
 
 /// Every seed lies inside its shape, and there are at least three non-empty layers.
+/// `seeds` (of `shape`) lie inside in layers, and number within 2 % of `primitive`'s seeds
+/// (the same body described another way).
+fn assert_same_seeding(what: &str, shape: &BodyShape, seeds: &[Seed], primitive: &[Seed]) {
+    assert_inside_with_layers(what, shape, seeds);
+    let ratio = seeds.len() as f64 / primitive.len() as f64;
+    assert!(
+        (ratio - 1.0).abs() < 0.02,
+        "{what}: {} vs the primitive's {}",
+        seeds.len(),
+        primitive.len()
+    );
+}
+
 fn assert_inside_with_layers(what: &str, shape: &BodyShape, seeds: &[Seed]) {
     assert!(
         seeds.iter().all(|s| shape.depth(&s.local).is_some()),
@@ -360,14 +373,7 @@ fn convex_hull_seeds_like_the_equivalent_primitive() {
         seed(&hull, 3, dp, 3),
         seed(&shape(&cone_spec(), 3), 3, dp, 3),
     );
-    assert_inside_with_layers("cone hull", &hull, &a);
-    let ratio = a.len() as f64 / b.len() as f64;
-    assert!(
-        (ratio - 1.0).abs() < 0.02,
-        "cone hull {} vs cone {}",
-        a.len(),
-        b.len()
-    );
+    assert_same_seeding("cone hull", &hull, &a, &b);
     // 2D wedge section from its five corners (side height 0.05 m).
     let (bb, k) = (0.1, 0.1 * CONE_BETA_DEG.to_radians().tan());
     let section = vec![
@@ -388,14 +394,7 @@ fn convex_hull_seeds_like_the_equivalent_primitive() {
         2,
     );
     let (a, b) = (seed(&hull, 2, 0.005, 3), seed(&wedge, 2, 0.005, 3));
-    assert_inside_with_layers("wedge hull", &hull, &a);
-    let ratio = a.len() as f64 / b.len() as f64;
-    assert!(
-        (ratio - 1.0).abs() < 0.02,
-        "wedge hull {} vs wedge {}",
-        a.len(),
-        b.len()
-    );
+    assert_same_seeding("wedge hull", &hull, &a, &b);
 }
 
 /// The shipped cone meshes (STL and OBJ, 64 rim segments) load as closed solids with the
@@ -434,14 +433,7 @@ fn mesh_cone_seeds_like_the_parry_cone() {
             .depth(&nalgebra::Vector3::new(0.9 * CONE_R, 0.5 * h, 0.0))
             .is_none());
         let seeds = seed(&mesh, 3, dp, 3);
-        assert_inside_with_layers(file, &mesh, &seeds);
-        let ratio = seeds.len() as f64 / cone_seeds.len() as f64;
-        assert!(
-            (ratio - 1.0).abs() < 0.02,
-            "{file}: {} seeds vs parry cone {}",
-            seeds.len(),
-            cone_seeds.len()
-        );
+        assert_same_seeding(file, &mesh, &seeds, &cone_seeds);
     }
     // `scale` multiplies the vertices: volume by scale³.
     let big = shape(

@@ -176,3 +176,39 @@ fn rerun_converts_points_and_transforms() {
         "every FrameTransform becomes a Transform3D row"
     );
 }
+
+/// The report commands on the same short run: `export` writes every history, `compare` says
+/// the body never touched the water (120 steps end before contact), an unknown reference
+/// lists the known ones.
+#[test]
+fn report_commands_on_a_short_wedge_run() {
+    let run = wedge_run();
+    let bin = env!("CARGO_BIN_EXE_splashdown");
+    let dir = run.with_extension("csv.d");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(bin).arg("export").arg(run).arg("--csv").arg(&dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let wrench = std::fs::read_to_string(dir.join("bodies_wedge_wrench.csv")).unwrap();
+    assert!(wrench.starts_with("time [s],force.x [N/m],force.y [N/m]"), "{wrench:.80}");
+    assert_eq!(wrench.lines().count() as u64, STEPS + 2, "header + one row a step + t = 0");
+
+    let o = Command::new(bin)
+        .arg("compare")
+        .arg(run)
+        .args(["--reference", "wedge_constant_speed", "--json"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("never reaches the still-water level"), "{e}");
+
+    let o = Command::new(bin)
+        .arg("compare")
+        .arg(run)
+        .args(["--reference", "nonsense"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("zhao1996_wedge30_drop") && e.contains("wedge_constant_speed"), "{e}");
+}

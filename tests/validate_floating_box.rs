@@ -13,7 +13,11 @@ use splashdown::{Case, Simulation};
 /// Not a resolution error: the same box as a half scene (symmetry plane, heave only) settles
 /// at −2.9 % with dp = 10 mm and −3.0 % with dp = 5 mm, with the body's mass (10.000 kg/m)
 /// and the free-surface level (near the wall and midway) checked; the bias is in the force the
-/// boundary particles of a body collect, and is still to be found.
+/// boundary particles of a body collect, and is still to be found. A fixed box at half draft
+/// (half scene, dp 10 mm, settled 0.4–0.8 s) collects 1.030 ρ g w d with Wendland (the same
+/// with 5 body layers), 1.049 with the cubic spline, 1.18 with dynamic boundaries; the same
+/// sums over an undisturbed lattice with exact hydrostatic pressure give 0.978, so the excess
+/// comes from how the fluid arranges itself against the body, not from the quadrature.
 /// Run it with `cargo test --release --test validate_floating_box -- --ignored`.
 #[test]
 #[ignore = "draft −4.9 % against Archimedes, not yet within 2 %; see the doc comment"]

@@ -332,7 +332,7 @@ impl Case {
     pub fn load(path: &Path) -> Result<Case, Error> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             context: format!("reading case file {}", path.display()),
-            source: e,
+            io: e,
         })?;
         let dir = path.parent().unwrap_or(Path::new(""));
         Case::from_json_in(&text, dir).map_err(|source| Error::Case {

@@ -76,12 +76,11 @@ pub enum Error {
         kind: String,
         what: GuardKind,
     },
-    #[error("{context}: {source}")]
-    Io {
-        context: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The I/O error's message is part of this one's (not repeated as a source).
+    #[error("{context}: {io}")]
+    Io { context: String, io: std::io::Error },
+    #[error("plotting {path}: {message}")]
+    Plot { path: String, message: String },
     #[error("recording {context}: {message}")]
     Record { context: String, message: String },
     #[error("body {body}: {message}")]

@@ -103,7 +103,7 @@ pub fn write_history(h: &History, dim: usize, out: &mut impl Write) -> std::io::
 pub fn export_csv(rec: &Recording, dir: &Path) -> Result<Vec<(PathBuf, usize)>, Error> {
     std::fs::create_dir_all(dir).map_err(|e| Error::Io {
         context: format!("creating {}", dir.display()),
-        source: e,
+        io: e,
     })?;
     let dim = rec
         .metadata
@@ -117,7 +117,7 @@ pub fn export_csv(rec: &Recording, dir: &Path) -> Result<Vec<(PathBuf, usize)>, 
         let path = dir.join(file_name(&h.topic));
         let io = |e| Error::Io {
             context: format!("writing {}", path.display()),
-            source: e,
+            io: e,
         };
         let mut f = std::io::BufWriter::new(std::fs::File::create(&path).map_err(io)?);
         write_history(h, dim, &mut f).map_err(io)?;

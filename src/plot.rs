@@ -17,8 +17,8 @@ const COLOURS: [RGBColor; 5] = [
 ];
 
 fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Record {
-        context: format!("plotting {}", path.display()),
+    Error::Plot {
+        path: path.display().to_string(),
         message: e.to_string(),
     }
 }
@@ -26,6 +26,11 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Draws the comparison's curves into a PNG at `out`: one panel for force, a second for
 /// velocity when the reference has one. Times are ms after keel contact.
 pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            return Err(plot_err(out, format!("directory {} does not exist", dir.display())));
+        }
+    }
     // Registering twice is harmless (the first registration stays).
     let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
     let panels = 1 + c.velocity.is_some() as u32;

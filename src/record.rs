@@ -107,7 +107,7 @@ impl McapRecorder {
     pub fn create(path: &Path) -> Result<Self, Error> {
         let file = File::create(path).map_err(|e| Error::Io {
             context: format!("creating {}", path.display()),
-            source: e,
+            io: e,
         })?;
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))

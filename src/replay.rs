@@ -36,7 +36,7 @@ impl Recording {
     pub fn read(path: &Path) -> Result<Self, Error> {
         let bytes = std::fs::read(path).map_err(|e| Error::Io {
             context: format!("reading {}", path.display()),
-            source: e,
+            io: e,
         })?;
         let bad = |message: String| Error::Record {
             context: path.display().to_string(),

@@ -113,3 +113,23 @@ fn run_writes_a_recording_and_stops_at_max_steps() {
     let buf = std::fs::read(&out_file).unwrap();
     assert!(mcap::Summary::read(&buf).unwrap().is_some());
 }
+
+/// Report commands on bad input: the message names the file and what is wrong with it.
+#[test]
+fn report_commands_name_the_bad_file() {
+    let dir = std::env::temp_dir().join(format!("splashdown-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let not_mcap = dir.join("not.mcap");
+    std::fs::write(&not_mcap, "hello").unwrap();
+    let run = |args: &[&std::ffi::OsStr]| {
+        let o = splashdown().args(args).output().unwrap();
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let e = run(&["export".as_ref(), not_mcap.as_os_str(), "--csv".as_ref(), dir.as_os_str()]);
+    assert!(e.contains("not.mcap") && e.contains("not an MCAP file"), "{e}");
+    let missing = dir.join("missing.mcap");
+    let e = run(&["compare".as_ref(), missing.as_os_str(), "--reference".as_ref(), "wedge_constant_speed".as_ref()]);
+    assert!(e.contains("missing.mcap") && e.contains("No such file"), "{e}");
+    assert_eq!(e.matches("No such file").count(), 1, "said once: {e}");
+}

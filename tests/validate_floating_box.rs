@@ -17,7 +17,11 @@ use splashdown::{Case, Simulation};
 /// (half scene, dp 10 mm, settled 0.4–0.8 s) collects 1.030 ρ g w d with Wendland (the same
 /// with 5 body layers), 1.049 with the cubic spline, 1.18 with dynamic boundaries; the same
 /// sums over an undisturbed lattice with exact hydrostatic pressure give 0.978, so the excess
-/// comes from how the fluid arranges itself against the body, not from the quadrature.
+/// comes from how the fluid arranges itself against the body, not from the quadrature. A
+/// fully submerged fixed box collects the same excess: 1.030 ρ g V (Wendland), 1.089 (cubic),
+/// so it is not a waterline effect; the net force is a small difference of the pressures on
+/// the top and bottom faces, so a fraction of a per cent of pressure bias that differs between
+/// them (the ~1 % lattice bias of the hydrostatic check) is enough.
 /// Run it with `cargo test --release --test validate_floating_box -- --ignored`.
 #[test]
 #[ignore = "draft −4.9 % against Archimedes, not yet within 2 %; see the doc comment"]

@@ -6,7 +6,8 @@
 //! | `wedge_constant_speed` | a 2D wedge at constant speed | force coefficient C = F/(ρV³t) fitted over the self-similar phase against the similarity solution (and Wagner, von Kármán), apparent contact offset t₀, Cp_max of body-attached probes |
 //!
 //! Time is counted from geometric keel contact, found in the recorded body state: the moment
-//! the body origin (the keel of a wedge) falls to the still-water level.
+//! the body's lowest point (its origin plus the bottom of its shape; the keel of a wedge or a
+//! cone is the origin) falls to the still-water level.
 
 use crate::analysis::{
     first_fall_to, first_rise_above, interp, linear_fit, peak, relative_l2, smooth,
@@ -174,7 +175,16 @@ impl RunData {
                 .ok_or_else(|| CompareError::Run(format!("no /bodies/{}/{t} topic", spec.name)))
         };
         let (wrench, state) = (topic("wrench")?, topic("state")?);
-        let keel = state.series("position.y");
+        // The body's lowest point: its origin plus the bottom of its shape's bounds (the keel
+        // of a wedge or cone is the origin itself), the body taken as not rotated.
+        let bottom = crate::body::rapier_edge::BodyShape::new(&spec.shape, case.dim(), &case.base_dir)
+            .map(|s| s.bounds().0.y)
+            .unwrap_or(0.0);
+        let keel: Vec<(f64, f64)> = state
+            .series("position.y")
+            .into_iter()
+            .map(|(t, y)| (t, y + bottom))
+            .collect();
         let contact = first_fall_to(&keel, case.still_water_level()).ok_or_else(|| {
             CompareError::Run(format!(
                 "body '{}' never reaches the still-water level {:.4} m in this recording",

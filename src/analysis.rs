@@ -96,7 +96,9 @@ mod tests {
 
     #[test]
     fn fit_recovers_a_line() {
-        let s: Vec<(f64, f64)> = (0..50).map(|k| (k as f64 * 0.1, 3.0 * k as f64 * 0.1 - 2.0)).collect();
+        let s: Vec<(f64, f64)> = (0..50)
+            .map(|k| (k as f64 * 0.1, 3.0 * k as f64 * 0.1 - 2.0))
+            .collect();
         let (a, b) = linear_fit(&s, 1.0, 4.0).unwrap();
         assert!((a - 3.0).abs() < 1e-12 && (b + 2.0).abs() < 1e-12);
     }

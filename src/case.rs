@@ -392,7 +392,10 @@ impl Case {
             if (b.position[0] - sym.plane_x).abs() > tol {
                 return Err(CaseError::new(
                     format!("{p}.position"),
-                    format!("a body of a half scene must sit on the symmetry plane x = {}", sym.plane_x),
+                    format!(
+                        "a body of a half scene must sit on the symmetry plane x = {}",
+                        sym.plane_x
+                    ),
                 ));
             }
             if b.rotation_deg.iter().any(|r| *r != 0.0) {
@@ -401,8 +404,9 @@ impl Case {
                     "a body of a half scene cannot be rotated (it must stay symmetric)",
                 ));
             }
-            let along = |v: &[Real]| v.first().is_none_or(|x| *x == 0.0)
-                && (d == 2 || v.get(2).is_none_or(|_| true));
+            let along = |v: &[Real]| {
+                v.first().is_none_or(|x| *x == 0.0) && (d == 2 || v.get(2).is_none_or(|_| true))
+            };
             let moves_across = match &b.motion {
                 crate::body::MotionSpec::Prescribed { velocity, history } => {
                     velocity.as_ref().is_some_and(|v| !along(v))
@@ -410,7 +414,10 @@ impl Case {
                             .as_ref()
                             .is_some_and(|h| h.iter().any(|r| r.len() > 1 && !along(&r[1..])))
                 }
-                crate::body::MotionSpec::Free { velocity, angular_velocity } => {
+                crate::body::MotionSpec::Free {
+                    velocity,
+                    angular_velocity,
+                } => {
                     b.dof(d) != crate::body::Dof::Heave
                         || velocity.as_ref().is_some_and(|v| !along(v))
                         || angular_velocity

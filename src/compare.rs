@@ -177,9 +177,10 @@ impl RunData {
         let (wrench, state) = (topic("wrench")?, topic("state")?);
         // The body's lowest point: its origin plus the bottom of its shape's bounds (the keel
         // of a wedge or cone is the origin itself), the body taken as not rotated.
-        let bottom = crate::body::rapier_edge::BodyShape::new(&spec.shape, case.dim(), &case.base_dir)
-            .map(|s| s.bounds().0.y)
-            .unwrap_or(0.0);
+        let bottom =
+            crate::body::rapier_edge::BodyShape::new(&spec.shape, case.dim(), &case.base_dir)
+                .map(|s| s.bounds().0.y)
+                .unwrap_or(0.0);
         let keel: Vec<(f64, f64)> = state
             .series("position.y")
             .into_iter()
@@ -192,7 +193,8 @@ impl RunData {
                 case.still_water_level()
             ))
         })?;
-        let shift = |s: Vec<(f64, f64)>, k: f64| s.into_iter().map(|(t, v)| (t - contact, k * v)).collect();
+        let shift =
+            |s: Vec<(f64, f64)>, k: f64| s.into_iter().map(|(t, v)| (t - contact, k * v)).collect();
         Ok(Self {
             body: spec.name.clone(),
             contact,
@@ -211,7 +213,10 @@ fn base(run: &RunData, file: &str) -> Comparison {
         body: run.body.clone(),
         contact_time: run.contact,
         metrics: Vec::new(),
-        provenance: reference::provenance(file).iter().map(|s| s.to_string()).collect(),
+        provenance: reference::provenance(file)
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         force: (String::new(), Vec::new()),
         velocity: None,
     }
@@ -219,51 +224,116 @@ fn base(run: &RunData, file: &str) -> Comparison {
 
 /// Zhao 1996 drop metrics; the run's per-metre force is scaled to the 0.2 m section.
 fn zhao1996(run: &RunData) -> Comparison {
-    let mut c = base(run, "zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv");
+    let mut c = base(
+        run,
+        "zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv",
+    );
     let scale = if run.dim == 2 { ZHAO1996_SECTION } else { 1.0 };
     let force: Vec<(f64, f64)> = run.force.iter().map(|&(t, f)| (t, scale * f)).collect();
     let smoothed = smooth(&force, 1e-3);
-    let (bem, exp) = (reference::zhao1996("force_nonlinBEM_N"), reference::zhao1996("force_exp_N"));
+    let (bem, exp) = (
+        reference::zhao1996("force_nonlinBEM_N"),
+        reference::zhao1996("force_exp_N"),
+    );
     let velocity = reference::zhao1996("velocity_exp_mps");
     let m = &mut c.metrics;
-    if let (Some((tp, fp)), Some((tb, fb)), Some((te, fe))) = (peak(&smoothed), peak(&bem), peak(&exp)) {
-        m.push(Metric::against("peak section force vs nonlinear 2D (1 ms mean)", "N", fp, fb));
-        m.push(Metric::against("time of peak vs nonlinear 2D", "ms", 1e3 * tp, 1e3 * tb));
-        m.push(Metric::against("peak section force vs measured", "N", fp, fe));
-        m.push(Metric::against("time of peak vs measured", "ms", 1e3 * tp, 1e3 * te));
+    if let (Some((tp, fp)), Some((tb, fb)), Some((te, fe))) =
+        (peak(&smoothed), peak(&bem), peak(&exp))
+    {
+        m.push(Metric::against(
+            "peak section force vs nonlinear 2D (1 ms mean)",
+            "N",
+            fp,
+            fb,
+        ));
+        m.push(Metric::against(
+            "time of peak vs nonlinear 2D",
+            "ms",
+            1e3 * tp,
+            1e3 * tb,
+        ));
+        m.push(Metric::against(
+            "peak section force vs measured",
+            "N",
+            fp,
+            fe,
+        ));
+        m.push(Metric::against(
+            "time of peak vs measured",
+            "ms",
+            1e3 * tp,
+            1e3 * te,
+        ));
         if let Some(onset) = first_rise_above(&force, 0.01 * fp) {
-            m.push(Metric::plain("force onset (1 % of peak) from contact", "ms", 1e3 * onset));
+            m.push(Metric::plain(
+                "force onset (1 % of peak) from contact",
+                "ms",
+                1e3 * onset,
+            ));
         }
     }
     for (label, curve) in [("nonlinear 2D", &bem), ("measured", &exp)] {
         if let Some(l2) = relative_l2(&smoothed, curve, 0.0, 0.020) {
-            m.push(Metric::plain(&format!("relative L2 of force vs {label}, 0-20 ms"), "%", 100.0 * l2));
+            m.push(Metric::plain(
+                &format!("relative L2 of force vs {label}, 0-20 ms"),
+                "%",
+                100.0 * l2,
+            ));
         }
     }
     if let Some(at) = interp(&bem, 0.0025).zip(interp(&smoothed, 0.0025)) {
-        m.push(Metric::against("early force at 2.5 ms vs nonlinear 2D", "N", at.1, at.0));
+        m.push(Metric::against(
+            "early force at 2.5 ms vs nonlinear 2D",
+            "N",
+            at.1,
+            at.0,
+        ));
     }
     for t in [0.010, 0.020] {
         if let (Some(v), Some(r)) = (interp(&run.speed, t), interp(&velocity, t)) {
-            m.push(Metric::against(&format!("velocity at {:.0} ms vs measured", 1e3 * t), "m/s", v, r));
+            m.push(Metric::against(
+                &format!("velocity at {:.0} ms vs measured", 1e3 * t),
+                "m/s",
+                v,
+                r,
+            ));
         }
     }
     if let Some(l2) = relative_l2(&run.speed, &velocity, 0.0, 0.025) {
-        m.push(Metric::plain("relative L2 of velocity vs measured, 0-25 ms", "%", 100.0 * l2));
+        m.push(Metric::plain(
+            "relative L2 of velocity vs measured, 0-25 ms",
+            "%",
+            100.0 * l2,
+        ));
     }
     c.force = (
         "force on the 0.2 m section (N)".into(),
         vec![
-            Curve { label: "splashdown (1 ms mean)".into(), points: smoothed },
-            Curve { label: "Zhao et al. 1996 nonlinear 2D".into(), points: bem },
-            Curve { label: "Zhao et al. 1996 measured".into(), points: exp },
+            Curve {
+                label: "splashdown (1 ms mean)".into(),
+                points: smoothed,
+            },
+            Curve {
+                label: "Zhao et al. 1996 nonlinear 2D".into(),
+                points: bem,
+            },
+            Curve {
+                label: "Zhao et al. 1996 measured".into(),
+                points: exp,
+            },
         ],
     );
     c.velocity = Some((
         "downward velocity (m/s)".into(),
         vec![
-            Curve { label: "splashdown".into(), points: run.speed.clone() },
-            Curve { label: "Zhao et al. 1996 measured".into(), points: velocity },
+            Curve {
+                label: "splashdown".into(),
+                points: run.speed.clone(),
+            },
+            Curve {
+                label: "Zhao et al. 1996 measured".into(),
+                points: velocity,
+            },
         ],
     ));
     c
@@ -271,16 +341,39 @@ fn zhao1996(run: &RunData) -> Comparison {
 
 /// Constant-speed wedge: C fitted over [0.1, 0.85] of the time the jet takes (Wagner) to reach
 /// the knuckles, the apparent contact offset, and Cp_max of probes attached to the body.
-fn wedge_constant_speed(run: &RunData, case: &Case, rec: &Recording) -> Result<Comparison, CompareError> {
-    let spec = case.bodies.iter().find(|b| b.name == run.body).expect("found before");
-    let ShapeSpec::Wedge { deadrise_deg: beta, half_breadth, .. } = spec.shape else {
-        return Err(CompareError::Run(format!("body '{}' is not a wedge", run.body)));
+fn wedge_constant_speed(
+    run: &RunData,
+    case: &Case,
+    rec: &Recording,
+) -> Result<Comparison, CompareError> {
+    let spec = case
+        .bodies
+        .iter()
+        .find(|b| b.name == run.body)
+        .expect("found before");
+    let ShapeSpec::Wedge {
+        deadrise_deg: beta,
+        half_breadth,
+        ..
+    } = spec.shape
+    else {
+        return Err(CompareError::Run(format!(
+            "body '{}' is not a wedge",
+            run.body
+        )));
     };
     if run.dim != 2 {
-        return Err(CompareError::Run("the constant-speed wedge reference is 2D (force per metre)".into()));
+        return Err(CompareError::Run(
+            "the constant-speed wedge reference is 2D (force per metre)".into(),
+        ));
     }
     let mut c = base(run, "zhao_faltinsen_1993_similarity_table.csv");
-    let after: Vec<f64> = run.speed.iter().filter(|s| s.0 >= 0.0).map(|s| s.1).collect();
+    let after: Vec<f64> = run
+        .speed
+        .iter()
+        .filter(|s| s.0 >= 0.0)
+        .map(|s| s.1)
+        .collect();
     let v = after.iter().sum::<f64>() / after.len().max(1) as f64;
     let rho = case.fluid.density;
     let t_knuckle = half_breadth * beta.to_radians().tan() / (std::f64::consts::FRAC_PI_2 * v);
@@ -296,42 +389,96 @@ fn wedge_constant_speed(run: &RunData, case: &Case, rec: &Recording) -> Result<C
     })?;
     let coefficient = slope / (rho * v.powi(3));
     match reference::similarity_force_coefficient(beta) {
-        Some(s) => m.push(Metric::against("force coefficient C vs similarity solution", "-", coefficient, s)),
-        None => m.push(Metric::plain("force coefficient C (deadrise outside the table)", "-", coefficient)),
+        Some(s) => m.push(Metric::against(
+            "force coefficient C vs similarity solution",
+            "-",
+            coefficient,
+            s,
+        )),
+        None => m.push(Metric::plain(
+            "force coefficient C (deadrise outside the table)",
+            "-",
+            coefficient,
+        )),
     }
-    m.push(Metric::against("C vs Wagner", "-", coefficient, reference::wagner_force_coefficient(beta)));
-    m.push(Metric::against("C vs von Karman", "-", coefficient, reference::von_karman_force_coefficient(beta)));
+    m.push(Metric::against(
+        "C vs Wagner",
+        "-",
+        coefficient,
+        reference::wagner_force_coefficient(beta),
+    ));
+    m.push(Metric::against(
+        "C vs von Karman",
+        "-",
+        coefficient,
+        reference::von_karman_force_coefficient(beta),
+    ));
     let t0 = -intercept / slope;
     m.push(Metric::plain("apparent contact offset t0", "ms", 1e3 * t0));
-    m.push(Metric::plain("offset limit 0.5 dp/V", "ms", 1e3 * 0.5 * case.particle_spacing / v));
-    for p in case.probes.iter().filter(|p| p.body.as_deref() == Some(run.body.as_str())) {
+    m.push(Metric::plain(
+        "offset limit 0.5 dp/V",
+        "ms",
+        1e3 * 0.5 * case.particle_spacing / v,
+    ));
+    for p in case
+        .probes
+        .iter()
+        .filter(|p| p.body.as_deref() == Some(run.body.as_str()))
+    {
         if let Some(h) = rec.history(&format!("/probes/{}", p.name)) {
             // A face probe sees the similarity profile pass over it, so its largest pressure
             // is Cp_max; reported raw and as a 0.5 ms moving average (acoustic noise).
             let series = h.series("pressure");
-            for (label, s) in [("", series.clone()), (" (0.5 ms mean)", smooth(&series, 5e-4))] {
+            for (label, s) in [
+                ("", series.clone()),
+                (" (0.5 ms mean)", smooth(&series, 5e-4)),
+            ] {
                 let (_, pmax) = peak(&s).unwrap_or((0.0, 0.0));
                 let cp = pmax / (0.5 * rho * v * v);
                 let name = format!("Cp_max at probe {}{label}", p.name);
                 match reference::similarity_cp_max(beta) {
-                    Some(r) => m.push(Metric::against(&format!("{name} vs similarity"), "-", cp, r)),
+                    Some(r) => m.push(Metric::against(
+                        &format!("{name} vs similarity"),
+                        "-",
+                        cp,
+                        r,
+                    )),
                     None => m.push(Metric::plain(&name, "-", cp)),
                 }
             }
         }
     }
     let line = |k: f64| -> Vec<(f64, f64)> {
-        [0.0, t_knuckle].iter().map(|&t| (t, k * rho * v.powi(3) * t)).collect()
+        [0.0, t_knuckle]
+            .iter()
+            .map(|&t| (t, k * rho * v.powi(3) * t))
+            .collect()
     };
-    let mut curves = vec![Curve { label: "splashdown".into(), points: run.force.clone() }];
+    let mut curves = vec![Curve {
+        label: "splashdown".into(),
+        points: run.force.clone(),
+    }];
     if let Some(s) = reference::similarity_force_coefficient(beta) {
-        curves.push(Curve { label: format!("similarity solution, C = {s:.1}"), points: line(s) });
+        curves.push(Curve {
+            label: format!("similarity solution, C = {s:.1}"),
+            points: line(s),
+        });
     }
     let w = reference::wagner_force_coefficient(beta);
-    curves.push(Curve { label: format!("Wagner, C = {w:.1}"), points: line(w) });
     curves.push(Curve {
-        label: format!("fit over {:.1}-{:.1} ms, C = {coefficient:.2}", 1e3 * t1, 1e3 * t2),
-        points: [t1, t2].iter().map(|&t| (t, slope * t + intercept)).collect(),
+        label: format!("Wagner, C = {w:.1}"),
+        points: line(w),
+    });
+    curves.push(Curve {
+        label: format!(
+            "fit over {:.1}-{:.1} ms, C = {coefficient:.2}",
+            1e3 * t1,
+            1e3 * t2
+        ),
+        points: [t1, t2]
+            .iter()
+            .map(|&t| (t, slope * t + intercept))
+            .collect(),
     });
     c.force = ("vertical force (N/m)".into(), curves);
     Ok(c)

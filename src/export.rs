@@ -62,7 +62,13 @@ pub fn file_name(topic: &str) -> String {
     let stem: String = topic
         .trim_start_matches('/')
         .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
         .collect();
     format!("{stem}.csv")
 }
@@ -138,8 +144,14 @@ mod tests {
             topic: "/bodies/w/wrench".into(),
             schema: "splashdown.BodyWrench".into(),
             messages: vec![
-                (0.0, json!({"timestamp": {"sec": 0, "nsec": 0}, "time": 0.0, "force": {"x": 1, "y": 2.5, "z": 0}, "torque": {"x": 0, "y": 0, "z": -1}})),
-                (0.1, json!({"timestamp": {"sec": 0, "nsec": 1}, "time": 0.1, "force": {"x": 1, "y": 3.5, "z": 0}, "torque": {"x": 0, "y": 0, "z": -2}})),
+                (
+                    0.0,
+                    json!({"timestamp": {"sec": 0, "nsec": 0}, "time": 0.0, "force": {"x": 1, "y": 2.5, "z": 0}, "torque": {"x": 0, "y": 0, "z": -1}}),
+                ),
+                (
+                    0.1,
+                    json!({"timestamp": {"sec": 0, "nsec": 1}, "time": 0.1, "force": {"x": 1, "y": 3.5, "z": 0}, "torque": {"x": 0, "y": 0, "z": -2}}),
+                ),
             ],
         };
         let mut out = Vec::new();
@@ -151,7 +163,10 @@ mod tests {
         assert!(lines[0].contains("force.y [N/m]"), "{}", lines[0]);
         assert!(lines[0].contains("torque.z [N m/m]"), "{}", lines[0]);
         assert!(!lines[0].contains("timestamp"));
-        let col = lines[0].split(',').position(|c| c == "force.y [N/m]").unwrap();
+        let col = lines[0]
+            .split(',')
+            .position(|c| c == "force.y [N/m]")
+            .unwrap();
         assert_eq!(lines[2].split(',').nth(col), Some("3.5"));
     }
 

@@ -3,15 +3,15 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use splashdown::case::{self, Case};
+use splashdown::compare::{self, Comparison};
 use splashdown::record::McapRecorder;
+use splashdown::replay::Recording;
 use splashdown::run::{self, Progress, RunOptions};
 use splashdown::Simulation;
-use splashdown::compare::{self, Comparison};
-use splashdown::replay::Recording;
 use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Parser)]

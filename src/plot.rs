@@ -28,7 +28,10 @@ fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
 pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         if !dir.is_dir() {
-            return Err(plot_err(out, format!("directory {} does not exist", dir.display())));
+            return Err(plot_err(
+                out,
+                format!("directory {} does not exist", dir.display()),
+            ));
         }
     }
     // Registering twice is harmless (the first registration stays).
@@ -83,7 +86,13 @@ fn panel(
         .x_label_area_size(45)
         .y_label_area_size(75)
         .build_cartesian_2d(1e3 * t_min..1e3 * t_max, (lo - pad)..(hi + pad))?;
-    let digits = if hi - lo >= 100.0 { 0 } else if hi - lo >= 1.0 { 1 } else { 3 };
+    let digits = if hi - lo >= 100.0 {
+        0
+    } else if hi - lo >= 1.0 {
+        1
+    } else {
+        3
+    };
     let y_fmt = move |v: &f64| format!("{v:.digits$}");
     let x_digits = if 1e3 * (t_max - t_min) >= 10.0 { 0 } else { 1 };
     let x_fmt = move |v: &f64| format!("{v:.x_digits$}");
@@ -98,7 +107,12 @@ fn panel(
         .draw()?;
     for (k, c) in curves.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()];
-        let pts: Vec<(f64, f64)> = c.points.iter().filter(in_range).map(|p| (1e3 * p.0, p.1)).collect();
+        let pts: Vec<(f64, f64)> = c
+            .points
+            .iter()
+            .filter(in_range)
+            .map(|p| (1e3 * p.0, p.1))
+            .collect();
         let style = ShapeStyle::from(&colour).stroke_width(2);
         if k == 0 || pts.len() <= 2 {
             chart

@@ -48,8 +48,13 @@ pub fn provenance(file: &str) -> Vec<&'static str> {
 
 /// Rows of a file after its header: the column names, then the fields of each row.
 pub fn rows(file: &str) -> (Vec<&'static str>, Vec<Vec<&'static str>>) {
-    let mut lines = text(file).lines().filter(|l| !l.starts_with('#') && !l.is_empty());
-    let header = lines.next().map(|h| h.split(',').collect()).unwrap_or_default();
+    let mut lines = text(file)
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty());
+    let header = lines
+        .next()
+        .map(|h| h.split(',').collect())
+        .unwrap_or_default();
     (header, lines.map(|l| l.split(',').collect()).collect())
 }
 
@@ -78,19 +83,26 @@ pub fn by_deadrise(file: &str, column: &str, beta_deg: f64) -> Option<f64> {
         .collect();
     pts.windows(2).find_map(|w| {
         let ((b0, v0), (b1, v1)) = (w[0], w[1]);
-        (beta_deg >= b0 && beta_deg <= b1)
-            .then(|| v0 + (v1 - v0) * (beta_deg - b0) / (b1 - b0))
+        (beta_deg >= b0 && beta_deg <= b1).then(|| v0 + (v1 - v0) * (beta_deg - b0) / (b1 - b0))
     })
 }
 
 /// The similarity solution's F/(ρV³t) at deadrise β [Dobrovol'skaya 1969; Zhao & Faltinsen 1993].
 pub fn similarity_force_coefficient(beta_deg: f64) -> Option<f64> {
-    by_deadrise("zhao_faltinsen_1993_similarity_table.csv", "F_over_rhoV3t", beta_deg)
+    by_deadrise(
+        "zhao_faltinsen_1993_similarity_table.csv",
+        "F_over_rhoV3t",
+        beta_deg,
+    )
 }
 
 /// The similarity solution's Cp_max = p_max/(½ρV²) at deadrise β.
 pub fn similarity_cp_max(beta_deg: f64) -> Option<f64> {
-    by_deadrise("zhao_faltinsen_1993_similarity_table.csv", "Cp_max", beta_deg)
+    by_deadrise(
+        "zhao_faltinsen_1993_similarity_table.csv",
+        "Cp_max",
+        beta_deg,
+    )
 }
 
 /// Wagner's F/(ρV³t) = (π³/4)/tan²β.
@@ -120,10 +132,14 @@ mod tests {
     fn closed_forms_match_the_shipped_theory_table() {
         // wedge_constant_speed_theory.csv tabulates the same closed forms.
         for beta in [10.0, 30.0] {
-            let w = by_deadrise("wedge_constant_speed_theory.csv", "Wagner_F_over_rhoV3t", beta)
-                .unwrap();
-            let k = by_deadrise("wedge_constant_speed_theory.csv", "vK_F_over_rhoV3t", beta)
-                .unwrap();
+            let w = by_deadrise(
+                "wedge_constant_speed_theory.csv",
+                "Wagner_F_over_rhoV3t",
+                beta,
+            )
+            .unwrap();
+            let k =
+                by_deadrise("wedge_constant_speed_theory.csv", "vK_F_over_rhoV3t", beta).unwrap();
             assert!((wagner_force_coefficient(beta) / w - 1.0).abs() < 1e-4);
             assert!((von_karman_force_coefficient(beta) / k - 1.0).abs() < 1e-4);
         }

@@ -91,17 +91,14 @@ impl Recording {
                 }
                 Record::Message { header, data } => {
                     let Some((topic, index)) = channels.get(&header.channel_id) else {
-                        out.damage = Some(format!(
-                            "message on unknown channel {}",
-                            header.channel_id
-                        ));
+                        out.damage =
+                            Some(format!("message on unknown channel {}", header.channel_id));
                         break;
                     };
                     *out.counts.entry(topic.clone()).or_insert(0) += 1;
                     if let Some(k) = *index {
-                        let value: Value = serde_json::from_slice(&data).map_err(|e| {
-                            bad(format!("message on {topic} is not JSON: {e}"))
-                        })?;
+                        let value: Value = serde_json::from_slice(&data)
+                            .map_err(|e| bad(format!("message on {topic} is not JSON: {e}")))?;
                         out.histories[k]
                             .messages
                             .push((header.log_time as Real * 1e-9, value));

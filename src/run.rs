@@ -113,7 +113,15 @@ fn run_dim<const D: usize>(
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<RunSummary, Error> {
     let mut sim = Simulation::<D>::from_case(case)?;
-    run_simulation(&mut sim, case, case_json, recorder, opts, progress, &mut |_| {})
+    run_simulation(
+        &mut sim,
+        case,
+        case_json,
+        recorder,
+        opts,
+        progress,
+        &mut |_| {},
+    )
 }
 
 /// Runs an already built simulation of `case` to its end, recording as [`run_case`] does, and
@@ -156,7 +164,9 @@ pub fn run_simulation<const D: usize>(
         "splashdown.case",
         BTreeMap::from([("case_dir".to_string(), summary.case_dir.clone())]),
     )?;
-    let result = step_loop(sim, case, end_time, recorder, opts, progress, after_step, start);
+    let result = step_loop(
+        sim, case, end_time, recorder, opts, progress, after_step, start,
+    );
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
     summary.wall_time_s = start.elapsed().as_secs_f64();

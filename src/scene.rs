@@ -23,8 +23,8 @@ use crate::record::{foxglove_channel, time_ns, Recorder};
 use crate::simulation::Simulation;
 use foxglove::schemas::{
     line_primitive, packed_element_field::NumericType, Color, FrameTransform, LinePrimitive,
-    PackedElementField, Point3, PointCloud, Pose, Quaternion, SceneEntity, SceneUpdate,
-    Timestamp, TriangleListPrimitive, Vector3,
+    PackedElementField, Point3, PointCloud, Pose, Quaternion, SceneEntity, SceneUpdate, Timestamp,
+    TriangleListPrimitive, Vector3,
 };
 use foxglove::Encode;
 

@@ -126,10 +126,26 @@ fn report_commands_name_the_bad_file() {
         assert!(!o.status.success());
         String::from_utf8_lossy(&o.stderr).into_owned()
     };
-    let e = run(&["export".as_ref(), not_mcap.as_os_str(), "--csv".as_ref(), dir.as_os_str()]);
-    assert!(e.contains("not.mcap") && e.contains("not an MCAP file"), "{e}");
+    let e = run(&[
+        "export".as_ref(),
+        not_mcap.as_os_str(),
+        "--csv".as_ref(),
+        dir.as_os_str(),
+    ]);
+    assert!(
+        e.contains("not.mcap") && e.contains("not an MCAP file"),
+        "{e}"
+    );
     let missing = dir.join("missing.mcap");
-    let e = run(&["compare".as_ref(), missing.as_os_str(), "--reference".as_ref(), "wedge_constant_speed".as_ref()]);
-    assert!(e.contains("missing.mcap") && e.contains("No such file"), "{e}");
+    let e = run(&[
+        "compare".as_ref(),
+        missing.as_os_str(),
+        "--reference".as_ref(),
+        "wedge_constant_speed".as_ref(),
+    ]);
+    assert!(
+        e.contains("missing.mcap") && e.contains("No such file"),
+        "{e}"
+    );
     assert_eq!(e.matches("No such file").count(), 1, "said once: {e}");
 }

@@ -34,7 +34,11 @@ fn signal(child: &Child, sig: &str) {
 fn wait_for_data(out: &Path, extra: Duration) {
     let t0 = Instant::now();
     while std::fs::metadata(out).map_or(0, |m| m.len()) < 4096 {
-        assert!(t0.elapsed() < Duration::from_secs(120), "no data in {}", out.display());
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "no data in {}",
+            out.display()
+        );
         std::thread::sleep(Duration::from_millis(100));
     }
     std::thread::sleep(extra);
@@ -51,7 +55,11 @@ fn ctrl_c_finishes_the_step_and_closes_the_recording() {
     wait_for_data(&out, Duration::from_millis(500));
     signal(&child, "-INT");
     let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130), "an interrupted run exits with 130");
+    assert_eq!(
+        status.code(),
+        Some(130),
+        "an interrupted run exits with 130"
+    );
     let rec = Recording::read(&out).unwrap();
     assert_eq!(rec.damage, None, "the file is complete");
     let summary = &rec.metadata["splashdown.summary"];
@@ -66,7 +74,10 @@ fn ctrl_c_finishes_the_step_and_closes_the_recording() {
     // The summary section (statistics, indexes) is there for indexed readers too.
     let bytes = std::fs::read(&out).unwrap();
     let stats = mcap::Summary::read(&bytes).unwrap().unwrap().stats.unwrap();
-    assert_eq!(stats.message_count as usize, rec.counts.values().sum::<usize>());
+    assert_eq!(
+        stats.message_count as usize,
+        rec.counts.values().sum::<usize>()
+    );
 }
 
 /// Messages in the complete chunks of a (possibly torn) file, counted chunk by chunk with the
@@ -98,7 +109,10 @@ fn a_killed_run_leaves_every_complete_chunk_for_export() {
     child.wait().unwrap();
     let bytes = std::fs::read(&out).unwrap();
     let expected = messages_in_complete_chunks(&bytes);
-    assert!(expected > 0, "at least one chunk was flushed before the kill");
+    assert!(
+        expected > 0,
+        "at least one chunk was flushed before the kill"
+    );
 
     let rec = Recording::read(&out).unwrap();
     assert!(rec.damage.is_some(), "a killed run's file is incomplete");
@@ -118,7 +132,8 @@ fn a_killed_run_leaves_every_complete_chunk_for_export() {
     // Every recovered history message is one CSV row, rows in time order.
     let mut rows = 0;
     for h in &rec.histories {
-        let text = std::fs::read_to_string(dir.join(splashdown::export::file_name(&h.topic))).unwrap();
+        let text =
+            std::fs::read_to_string(dir.join(splashdown::export::file_name(&h.topic))).unwrap();
         let times: Vec<f64> = text
             .lines()
             .skip(1)

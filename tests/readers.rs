@@ -29,7 +29,14 @@ fn venv(name: &str, requirements: &str) -> PathBuf {
             .success();
         assert!(ok, "python3 -m venv {} failed", dir.display());
         let ok = Command::new(&python)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"])
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+                "-r",
+            ])
             .arg(Path::new(ROOT).join(requirements))
             .status()
             .unwrap()
@@ -106,18 +113,28 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
         assert_eq!(report["statistics"][*t].as_u64(), Some(count(t)), "{t}");
     }
     // Body histories and frames every step (steps + the initial state).
-    for t in ["/bodies/wedge/wrench", "/bodies/wedge/state", "/bodies/wedge/frame"] {
+    for t in [
+        "/bodies/wedge/wrench",
+        "/bodies/wedge/state",
+        "/bodies/wedge/frame",
+    ] {
         assert_eq!(count(t), STEPS + 1, "{t}");
     }
     assert_eq!(count("/scene/walls"), 1);
     assert_eq!(count("/bodies/wedge/shape"), 1);
     // Snapshots every end_time/200 = 0.11 ms of simulated time: one per interval started.
-    let summary: Value =
-        serde_json::from_str(report["metadata"]["splashdown.summary"]["json"].as_str().unwrap())
-            .unwrap();
+    let summary: Value = serde_json::from_str(
+        report["metadata"]["splashdown.summary"]["json"]
+            .as_str()
+            .unwrap(),
+    )
+    .unwrap();
     let t_end = summary["simulated_time"].as_f64().unwrap();
     let interval = 0.022 / 200.0;
-    assert_eq!(count("/scene/particles"), (t_end / interval).floor() as u64 + 1);
+    assert_eq!(
+        count("/scene/particles"),
+        (t_end / interval).floor() as u64 + 1
+    );
     // Probes every 0.1 ms.
     assert_eq!(count("/probes/bottom"), (t_end / 1e-4).floor() as u64 + 1);
     // Points: every fluid and body particle in the snapshots, every wall particle once.
@@ -126,14 +143,22 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
         summary["fluid_particles"].as_u64().unwrap(),
         summary["boundary_particles"].as_u64().unwrap(),
     );
-    assert_eq!(points("/scene/particles") + points("/scene/walls"), fluid + boundary);
+    assert_eq!(
+        points("/scene/particles") + points("/scene/walls"),
+        fluid + boundary
+    );
     assert_eq!(
         topics["/scene/particles"]["fields"],
         serde_json::json!(["x", "y", "z", "pressure", "speed", "density", "kind"])
     );
     assert_eq!(topics["/bodies/wedge/frame"]["child"], "wedge");
     assert_eq!(topics["/bodies/wedge/frame"]["parent"], "world");
-    assert!(topics["/bodies/wedge/shape"]["triangle_points"].as_u64().unwrap() >= 9);
+    assert!(
+        topics["/bodies/wedge/shape"]["triangle_points"]
+            .as_u64()
+            .unwrap()
+            >= 9
+    );
     assert_eq!(summary["exit_reason"], "max_steps");
     assert!(report["attachments"]
         .as_array()
@@ -186,11 +211,24 @@ fn report_commands_on_a_short_wedge_run() {
     let bin = env!("CARGO_BIN_EXE_splashdown");
     let dir = run.with_extension("csv.d");
     let _ = std::fs::remove_dir_all(&dir);
-    let o = Command::new(bin).arg("export").arg(run).arg("--csv").arg(&dir).output().unwrap();
+    let o = Command::new(bin)
+        .arg("export")
+        .arg(run)
+        .arg("--csv")
+        .arg(&dir)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let wrench = std::fs::read_to_string(dir.join("bodies_wedge_wrench.csv")).unwrap();
-    assert!(wrench.starts_with("time [s],force.x [N/m],force.y [N/m]"), "{wrench:.80}");
-    assert_eq!(wrench.lines().count() as u64, STEPS + 2, "header + one row a step + t = 0");
+    assert!(
+        wrench.starts_with("time [s],force.x [N/m],force.y [N/m]"),
+        "{wrench:.80}"
+    );
+    assert_eq!(
+        wrench.lines().count() as u64,
+        STEPS + 2,
+        "header + one row a step + t = 0"
+    );
 
     let o = Command::new(bin)
         .arg("compare")
@@ -210,5 +248,8 @@ fn report_commands_on_a_short_wedge_run() {
         .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("zhao1996_wedge30_drop") && e.contains("wedge_constant_speed"), "{e}");
+    assert!(
+        e.contains("zhao1996_wedge30_drop") && e.contains("wedge_constant_speed"),
+        "{e}"
+    );
 }

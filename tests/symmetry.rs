@@ -9,7 +9,11 @@
 use splashdown::{Case, Simulation};
 
 fn case(half: bool) -> Case {
-    let (x0, sym) = if half { ("0.0", r#", "symmetry": {"plane_x": 0.0}"#) } else { ("-1.3", "") };
+    let (x0, sym) = if half {
+        ("0.0", r#", "symmetry": {"plane_x": 0.0}"#)
+    } else {
+        ("-1.3", "")
+    };
     Case::from_json(&format!(
         r#"{{ "name": "wedge30_symmetry", "dimension": 2, "particle_spacing": 0.01, "end_time": 0.012,
              "fluid": {{ "blocks": [ {{ "min": [{x0}, 0.0], "max": [1.3, 1.3] }} ] }},

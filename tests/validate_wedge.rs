@@ -35,7 +35,14 @@ fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) 
     let case = Case::from_json(text).unwrap();
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("validate_{name}.mcap"));
     let mut recorder = McapRecorder::create(&out).unwrap();
-    run_case(&case, text, &mut recorder, &RunOptions::default(), &mut |_| {}).unwrap();
+    run_case(
+        &case,
+        text,
+        &mut recorder,
+        &RunOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
 
     let rec = Recording::read(&out).unwrap();
     assert_eq!(rec.damage, None);
@@ -46,13 +53,19 @@ fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) 
     let (_, wagner) = metric(&c, "C vs Wagner");
     let (t0, _) = metric(&c, "apparent contact offset t0");
     let (limit, _) = metric(&c, "offset limit 0.5 dp/V");
-    assert!((similarity - similarity_expected).abs() < 1e-9, "table value read");
+    assert!(
+        (similarity - similarity_expected).abs() < 1e-9,
+        "table value read"
+    );
     assert!(
         (coefficient / similarity - 1.0).abs() < 0.10,
         "C = {coefficient} vs {similarity}"
     );
     assert!(coefficient < wagner.unwrap());
-    assert!(t0.abs() < limit, "t0 − t_contact = {t0} ms (limit {limit} ms)");
+    assert!(
+        t0.abs() < limit,
+        "t0 − t_contact = {t0} ms (limit {limit} ms)"
+    );
 
     // The figure for the report.
     let png = out.with_extension("png");

@@ -51,7 +51,10 @@ fn run(name: &str, text: &str) -> Run {
     assert_eq!(rec.damage, None);
     let comparison = compare(&rec, "zhao1996_wedge30_drop", None).unwrap();
     print!("{name}: {}", comparison);
-    println!("  largest wedge-particle pressure {:.3} MPa", 1e-6 * max_wall_pressure);
+    println!(
+        "  largest wedge-particle pressure {:.3} MPa",
+        1e-6 * max_wall_pressure
+    );
     let png = out.with_extension("png");
     splashdown::plot::plot(&comparison, &png).unwrap();
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
@@ -100,8 +103,16 @@ fn zhao1996_free_fall_coupling_and_velocity() {
     let case = Case::from_json(text).unwrap();
     let mass = case.bodies[0].mass.unwrap();
     let g = 9.81;
-    let force = r.rec.history("/bodies/wedge/wrench").unwrap().series("force.y");
-    let velocity = r.rec.history("/bodies/wedge/state").unwrap().series("linear_velocity.y");
+    let force = r
+        .rec
+        .history("/bodies/wedge/wrench")
+        .unwrap()
+        .series("force.y");
+    let velocity = r
+        .rec
+        .history("/bodies/wedge/state")
+        .unwrap()
+        .series("linear_velocity.y");
     assert_eq!(force.len(), velocity.len());
     assert!(force.len() > 1000, "every step recorded");
     for n in 1..force.len() - 1 {

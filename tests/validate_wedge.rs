@@ -32,7 +32,10 @@ fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
 /// Runs a constant-speed wedge case, checks C against the similarity value at its deadrise
 /// (within 10 %, below Wagner's) and the contact offset t₀ (within 0.5·dp/V).
 fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) {
-    let case = Case::from_json(text).unwrap();
+    let mut case = Case::from_json(text).unwrap();
+    // The histories are what is measured; particle snapshots (hundreds of MB here) are
+    // checked by tests/readers.rs.
+    case.output.snapshots = false;
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("validate_{name}.mcap"));
     let mut recorder = McapRecorder::create(&out).unwrap();
     run_case(
@@ -83,15 +86,12 @@ fn wedge30_constant_speed_force_coefficient() {
     );
 }
 
-/// 10°, run as a half scene (`cases/wedge10_constant_speed_2d.json`, dp = 2.5 mm, 106k
-/// particles, 68 s here). Similarity C(10°) = 213.98, Wagner 249.3.
-///
-/// Not met yet (issue 3 stays open): over the fit window 0.34–2.86 ms after contact C = 183.8
-/// (−14.1 %), and the force starts early, t₀ = −0.41 ms against the limit 0.25 ms: the nearly
-/// flat bottom feels the water about 0.8 dp before it touches it (the kernel support reaches
-/// across the gap), and at 10° that whole offset shows in t₀ and bends the early force.
+/// 10°, run as a half scene (`cases/wedge10_constant_speed_2d.json`, dp = 1.25 mm, 367k
+/// particles, 4,139 steps, about 6 minutes here). Similarity C(10°) = 213.98, Wagner 249.3.
+/// Measured: C = 206.3 (−3.6 %), t₀ = −0.075 ms (limit 0.125 ms). At dp = 2.5 mm it failed both
+/// (C −14.1 %, t₀ −0.41 ms against 0.25 ms): the nearly flat bottom feels the water about
+/// 0.8 dp early, and at 10° that offset is a large part of the fit window.
 #[test]
-#[ignore = "C = 183.8 (−14.1 %) and t0 = −0.41 ms (limit 0.25 ms) at dp = 2.5 mm; see the doc comment"]
 fn wedge10_constant_speed_force_coefficient() {
     check_constant_speed_wedge(
         "wedge10",

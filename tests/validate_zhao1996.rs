@@ -25,7 +25,10 @@ struct Run {
 }
 
 fn run(name: &str, text: &str) -> Run {
-    let case = Case::from_json(text).unwrap();
+    let mut case = Case::from_json(text).unwrap();
+    // The histories are what is measured; particle snapshots (hundreds of MB here) are
+    // checked by tests/readers.rs.
+    case.output.snapshots = false;
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.mcap"));
     let mut recorder = McapRecorder::create(&out).unwrap();
     let mut sim = Simulation::<2>::from_case(&case).unwrap();

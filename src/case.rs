@@ -404,9 +404,8 @@ impl Case {
                     "a body of a half scene cannot be rotated (it must stay symmetric)",
                 ));
             }
-            let along = |v: &[Real]| {
-                v.first().is_none_or(|x| *x == 0.0) && (d == 2 || v.get(2).is_none_or(|_| true))
-            };
+            // Along the plane x = const: no x component (y, and z in 3D, are free).
+            let along = |v: &[Real]| v.first().is_none_or(|x| *x == 0.0);
             let moves_across = match &b.motion {
                 crate::body::MotionSpec::Prescribed { velocity, history } => {
                     velocity.as_ref().is_some_and(|v| !along(v))

@@ -27,12 +27,12 @@ pub fn unit(schema: &str, column: &str, dim: usize) -> &'static str {
     }
 }
 
-/// Leaf fields of a message in document order, dotted, without the `timestamp` (which
-/// repeats `time`).
+/// Leaf fields of a message in document order, dotted, without `time` (the first column
+/// already) and `timestamp` (which repeats it).
 fn columns(v: &Value, prefix: &str, out: &mut Vec<String>) {
     if let Value::Object(m) = v {
         for (k, x) in m {
-            if prefix.is_empty() && k == "timestamp" {
+            if prefix.is_empty() && (k == "timestamp" || k == "time") {
                 continue;
             }
             let name = if prefix.is_empty() {
@@ -78,10 +78,6 @@ pub fn write_history(h: &History, dim: usize, out: &mut impl Write) -> std::io::
     let mut cols = vec!["time".to_string()];
     if let Some((_, first)) = h.messages.first() {
         columns(first, "", &mut cols);
-        cols.dedup();
-        if cols.iter().filter(|c| *c == "time").count() > 1 {
-            cols.remove(cols.iter().rposition(|c| c == "time").expect("present"));
-        }
     }
     let header: Vec<String> = cols
         .iter()

@@ -147,8 +147,14 @@ pub fn time_ns(t: Real) -> u64 {
 
 /// `{sec, nsec}` of a simulated time, as Foxglove's `timestamp` fields.
 pub fn timestamp(t: Real) -> Value {
+    let (sec, nsec) = sec_nsec(t);
+    json!({ "sec": sec, "nsec": nsec })
+}
+
+/// Whole seconds and nanoseconds of a simulated time, as every timestamp field carries them.
+pub fn sec_nsec(t: Real) -> (u32, u32) {
     let ns = time_ns(t);
-    json!({ "sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000 })
+    ((ns / 1_000_000_000) as u32, (ns % 1_000_000_000) as u32)
 }
 
 impl Recorder for McapRecorder {

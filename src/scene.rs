@@ -19,7 +19,7 @@ use crate::body::BodySpec;
 use crate::error::Error;
 use crate::math::{to3, Real};
 use crate::particles::Kind;
-use crate::record::{foxglove_channel, time_ns, Recorder};
+use crate::record::{foxglove_channel, sec_nsec, Recorder};
 use crate::simulation::Simulation;
 use foxglove::schemas::{
     line_primitive, packed_element_field::NumericType, Color, FrameTransform, LinePrimitive,
@@ -50,11 +50,8 @@ fn kind_code(k: Kind) -> u16 {
 }
 
 fn stamp(time: Real) -> Option<Timestamp> {
-    let ns = time_ns(time);
-    Some(Timestamp::new(
-        (ns / 1_000_000_000) as u32,
-        (ns % 1_000_000_000) as u32,
-    ))
+    let (sec, nsec) = sec_nsec(time);
+    Some(Timestamp::new(sec, nsec))
 }
 
 fn fields() -> Vec<PackedElementField> {

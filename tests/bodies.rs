@@ -699,3 +699,35 @@ fn bad_mass_properties_are_refused() {
     assert_eq!(e.path, "bodies[0].shape");
     assert!(e.message.contains("degenerate"), "{e}");
 }
+
+/// Regression: a body whose face lies exactly dp/2 from a lattice row kept or removed that row
+/// by the rounding of its coordinates (0.005 + 44 × 0.01 is not 0.445). The floating-box case
+/// lost the row under its bottom, the fluid there started in free fall, and the box settled
+/// 4.9 % too shallow. Now the row stays and the first evaluation already carries the
+/// hydrostatic load: ρ g w d within 2 %, the margin over the lattice's own quadrature bias of
+/// the pressure gradient (0.8 %, see tests/validate_hydrostatic.rs).
+#[test]
+fn lattice_row_half_a_spacing_under_a_face_is_kept() {
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
+    json["bodies"][0]["motion"] = serde_json::json!({ "type": "fixed" });
+    json["bodies"][0]["position"] = serde_json::json!([0.0, 0.5]);
+    let case = Case::from_json(&json.to_string()).unwrap();
+    let dp = case.particle_spacing;
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let p = &sim.particles;
+    let under = (0..p.len())
+        .filter(|&i| {
+            let x = p.pos[i];
+            p.kind[i].is_fluid() && x[0].abs() < 0.1 && (x[1] - (0.45 - 0.5 * dp)).abs() < 1e-9
+        })
+        .count();
+    assert_eq!(under, 20, "fluid particles dp/2 under the bottom face");
+    sim.step().unwrap();
+    let exact = 1000.0 * 9.81 * 0.2 * 0.05;
+    let f = sim.bodies[0].force.y;
+    assert!(
+        (f / exact - 1.0).abs() < 0.02,
+        "force {f} N/m against ρgwd = {exact}"
+    );
+}

@@ -7,40 +7,88 @@
 
 use splashdown::{Case, Simulation};
 
+/// dp = 10 mm, 5,000 particles: draft −0.9 %, roll 0.0000°. The box starts level and the
+/// scene is symmetric, so the roll check shows that nothing in the step breaks the symmetry.
 ///
-/// Not met yet at dp = 10 mm (issue 3 stays open): the box floats level (roll 0.0000°) but at a
-/// draft of 0.0476 m, −4.9 %: the fluid's force on it is about 5 % above ρ g w d at that draft.
-/// Not a resolution error: the same box as a half scene (symmetry plane, heave only) settles
-/// at −2.9 % with dp = 10 mm and −3.0 % with dp = 5 mm, with the body's mass (10.000 kg/m)
-/// and the free-surface level (near the wall and midway) checked; the bias is in the force the
-/// boundary particles of a body collect, and is still to be found. A fixed box at half draft
-/// (half scene, dp 10 mm, settled 0.4–0.8 s) collects 1.030 ρ g w d with Wendland (the same
-/// with 5 body layers), 1.049 with the cubic spline, 1.18 with dynamic boundaries; the same
-/// sums over an undisturbed lattice with exact hydrostatic pressure give 0.978, so the excess
-/// comes from how the fluid arranges itself against the body, not from the quadrature. A
-/// fully submerged fixed box collects the same excess: 1.030 ρ g V (Wendland), 1.089 (cubic),
-/// so it is not a waterline effect; the net force is a small difference of the pressures on
-/// the top and bottom faces, so a fraction of a per cent of pressure bias that differs between
-/// them (the ~1 % lattice bias of the hydrostatic check) is enough.
-/// Run it with `cargo test --release --test validate_floating_box -- --ignored`.
+/// History: until the seeding fix this settled at −4.9 %. The box's bottom face, 40 mm under
+/// the surface at the start, lay exactly dp/2 above a lattice row, and rounding removed that
+/// row. The fluid under the box then started in free fall and rang; see
+/// `lattice_row_half_a_spacing_under_a_face_is_kept` in tests/bodies.rs.
 #[test]
-#[ignore = "draft −4.9 % against Archimedes, not yet within 2 %; see the doc comment"]
 fn floating_box_settles_at_archimedes_draft() {
-    let case = Case::from_json(include_str!("../cases/floating_box_2d.json")).unwrap();
+    let s = settle(0.0);
+    println!(
+        "settled draft {:.5} m (Archimedes {} m, {:+.2} %), largest roll {:.4}°",
+        s.draft,
+        ARCHIMEDES,
+        100.0 * (s.draft / ARCHIMEDES - 1.0),
+        s.max_roll
+    );
+    assert!(
+        (s.draft / ARCHIMEDES - 1.0).abs() < 0.02,
+        "draft {} m",
+        s.draft
+    );
+    assert!(s.max_roll < 0.5, "roll {}°", s.max_roll);
+}
+
+/// The same box released 5° heeled: with GM = KB + BM − KG = 0.025 + 0.067 − 0.05 = 0.042 m
+/// it is stable, so the fluid's torque must right it. Over the last second its mean roll is
+/// within the issue's 0.5° of level and its roll amplitude is below half the initial heel
+/// (a decaying roll, not a drift). Measured: mean −0.17°, amplitude 0.42°. Its draft is
+/// printed, not asserted: the heeled release sets the tank sloshing, and at 3 s the box still
+/// heaves ±1.2 mm (±2.4 % of the draft; mean −2.7 %), so one second's mean is no settled
+/// draft. The level release above is the issue's draft check.
+#[test]
+fn heeled_floating_box_rights_itself() {
+    let s = settle(5.0);
+    println!(
+        "heeled 5°: draft {:.5} m ({:+.2} %), mean roll over the last second {:+.4}°, largest \
+         there {:.4}°",
+        s.draft,
+        100.0 * (s.draft / ARCHIMEDES - 1.0),
+        s.mean_roll,
+        s.late_max_roll
+    );
+    assert!(s.mean_roll.abs() < 0.5, "mean roll {}°", s.mean_roll);
+    assert!(s.late_max_roll < 2.5, "roll amplitude {}°", s.late_max_roll);
+}
+
+/// Archimedes: draft = ρ_b/ρ_w · height (m).
+const ARCHIMEDES: f64 = 500.0 / 1000.0 * 0.1;
+
+struct Settled {
+    /// Mean draft over the last second (m).
+    draft: f64,
+    /// Largest |roll| over the run, and over the last second (degrees).
+    max_roll: f64,
+    late_max_roll: f64,
+    /// Mean roll over the last second (degrees).
+    mean_roll: f64,
+}
+
+/// Runs the shipped case with the box released at `heel_deg`.
+fn settle(heel_deg: f64) -> Settled {
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
+    if heel_deg != 0.0 {
+        json["bodies"][0]["rotation_deg"] = serde_json::json!([heel_deg]);
+    }
+    let case = Case::from_json(&json.to_string()).unwrap();
     let dp = case.particle_spacing;
     let half_height = 0.05;
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
-    let (mut sum, mut n, mut max_roll) = (0.0, 0, 0.0f64);
+    let (mut sum, mut roll_sum, mut n) = (0.0, 0.0, 0);
+    let (mut max_roll, mut late_max_roll) = (0.0f64, 0.0f64);
     while sim.time < case.end_time {
         sim.step().unwrap();
         let b = &sim.bodies[0];
-        let roll = 2.0
-            * b.pose
-                .rotation
-                .quaternion()
-                .k
-                .atan2(b.pose.rotation.quaternion().w);
-        max_roll = max_roll.max(roll.to_degrees().abs());
+        let q = b.pose.rotation.quaternion();
+        let roll = (2.0 * q.k.atan2(q.w)).to_degrees();
+        max_roll = max_roll.max(roll.abs());
+        if sim.time > case.end_time - 1.0 {
+            late_max_roll = late_max_roll.max(roll.abs());
+        }
         if sim.time > case.end_time - 1.0 && sim.step_count % 20 == 0 {
             let p = &sim.particles;
             // Free-surface level near the side walls: the highest fluid particle in each column
@@ -55,14 +103,18 @@ fn floating_box_settles_at_archimedes_draft() {
                 }
             }
             let surface = tops.values().sum::<f64>() / tops.len() as f64 + 0.5 * dp;
+            // The centre's depth below the surface plus half the height: the mean draft of a
+            // slightly heeled box.
             let bottom = b.pose.origin.y - half_height;
             sum += surface - bottom;
+            roll_sum += roll;
             n += 1;
         }
     }
-    let draft = sum / n as f64;
-    let expected = 500.0 / 1000.0 * 2.0 * half_height;
-    println!("settled draft {draft:.5} m (Archimedes {expected} m, {:+.2} %), largest roll {max_roll:.4}°", 100.0 * (draft / expected - 1.0));
-    assert!((draft / expected - 1.0).abs() < 0.02, "draft {draft} m");
-    assert!(max_roll < 0.5, "roll {max_roll}°");
+    Settled {
+        draft: sum / n as f64,
+        max_roll,
+        late_max_roll,
+        mean_roll: roll_sum / n as f64,
+    }
 }

@@ -68,13 +68,17 @@ pub fn add_bodies<const D: usize>(
         let rotvec = rotation_vector(spec, D);
         let idx = world.add(spec, D, &shape, origin, rotvec);
         let pose = world.pose(idx);
-        // Fluid that overlaps the body (closer than dp/2 outside its surface) makes way.
+        // Fluid that overlaps the body (closer than dp/2 outside its surface) makes way. A
+        // lattice row exactly dp/2 from a face stays: the tolerance absorbs the rounding of
+        // its coordinates, which would otherwise remove it or not by chance and leave a gap
+        // of 1.5 dp under the face (a body placed on the lattice then starts in free fall of
+        // its fluid).
         let inv = pose.rotation.inverse();
         let keep: Vec<bool> = (0..particles.len())
             .map(|i| {
                 !particles.kind[i].is_fluid() || {
                     let local = inv * (pad3(&particles.pos[i]) - pose.origin);
-                    shape.outside_distance(&local) >= 0.5 * dp
+                    shape.outside_distance(&local) >= 0.5 * dp * (1.0 - 1e-6)
                 }
             })
             .collect();

@@ -264,9 +264,11 @@ fn zhao1996(run: &RunData) -> Comparison {
             1e3 * tp,
             1e3 * te,
         ));
-        if let Some(onset) = first_rise_above(&force, 0.01 * fp) {
+        // Against a fixed level (1 % of the nonlinear 2D peak, 66.5 N), not the run's own
+        // peak, so that a run stopped early or a lower peak does not move the threshold.
+        if let Some(onset) = first_rise_above(&force, 0.01 * fb) {
             m.push(Metric::plain(
-                "force onset (1 % of peak) from contact",
+                "force onset (1 % of nonlinear 2D peak) from contact",
                 "ms",
                 1e3 * onset,
             ));

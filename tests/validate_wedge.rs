@@ -88,9 +88,10 @@ fn wedge30_constant_speed_force_coefficient() {
 
 /// 10°, run as a half scene (`cases/wedge10_constant_speed_2d.json`, dp = 1.25 mm, 367k
 /// particles, 4,139 steps, about 6 minutes here). Similarity C(10°) = 213.98, Wagner 249.3.
-/// Measured: C = 206.3 (−3.6 %), t₀ = −0.075 ms (limit 0.125 ms). At dp = 2.5 mm it failed both
-/// (C −14.1 %, t₀ −0.41 ms against 0.25 ms): the nearly flat bottom feels the water about
-/// 0.8 dp early, and at 10° that offset is a large part of the fit window.
+/// Measured with α = 0.1: C = 216.1 (+1.0 %), t₀ = −0.058 ms (limit 0.125 ms); with α = 0.02
+/// it was −3.6 % and −0.075 ms. At dp = 2.5 mm, α = 0.1 gives C −4.2 % but t₀ −0.26 ms
+/// against 0.25 ms (with α = 0.02: −14.1 % and −0.41 ms). The nearly flat bottom feels the
+/// water about 0.8 dp early, and at 10° that offset is a large part of the fit window.
 #[test]
 fn wedge10_constant_speed_force_coefficient() {
     check_constant_speed_wedge(

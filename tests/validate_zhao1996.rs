@@ -79,11 +79,14 @@ fn metric(c: &Comparison, name: &str) -> f64 {
 /// Measured velocity imposed: the peak section force within 10 % of the authors' nonlinear 2D
 /// prediction, 6.65 kN, and its time within 10 % of 15.5 ms (the issue's tolerances).
 ///
-/// Not met yet at dp = 5 mm (issue 3 stays open): the 1 ms-averaged force has a noisy plateau of
-/// 5.5 to 6.0 kN from 10 to 15.5 ms, so its maximum (6.05 kN, −9 %) falls at 11.7 ms (−25 %).
-/// Run it with `cargo test --release --test validate_zhao1996 -- --ignored`.
+/// Met at the shipped resolution, dp = 2.5 mm as a half scene (277k particles, 6,931 steps):
+/// peak 6.50 kN (−2.3 %) at 14.56 ms (−6.1 %), relative L2 over 0–20 ms 6.7 %. It takes
+/// about 8 minutes on two cores, too long for the suite next to the 10° wedge, so it is
+/// opt-in: `cargo test --release --test validate_zhao1996 -- --ignored`. At dp = 5 mm
+/// (whole scene, 2 minutes) the peak is −4.6 % but its time −15 %: the 1 ms mean has a flat
+/// top from 12.5 to 15.5 ms and its maximum falls early on it.
 #[test]
-#[ignore = "peak time not yet within 10 % (11.7 ms against 15.5 ms); see the doc comment"]
+#[ignore = "long (about 8 minutes at dp = 2.5 mm); passes, see the doc comment"]
 fn zhao1996_measured_velocity_peak_force() {
     let r = run(
         "zhao1996_measured_velocity",
@@ -133,9 +136,59 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         "velocity at 10 ms vs measured",
         "velocity at 20 ms vs measured",
         "peak section force vs measured",
-        "force onset (1 % of peak) from contact",
+        "force onset (1 % of nonlinear 2D peak) from contact",
     ] {
         println!("  {name}: {:.4}", metric(&r.comparison, name));
     }
-    assert!(r.max_wall_pressure > 0.0);
+    // The issue's third DualSPHysics figure over the whole drop: its wedge particles reach 1 to
+    // 4 MPa. Ours stay below 1 MPa (0.73 MPa at dp = 5 mm, at first contact): the bound of a
+    // single particle hitting the keel is the water hammer of the model's sound speed,
+    // ρ c₀ V = 1000 × 167 × 6.15 = 1.03 MPa, against a theoretical peak near 0.13 MPa.
+    assert!(
+        r.max_wall_pressure < 1.0e6,
+        "wedge-particle pressure {} Pa",
+        r.max_wall_pressure
+    );
+}
+
+/// Free fall, the first 4 ms after keel contact, at dp = 2.5 mm as a half scene (symmetry
+/// plane at the keel; DualSPHysics' finer resolution): the three figures the issue asks us to
+/// beat. DualSPHysics 5.4 with dynamic boundaries (dp 5 and 2.5 mm, per the issue):
+/// - its force starts 0.3 to 2.3 ms before contact. Ours must start less than 0.3 ms before:
+///   onset, the first time the section force exceeds 1 % of the nonlinear 2D peak (66.5 N);
+/// - its early force is 30 % high. Ours, the 1 ms mean at 2.5 ms against the nonlinear 2D
+///   curve's 1400 N, must be less than 30 % high;
+/// - the pressure on its wedge particles reaches 1 to 4 MPa, where theory peaks near
+///   0.13 MPa. Ours, the largest boundary-particle pressure on the wedge over every step, must
+///   stay below 1 MPa.
+///
+/// At dp = 5 mm (the full run above) the early force is +45 % and the onset −0.35 ms: the
+/// kernel reaches 2h = 14 mm ahead of the body, and the wetted half-width at 2.5 ms is only
+/// 8 dp. Only the early figures are asserted here: this run stops at 4 ms, so its "peak"
+/// metrics are not the drop's.
+#[test]
+fn zhao1996_free_fall_early_phase_beats_dualsphysics() {
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/zhao1996_wedge30_drop_2d.json")).unwrap();
+    json["particle_spacing"] = serde_json::json!(0.0025);
+    json["symmetry"] = serde_json::json!({ "plane_x": 0.0 });
+    json["fluid"]["blocks"][0]["min"][0] = serde_json::json!(0.0);
+    json["tank"]["min"][0] = serde_json::json!(0.0);
+    // Keel contact at 10 mm / 6.15 m/s = 1.626 ms, then 4 ms (the 1 ms mean at 2.5 ms needs
+    // the force to 3 ms).
+    json["end_time"] = serde_json::json!(0.001626 + 0.004);
+    let r = run("zhao1996_free_fall_early", &json.to_string());
+    let c = &r.comparison;
+    let onset = metric(c, "force onset (1 % of nonlinear 2D peak) from contact");
+    let early = metric(c, "early force at 2.5 ms vs nonlinear 2D");
+    let p_max = r.max_wall_pressure;
+    println!(
+        "  onset {onset:+.3} ms, early force {early:.0} N ({:+.1} %), largest wedge pressure \
+         {:.3} MPa",
+        100.0 * (early / 1400.0 - 1.0),
+        1e-6 * p_max
+    );
+    assert!(onset > -0.3, "force starts {onset} ms from contact");
+    assert!(early / 1400.0 - 1.0 < 0.30, "early force {early} N");
+    assert!(p_max < 1.0e6, "wedge-particle pressure {p_max} Pa");
 }

@@ -766,11 +766,13 @@ impl<const D: usize> Simulation<D> {
         &self.press
     }
 
-    /// The fluid's force on boundary particle `i` from the last evaluation (N; N/m in 2D):
-    /// m_i a_i, a_i the negated fluid-side pair terms. Summed over a body it is the body's
-    /// hydrodynamic force; per particle it shows where on the body the load acts.
-    pub fn boundary_particle_force(&self, i: usize) -> Vect<D> {
-        self.rates[i].acc * self.particles.mass[i]
+    /// The fluid's force on body particle `i` from the last evaluation (N; N/m in 2D): m_i a_i,
+    /// a_i the negated fluid-side pair terms. Summed over a body's particles it is the body's
+    /// hydrodynamic force (in a half scene, that of the seeded half); per particle it shows
+    /// where on the body the load acts. None for fluid and tank-wall particles.
+    pub fn body_particle_force(&self, i: usize) -> Option<Vect<D>> {
+        matches!(self.particles.kind[i], Kind::Body(_))
+            .then(|| self.rates[i].acc * self.particles.mass[i])
     }
 
     /// Total linear momentum of the fluid (kg·m/s, per metre in 2D).

@@ -730,4 +730,10 @@ fn lattice_row_half_a_spacing_under_a_face_is_kept() {
         (f / exact - 1.0).abs() < 0.02,
         "force {f} N/m against ρgwd = {exact}"
     );
+    // The per-particle loads add up to the body's force (the same sum, in the same order).
+    let sum: f64 = (0..sim.particles.len())
+        .filter_map(|i| sim.body_particle_force(i))
+        .map(|f| f[1])
+        .sum();
+    assert_eq!(sum, f);
 }

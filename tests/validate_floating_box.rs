@@ -35,9 +35,9 @@ fn floating_box_settles_at_archimedes_draft() {
 /// The same box released 5° heeled: with GM = KB + BM − KG = 0.025 + 0.067 − 0.05 = 0.042 m
 /// it is stable, so the fluid's torque must right it. Over the last second its mean roll is
 /// within the 0.5° of level and its roll amplitude is below half the initial heel
-/// (a decaying roll, not a drift). Measured: mean −0.17°, amplitude 0.42°. Its draft is
+/// (a decaying roll, not a drift). Measured over 2–3 s: mean −0.17°, amplitude 0.42°. Its draft is
 /// printed, not asserted: the heeled release sets the tank sloshing, and at 3 s the box still
-/// heaves ±1.2 mm (±2.4 % of the draft; mean −2.7 %), so one second's mean is no settled
+/// heaves ±1.2 mm (±2.4 % of the draft; mean −2.7 % over 2–3 s), so one second's mean is no settled
 /// draft. The level release above is the draft check.
 #[test]
 fn heeled_floating_box_rights_itself() {
@@ -73,6 +73,9 @@ fn settle(heel_deg: f64) -> Settled {
         serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
     if heel_deg != 0.0 {
         json["bodies"][0]["rotation_deg"] = serde_json::json!([heel_deg]);
+        // Two seconds (three roll periods of about 0.63 s each, and the last one averaged) are
+        // enough to see the roll decay; the draft needs the case's three.
+        json["end_time"] = serde_json::json!(2.0);
     }
     let case = Case::from_json(&json.to_string()).unwrap();
     let dp = case.particle_spacing;

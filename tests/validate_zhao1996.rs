@@ -141,8 +141,8 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         println!("  {name}: {:.4}", metric(&r.comparison, name));
     }
     // The issue's third DualSPHysics figure over the whole drop: its wedge particles reach 1 to
-    // 4 MPa. Ours stay below 1 MPa (0.73 MPa at dp = 5 mm, at first contact): the bound of a
-    // single particle hitting the keel is the water hammer of the model's sound speed,
+    // 4 MPa. Ours stay below 1 MPa (0.78 MPa at dp = 5 mm): the bound of a single particle
+    // struck by the body is the water hammer of the model's sound speed,
     // ρ c₀ V = 1000 × 167 × 6.15 = 1.03 MPa, against a theoretical peak near 0.13 MPa.
     assert!(
         r.max_wall_pressure < 1.0e6,
@@ -151,8 +151,8 @@ fn zhao1996_free_fall_coupling_and_velocity() {
     );
 }
 
-/// Free fall, the first 4 ms after keel contact, at dp = 2.5 mm as a half scene (symmetry
-/// plane at the keel; DualSPHysics' finer resolution): the three figures the issue asks us to
+/// Free fall, the first 4 ms after keel contact, at dp = 2.5 mm (the shipped half scene;
+/// DualSPHysics' finer resolution): the three figures the issue asks us to
 /// beat. DualSPHysics 5.4 with dynamic boundaries (dp 5 and 2.5 mm, per the issue):
 /// - its force starts 0.3 to 2.3 ms before contact. Ours must start less than 0.3 ms before:
 ///   onset, the first time the section force exceeds 1 % of the nonlinear 2D peak (66.5 N);
@@ -162,7 +162,7 @@ fn zhao1996_free_fall_coupling_and_velocity() {
 ///   0.13 MPa. Ours, the largest boundary-particle pressure on the wedge over every step, must
 ///   stay below 1 MPa.
 ///
-/// At dp = 5 mm (the full run above) the early force is +45 % and the onset −0.35 ms: the
+/// At dp = 5 mm (the whole drop above) the early force is +44 % and the onset −0.30 ms: the
 /// kernel reaches 2h = 14 mm ahead of the body, and the wetted half-width at 2.5 ms is only
 /// 8 dp. Only the early figures are asserted here: this run stops at 4 ms, so its "peak"
 /// metrics are not the drop's.
@@ -171,12 +171,15 @@ fn zhao1996_free_fall_early_phase_beats_dualsphysics() {
     let mut json: serde_json::Value =
         serde_json::from_str(include_str!("../cases/zhao1996_wedge30_drop_2d.json")).unwrap();
     json["particle_spacing"] = serde_json::json!(0.0025);
-    json["symmetry"] = serde_json::json!({ "plane_x": 0.0 });
-    json["fluid"]["blocks"][0]["min"][0] = serde_json::json!(0.0);
-    json["tank"]["min"][0] = serde_json::json!(0.0);
-    // Keel contact at 10 mm / 6.15 m/s = 1.626 ms, then 4 ms (the 1 ms mean at 2.5 ms needs
-    // the force to 3 ms).
-    json["end_time"] = serde_json::json!(0.001626 + 0.004);
+    // The shipped case is already a half scene. Release the keel 2 dp (5 mm) above the
+    // surface instead of 10 mm, at the speed that still meets the water at 6.15 m/s,
+    // v₀ = sqrt(6.15² − 2 g · 0.005), to save the free flight; the onset (−0.08 ms) stays well
+    // inside the 0.81 ms before contact.
+    let v0 = (6.15f64 * 6.15 - 2.0 * 9.81 * 0.005).sqrt();
+    json["bodies"][0]["position"] = serde_json::json!([0.0, 1.305]);
+    json["bodies"][0]["motion"]["velocity"] = serde_json::json!([0.0, -v0]);
+    // Then 4 ms after contact (the 1 ms mean at 2.5 ms needs the force to 3 ms).
+    json["end_time"] = serde_json::json!(0.005 / 6.15 + 0.004);
     let r = run("zhao1996_free_fall_early", &json.to_string());
     let c = &r.comparison;
     let onset = metric(c, "force onset (1 % of nonlinear 2D peak) from contact");

@@ -35,10 +35,11 @@ fn floating_box_settles_at_archimedes_draft() {
 /// The same box released 5° heeled: with GM = KB + BM − KG = 0.025 + 0.067 − 0.05 = 0.042 m
 /// it is stable, so the fluid's torque must right it. Over the last second its mean roll is
 /// within the 0.5° of level and its roll amplitude is below half the initial heel
-/// (a decaying roll, not a drift). Measured over 2–3 s: mean −0.17°, amplitude 0.42°. Its draft is
-/// printed, not asserted: the heeled release sets the tank sloshing, and at 3 s the box still
-/// heaves ±1.2 mm (±2.4 % of the draft; mean −2.7 % over 2–3 s), so one second's mean is no settled
-/// draft. The level release above is the draft check.
+/// (a decaying roll, not a drift). Measured over 1–2 s: mean −0.05°, amplitude 0.49° (run to
+/// 3 s: −0.17° and 0.42°). Its draft is printed, not asserted: the heeled release sets the
+/// tank sloshing and the box still heaves ±1.2 mm at 3 s (±2.4 % of the draft), so one
+/// second's mean (−3.5 % over 1–2 s, −2.7 % over 2–3 s) is no settled draft. The level release
+/// above is the draft check.
 #[test]
 fn heeled_floating_box_rights_itself() {
     let s = settle(5.0);

@@ -157,7 +157,7 @@ fn zhao1996_free_fall_coupling_and_velocity() {
 /// - its force starts 0.3 to 2.3 ms before contact. Ours must start less than 0.3 ms before:
 ///   onset, the first time the section force exceeds 1 % of the nonlinear 2D peak (66.5 N);
 /// - its early force is 30 % high. Ours, the 1 ms mean at 2.5 ms against the nonlinear 2D
-///   curve's 1400 N, must be less than 30 % high;
+///   curve's 1400 N, must be within 30 % of it;
 /// - the pressure on its wedge particles reaches 1 to 4 MPa, where theory peaks near
 ///   0.13 MPa. Ours, the largest boundary-particle pressure on the wedge over every step, must
 ///   stay below 1 MPa.
@@ -192,6 +192,7 @@ fn zhao1996_free_fall_early_phase_beats_dualsphysics() {
         1e-6 * p_max
     );
     assert!(onset > -0.3, "force starts {onset} ms from contact");
-    assert!(early / 1400.0 - 1.0 < 0.30, "early force {early} N");
+    // Two-sided: a force that stayed near zero must not pass as "not too high".
+    assert!((early / 1400.0 - 1.0).abs() < 0.30, "early force {early} N");
     assert!(p_max < 1.0e6, "wedge-particle pressure {p_max} Pa");
 }

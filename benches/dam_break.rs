@@ -99,8 +99,8 @@ fn bench<const D: usize>(case: &Case, end: f64) {
         pair_steps as f64 / steps as f64 / n as f64
     );
     let passes = match sim.params.integrator {
-        splashdown::integrator::Integrator::Symplectic => 2.0,
-        splashdown::integrator::Integrator::Leapfrog => 1.0,
+        splashdown::sph::integrator::Integrator::Symplectic => 2.0,
+        splashdown::sph::integrator::Integrator::Leapfrog => 1.0,
     };
     println!(
         "integrator           {:?} ({passes} pair-loop passes per step)",

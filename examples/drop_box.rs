@@ -14,8 +14,8 @@
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use rapier3d_f64::glamx::{DQuat, DVec3};
 use rapier3d_f64::prelude::{ColliderBuilder, LockedAxes, PhysicsWorld, Pose, RigidBodyBuilder};
-use splashdown::body::rapier_edge::BodyPose;
-use splashdown::body::{MotionSpec, ShapeSpec};
+use splashdown::config::body::{MotionSpec, ShapeSpec};
+use splashdown::sph::rigid::BodyPose;
 use splashdown::{Case, Simulation};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -1,6 +1,6 @@
 //! The library's error type.
 
-use crate::math::Real;
+type Real = f64;
 use std::path::PathBuf;
 
 /// A problem in a case file: the JSON path of the offending value and what is wrong with it.

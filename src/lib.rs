@@ -1,34 +1,40 @@
 //! splashdown: weakly compressible SPH for rigid bodies slamming into water.
 //!
-//! The fluid core is written once for 2D and 3D (`Simulation<2>`, `Simulation<3>`). A case
-//! file ([`case::Case`]) describes the scene; [`run::run_case`] steps it and records the
-//! histories to MCAP ([`record`]).
+//! The modules depend on each other in one direction only (`tests/architecture.rs` holds the
+//! list and fails on a back-reference):
+//!
+//! ```text
+//! main (CLI) ──> run ──> setup ──> bodies ──> config ──> theory ──> sph ──> error
+//!    │            └────> io ─────────────────────┘                  ↑
+//!    └─────────> post ──> io                                       (all)
+//! ```
+//!
+//! `sph` knows no case file, rapier or recording; `post` needs no rapier type (a recording
+//! holds the body extents its metrics use).
+//!
+//! - [`sph`]: the fluid core, written once for 2D and 3D (`Simulation<2>`, `Simulation<3>`):
+//!   kernels, equation of state, the particle store, neighbour search, the pair loop and its
+//!   physics terms (one per file), wall models, time integration.
+//! - [`config`]: the case file ([`config::Case`]): serde types, validation, and the numbers
+//!   derived from them (h, c₀, domain).
+//! - [`bodies`]: rigid bodies: shapes and meshes (loaded once), seeding with boundary
+//!   particles, the rapier world (all rapier/parry/glam code in [`bodies::rapier_edge`]) and the
+//!   coupling with the fluid each step.
+//! - [`setup`]: builds a [`Simulation`] from a case.
+//! - [`io`]: MCAP recording, viewer topics, reading recordings back, CSV export.
+//! - [`post`]: analysis against the shipped reference curves: `compare` and `plot`.
+//! - [`run`]: steps a case to its end while recording.
 
-pub mod analysis;
-pub mod case;
-pub mod compare;
-pub mod eos;
+pub mod bodies;
+pub mod config;
 pub mod error;
-pub mod export;
-pub mod integrator;
-pub mod interactions;
-pub mod kernel;
-pub mod lanes;
-pub mod math;
-pub mod neighbours;
-pub mod particles;
-pub mod physics;
-pub mod plot;
-pub mod probes;
-pub mod record;
-pub mod reference;
-pub mod replay;
+pub mod io;
+pub mod post;
 pub mod run;
-pub mod scene;
-pub mod simulation;
-pub mod walls;
+pub mod setup;
+pub mod sph;
+pub mod theory;
 
-pub use case::Case;
+pub use config::Case;
 pub use error::{CaseError, Error};
-pub use simulation::Simulation;
-pub mod body;
+pub use sph::simulation::Simulation;

@@ -2,10 +2,10 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use splashdown::case::{self, Case};
-use splashdown::compare::{self, Comparison};
-use splashdown::record::McapRecorder;
-use splashdown::replay::Recording;
+use splashdown::config::{self, Case};
+use splashdown::io::record::McapRecorder;
+use splashdown::io::replay::Recording;
+use splashdown::post::compare::{self, Comparison};
 use splashdown::run::{self, Progress, RunOptions};
 use splashdown::Simulation;
 use std::io::IsTerminal;
@@ -136,7 +136,7 @@ fn real_main() -> Result<()> {
         }
         Command::Plot { against, out } => {
             let c = comparison(&against)?;
-            splashdown::plot::plot(&c, &out)?;
+            splashdown::post::plot::plot(&c, &out)?;
             print!("{c}");
             eprintln!("figure written to {}", out.display());
             Ok(())
@@ -146,7 +146,7 @@ fn real_main() -> Result<()> {
             check(&case)
         }
         Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&case::schema())?);
+            println!("{}", serde_json::to_string_pretty(&config::schema())?);
             Ok(())
         }
     }
@@ -165,7 +165,7 @@ fn read_recording(path: &Path) -> Result<Recording> {
 
 fn export(path: &Path, dir: &Path) -> Result<()> {
     let rec = read_recording(path)?;
-    let written = splashdown::export::export_csv(&rec, dir)?;
+    let written = splashdown::io::export::export_csv(&rec, dir)?;
     if written.is_empty() {
         anyhow::bail!("{} holds no history topics", path.display());
     }

@@ -1,12 +1,12 @@
 //! Running a case to its end: stepping, sampling probes, recording, and closing the recording
 //! properly whatever ends the run.
 
-use crate::case::Case;
+use crate::config::Case;
 use crate::error::Error;
-use crate::math::{to3, Real};
-use crate::record::{self, Recorder};
-use crate::scene::SceneRecorder;
-use crate::simulation::Simulation;
+use crate::io::record::{self, Recorder};
+use crate::io::scene::SceneRecorder;
+use crate::sph::math::{to3, Real};
+use crate::sph::simulation::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -55,6 +55,24 @@ pub struct RunSummary {
     pub wall_time_s: Real,
     /// `end_time`, `max_steps`, `interrupted`, or `error: ...`.
     pub exit_reason: String,
+}
+
+/// `splashdown.bodies`: body name → JSON `{"bounds_min": [x, y, z], "bounds_max": [...],
+/// "mass": kg, "volume": m³}` (body frame; per metre of span in 2D).
+fn body_metadata(bodies: &[crate::sph::rigid::BodyState]) -> BTreeMap<String, String> {
+    bodies
+        .iter()
+        .map(|b| {
+            let (lo, hi) = &b.surface.bounds;
+            let v = serde_json::json!({
+                "bounds_min": [lo.x, lo.y, lo.z],
+                "bounds_max": [hi.x, hi.y, hi.z],
+                "mass": b.mass,
+                "volume": b.volume,
+            });
+            (b.name.clone(), v.to_string())
+        })
+        .collect()
 }
 
 impl RunSummary {
@@ -164,6 +182,9 @@ pub fn run_simulation<const D: usize>(
         "splashdown.case",
         BTreeMap::from([("case_dir".to_string(), summary.case_dir.clone())]),
     )?;
+    // Each body's extent in its own frame, for the analysis of the recording (`compare` times
+    // keel contact from the body's lowest point) without rebuilding its shape.
+    recorder.metadata("splashdown.bodies", body_metadata(&sim.bodies))?;
     let result = step_loop(
         sim, case, end_time, recorder, opts, progress, after_step, start,
     );
@@ -226,8 +247,7 @@ fn step_loop<const D: usize>(
     let mut scene = match case.output.snapshots {
         true => Some(SceneRecorder::new::<D>(
             recorder,
-            &case.bodies,
-            &case.base_dir,
+            &sim.bodies,
             case.output.snapshot_decimation.unwrap_or(1),
         )?),
         false => None,

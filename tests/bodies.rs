@@ -1,7 +1,7 @@
 //! Bodies move as their motion says: a kinematic body at exactly its prescribed velocity, a
 //! free body out of the water falls at g, and boundary particles ride with their body.
 
-use splashdown::particles::Kind;
+use splashdown::sph::particles::Kind;
 use splashdown::{Case, Simulation};
 
 /// A tank with a little water in one corner, far from the body.
@@ -96,7 +96,7 @@ fn kinematic_body_moves_at_its_prescribed_velocity() {
 #[test]
 fn external_body_goes_where_its_owner_puts_it() {
     use nalgebra::{UnitQuaternion, Vector3};
-    use splashdown::body::rapier_edge::BodyPose;
+    use splashdown::sph::rigid::BodyPose;
     let case = case_with_body(
         r#"{ "name": "box", "shape": {"type": "box", "half_extents": [0.1, 0.05]}, "position": [1.0, 1.5],
              "density": 500.0, "motion": {"type": "external"} }"#,
@@ -210,9 +210,9 @@ fn free_body_out_of_the_water_falls_at_g() {
 
 // ---- New shapes: seeding, meshes, explicit mass properties ----
 
-use splashdown::body::rapier_edge::{BodyShape, ShapeError, World};
-use splashdown::body::seeding::{seed, Seed};
-use splashdown::body::{BodySpec, ShapeSpec};
+use splashdown::bodies::rapier_edge::{BodyShape, ShapeError, World};
+use splashdown::bodies::seeding::{seed, Seed};
+use splashdown::config::body::{BodySpec, ShapeSpec};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -529,8 +529,10 @@ fn mesh_case_paths_and_errors() {
     let case = Case::load(&case_path).unwrap();
     assert!(matches!(case.bodies[0].shape, ShapeSpec::Mesh { .. }));
     let text = std::fs::read_to_string(&case_path).unwrap();
-    // From another directory the same relative name does not resolve.
-    let err = Case::from_json_in(&text, Path::new("/nonexistent")).unwrap_err();
+    // From another directory the same relative name does not resolve: the case is valid, the
+    // scene cannot be built (shapes are loaded once, when the scene is set up).
+    let moved = Case::from_json_in(&text, Path::new("/nonexistent")).unwrap();
+    let err = setup_error::<3>(&moved);
     assert_eq!(err.path, "bodies[0].shape.file");
     assert!(
         err.message
@@ -546,6 +548,16 @@ fn mesh_case_paths_and_errors() {
     assert!(two_d.message.contains("3D"), "{two_d}");
     let bad_ext = Case::from_json(&text.replace("cone30_r0p1.stl", "cone30_r0p1.ply")).unwrap_err();
     assert_eq!(bad_ext.path, "bodies[0].shape.file");
+}
+
+/// The case error that setting up the scene of a valid case gives (a shape that cannot be
+/// built names its JSON path).
+fn setup_error<const D: usize>(case: &Case) -> splashdown::CaseError {
+    match Simulation::<D>::from_case(case) {
+        Err(splashdown::Error::CaseValue(e)) => e,
+        Err(e) => panic!("expected a case error, got {e}"),
+        Ok(_) => panic!("expected a case error, the scene was built"),
+    }
 }
 
 fn case_with_body_json(body: &str) -> Result<Case, splashdown::CaseError> {
@@ -692,10 +704,12 @@ fn bad_mass_properties_are_refused() {
     )
     .unwrap_err();
     assert_eq!(e.path, "bodies[0].shape");
-    let e = case_with_body_json(
-        r#"{ "name": "c", "shape": {"type": "convex_hull", "points": [[0, 0], [1, 0], [2, 0]]}, "position": [1.0, 1.5], "motion": {"type": "fixed"} }"#,
-    )
-    .unwrap_err();
+    let e = setup_error::<2>(
+        &case_with_body_json(
+            r#"{ "name": "c", "shape": {"type": "convex_hull", "points": [[0, 0], [1, 0], [2, 0]]}, "position": [1.0, 1.5], "motion": {"type": "fixed"} }"#,
+        )
+        .unwrap(),
+    );
     assert_eq!(e.path, "bodies[0].shape");
     assert!(e.message.contains("degenerate"), "{e}");
 }

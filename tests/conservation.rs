@@ -1,7 +1,7 @@
 //! Pair forces are antisymmetric: with gravity off and no wall in reach, the fluid's total
 //! linear and angular momentum stay constant to round-off while pressure and viscosity act.
 
-use splashdown::math::Vect;
+use splashdown::sph::math::Vect;
 use splashdown::{Case, Simulation};
 
 fn case(dim: usize, xsph: bool) -> Case {

@@ -2,7 +2,7 @@
 //! closes the file; a killed process (SIGKILL) leaves a file from which `export` recovers every
 //! complete chunk.
 
-use splashdown::replay::Recording;
+use splashdown::io::replay::Recording;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -133,7 +133,7 @@ fn a_killed_run_leaves_every_complete_chunk_for_export() {
     let mut rows = 0;
     for h in &rec.histories {
         let text =
-            std::fs::read_to_string(dir.join(splashdown::export::file_name(&h.topic))).unwrap();
+            std::fs::read_to_string(dir.join(splashdown::io::export::file_name(&h.topic))).unwrap();
         let times: Vec<f64> = text
             .lines()
             .skip(1)

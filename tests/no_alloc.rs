@@ -4,8 +4,8 @@
 //! outside any pool goes through rayon's global queue, which allocates a 1.5 KB block every 63
 //! such calls (rayon's, not ours).
 
-use splashdown::integrator::Integrator;
-use splashdown::walls::WallModel;
+use splashdown::sph::integrator::Integrator;
+use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

@@ -7,9 +7,9 @@
 //! ±1 % at the bottom), so the probe pressure is averaged over t ∈ [0.15, 0.3] s, more than two
 //! periods, instead of read at one instant as the 2 s test does.
 
-use splashdown::case::Case;
-use splashdown::kernel::KernelKind;
-use splashdown::physics::density_diffusion::DensityDiffusion;
+use splashdown::config::Case;
+use splashdown::sph::kernel::KernelKind;
+use splashdown::sph::physics::density_diffusion::DensityDiffusion;
 use splashdown::Simulation;
 
 fn still_water(edit: impl FnOnce(&mut Case), label: &str) {

@@ -1,7 +1,7 @@
 //! A run's MCAP read back with the mcap crate: probe messages with their JSON fields, the case
 //! attachment and the run summary; and a run stopped by a guard still leaves a complete file.
 
-use splashdown::record::McapRecorder;
+use splashdown::io::record::McapRecorder;
 use splashdown::run::{run_case, RunOptions};
 use splashdown::{Case, Error};
 use std::collections::BTreeMap;

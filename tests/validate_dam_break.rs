@@ -9,7 +9,7 @@
 //! (inviscid SPH runs ahead of the experiment, whose gate release delays the early front;
 //! PySPH 1.0b2 on this set-up at dp = 0.02 m is +12.6 % to +15 %).
 
-use splashdown::integrator::Integrator;
+use splashdown::sph::integrator::Integrator;
 use splashdown::{Case, Simulation};
 
 fn reference(series: &str) -> Vec<(f64, f64)> {

@@ -5,8 +5,8 @@
 //! Tolerances from the acceptance criteria: every probe within 2 % of ρ₀g(1 − y), and
 //! the largest particle speed below 1 % of sqrt(g·1 m).
 
-use splashdown::integrator::Integrator;
-use splashdown::walls::WallModel;
+use splashdown::sph::integrator::Integrator;
+use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
 
 fn run_tank(model: WallModel, integrator: Integrator) -> (Vec<(String, f64, f64)>, f64) {

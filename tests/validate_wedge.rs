@@ -13,9 +13,9 @@
 //! similarity value and below Wagner's; the apparent contact time t₀ within 0.5·dp/V of the
 //! geometric one (a wall model that leaves a gap of about h in front of the body fails this).
 
-use splashdown::compare::{compare, Comparison};
-use splashdown::record::McapRecorder;
-use splashdown::replay::Recording;
+use splashdown::io::record::McapRecorder;
+use splashdown::io::replay::Recording;
+use splashdown::post::compare::{compare, Comparison};
 use splashdown::run::{run_case, RunOptions};
 use splashdown::Case;
 use std::path::Path;
@@ -72,7 +72,7 @@ fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) 
 
     // The figure for the report.
     let png = out.with_extension("png");
-    splashdown::plot::plot(&c, &png).unwrap();
+    splashdown::post::plot::plot(&c, &png).unwrap();
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");
 }

@@ -9,11 +9,11 @@
 //! `zhao1996_wedge30_drop` metrics (what `splashdown compare` prints); the largest pressure on
 //! the wedge's particles is taken after every step.
 
-use splashdown::compare::{compare, Comparison};
-use splashdown::particles::Kind;
-use splashdown::record::McapRecorder;
-use splashdown::replay::Recording;
+use splashdown::io::record::McapRecorder;
+use splashdown::io::replay::Recording;
+use splashdown::post::compare::{compare, Comparison};
 use splashdown::run::{run_simulation, RunOptions};
+use splashdown::sph::particles::Kind;
 use splashdown::{Case, Simulation};
 use std::path::Path;
 
@@ -59,7 +59,7 @@ fn run(name: &str, text: &str) -> Run {
         1e-6 * max_wall_pressure
     );
     let png = out.with_extension("png");
-    splashdown::plot::plot(&comparison, &png).unwrap();
+    splashdown::post::plot::plot(&comparison, &png).unwrap();
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
     Run {
         rec,

@@ -1,0 +1,152 @@
+//! Coupling each step: boundary particles placed from rapier's pose, the fluid's force on them
+//! summed per body and handed to rapier.
+//!
+//! How a body stays consistent with the fluid through the step (see `Simulation::step`):
+//! the fluid's kick–drift moves the fluid from n to n+1; rapier then advances every body from n
+//! to n+1 with the hydrodynamic force and torque of the last evaluation (at n) plus gravity
+//! (rapier's symplectic Euler: v^{n+1} = v^n + dt (F^n/m + g), x^{n+1} = x^n + dt v^{n+1});
+//! the body particles are placed at the n+1 pose with velocity v + ω × r; the pair loop at n+1
+//! then gives the fluid's rates and, from the same pair terms, the body's force F^{n+1}.
+//! So every evaluation sees fluid and bodies at the same instant, and the force a body feels is
+//! exactly the reaction of the force the fluid felt at that instant.
+
+use super::rapier_edge::{BodyShape, World};
+use super::seeding;
+use crate::config::body::{BodySpec, MotionSpec};
+use crate::config::Case;
+use crate::error::Error;
+use crate::sph::eos::Tait;
+use crate::sph::math::{Real, Vect};
+use crate::sph::particles::{Kind, Particles};
+use crate::sph::rigid::{BodyDynamics, BodyState, Drive, Surface};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// Facets around the axis of round shapes in the recorded surface.
+const SUBDIVISIONS: u32 = 48;
+
+/// The case's bodies in a rapier world, moved through each step ([`BodyDynamics`]).
+pub struct RapierBodies {
+    world: World,
+    specs: Vec<BodySpec>,
+}
+
+fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {
+    Vector3::from_fn(|k, _| if k < D { v[k] } else { 0.0 })
+}
+
+fn cut<const D: usize>(v: &Vector3<Real>) -> Vect<D> {
+    Vect::<D>::from_fn(|k, _| v[k])
+}
+
+/// Seeds the case's bodies into `particles` (removing fluid particles closer than dp/2 to a
+/// body), and builds their rapier world.
+pub fn add_bodies<const D: usize>(
+    case: &Case,
+    eos: &Tait,
+    particles: &mut Particles<D>,
+) -> Result<(Option<RapierBodies>, Vec<BodyState>), Error> {
+    if case.bodies.is_empty() {
+        return Ok((None, Vec::new()));
+    }
+    let dp = case.particle_spacing;
+    let g = pad3(&case.gravity::<D>());
+    let mut world = World::new(g);
+    let mut states = Vec::new();
+    let mass = eos.rho0 * dp.powi(D as i32);
+    for (k, spec) in case.bodies.iter().enumerate() {
+        let shape = BodyShape::new(&spec.shape, D, &case.base_dir)
+            .map_err(|e| Error::CaseValue(e.at(&format!("bodies[{k}].shape"))))?;
+        let origin = Vector3::from_fn(|i, _| if i < D { spec.position[i] } else { 0.0 });
+        let rotvec = rotation_vector(spec, D);
+        let idx = world.add(spec, D, &shape, origin, rotvec);
+        let pose = world.pose(idx);
+        // Fluid that overlaps the body (closer than dp/2 outside its surface) makes way. A
+        // lattice row exactly dp/2 from a face stays: the tolerance absorbs the rounding of
+        // its coordinates, which would otherwise remove it or not by chance and leave a gap
+        // of 1.5 dp under the face (a body placed on the lattice then starts in free fall of
+        // its fluid).
+        let inv = pose.rotation.inverse();
+        let keep: Vec<bool> = (0..particles.len())
+            .map(|i| {
+                !particles.kind[i].is_fluid() || {
+                    let local = inv * (pad3(&particles.pos[i]) - pose.origin);
+                    shape.outside_distance(&local) >= 0.5 * dp * (1.0 - 1e-6)
+                }
+            })
+            .collect();
+        particles.retain(|i| keep[i]);
+        let mut seeds = seeding::seed(&shape, D, dp, spec.layers);
+        if case.symmetry.is_some() {
+            // The mirror half is the plane's business.
+            seeds.retain(|s| s.local.x >= -1e-9 * dp);
+        }
+        for s in &seeds {
+            let p = pose.origin + pose.rotation * s.local;
+            particles.push(Kind::Body(k as u16), cut(&p), eos.rho0, mass);
+            let last = particles.len() - 1;
+            particles.local[last] = cut(&s.local);
+            particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
+        }
+        let (vertices, triangles) = shape.surface_mesh(SUBDIVISIONS);
+        let surface = Surface {
+            vertices,
+            triangles,
+            bounds: shape.bounds(),
+        };
+        states.push(BodyState {
+            name: spec.name.clone(),
+            drive: match spec.motion {
+                MotionSpec::Fixed => Drive::Fixed,
+                MotionSpec::Prescribed { .. } => Drive::Prescribed,
+                MotionSpec::Free { .. } => Drive::Free,
+                MotionSpec::External => Drive::External,
+            },
+            mass: world.mass(idx),
+            pose,
+            surface: Arc::new(surface),
+            force: Vector3::zeros(),
+            torque: Vector3::zeros(),
+            particles: seeds.len(),
+            volume: shape.volume(),
+            commanded: None,
+        });
+    }
+    Ok((
+        Some(RapierBodies {
+            world,
+            specs: case.bodies.clone(),
+        }),
+        states,
+    ))
+}
+
+fn rotation_vector(spec: &BodySpec, dim: usize) -> Vector3<Real> {
+    let r = &spec.rotation_deg;
+    match (dim, r.len()) {
+        (_, 0) => Vector3::zeros(),
+        (2, _) => Vector3::new(0.0, 0.0, r[0].to_radians()),
+        _ => Vector3::new(r[0].to_radians(), r[1].to_radians(), r[2].to_radians()),
+    }
+}
+
+impl BodyDynamics for RapierBodies {
+    /// Advances the bodies by dt with their last hydrodynamic wrench (prescribed ones at their
+    /// velocity at t + dt/2; external ones to the pose their caller commanded).
+    fn advance(&mut self, time: Real, dt: Real, states: &mut [BodyState]) {
+        let world = &mut self.world;
+        for (k, (spec, st)) in self.specs.iter().zip(states.iter()).enumerate() {
+            if let Some(v) = spec.prescribed_velocity(time + 0.5 * dt) {
+                world.set_velocity(k, Vector3::from(v));
+            }
+            world.set_wrench(k, st.force, st.torque);
+        }
+        world.step(dt);
+        for (k, st) in states.iter_mut().enumerate() {
+            st.pose = match st.drive {
+                Drive::External => st.commanded.take().unwrap_or(st.pose),
+                _ => world.pose(k),
+            };
+        }
+    }
+}

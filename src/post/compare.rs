@@ -1,0 +1,495 @@
+//! Error metrics of a recorded run against a shipped reference ([`crate::post::reference`]).
+//!
+//! | reference | run | metrics |
+//! |---|---|---|
+//! | `zhao1996_wedge30_drop` | a 2D wedge drop (free fall or imposed velocity) | peak section force (1 ms moving average) and its time against the nonlinear 2D prediction and the measurement, relative L2 of the force over the first 20 ms, velocity at 10 and 20 ms, force onset |
+//! | `wedge_constant_speed` | a 2D wedge at constant speed | force coefficient C = F/(ρV³t) fitted over the self-similar phase against the similarity solution (and Wagner, von Kármán), apparent contact offset t₀, Cp_max of body-attached probes |
+//!
+//! Time is counted from geometric keel contact, found in the recorded body state: the moment
+//! the body's lowest point (its origin plus the bottom of its shape; the keel of a wedge or a
+//! cone is the origin) falls to the still-water level.
+
+use crate::config::body::ShapeSpec;
+use crate::config::Case;
+use crate::io::replay::Recording;
+use crate::post::analysis::{
+    first_fall_to, first_rise_above, interp, linear_fit, peak, relative_l2, smooth,
+};
+use crate::post::reference::{self, ZHAO1996_SECTION};
+use serde::Serialize;
+
+/// The references `compare` knows, with a line on each.
+pub const REFERENCES: &[(&str, &str)] = &[
+    (
+        "zhao1996_wedge30_drop",
+        "Zhao, Faltinsen & Aarsnes (1996) 30° wedge drop: force on the 0.2 m section (measured and nonlinear 2D) and velocity",
+    ),
+    (
+        "wedge_constant_speed",
+        "constant-speed wedge: similarity solution (Zhao & Faltinsen 1993), Wagner and von Kármán force coefficients, Cp_max",
+    ),
+];
+
+/// One figure of merit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Metric {
+    pub name: String,
+    pub unit: String,
+    /// The run's value.
+    pub value: f64,
+    /// The reference's value, where there is one.
+    pub reference: Option<f64>,
+    /// 100·(value/reference − 1), or for metrics that are already errors, None.
+    pub error_percent: Option<f64>,
+}
+
+impl Metric {
+    fn against(name: &str, unit: &str, value: f64, reference: f64) -> Self {
+        Self {
+            name: name.into(),
+            unit: unit.into(),
+            value,
+            reference: Some(reference),
+            error_percent: Some(100.0 * (value / reference - 1.0)),
+        }
+    }
+    fn plain(name: &str, unit: &str, value: f64) -> Self {
+        Self {
+            name: name.into(),
+            unit: unit.into(),
+            value,
+            reference: None,
+            error_percent: None,
+        }
+    }
+}
+
+/// Curves for a figure: label, (t, value) points, unit of the values.
+#[derive(Debug, Clone, Serialize)]
+pub struct Curve {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A run compared with a reference.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    pub reference: String,
+    pub recording: String,
+    pub case: String,
+    pub body: String,
+    /// Keel contact time in the run's clock (s); the metrics' times are counted from it.
+    pub contact_time: f64,
+    pub metrics: Vec<Metric>,
+    /// The reference file's provenance lines.
+    pub provenance: Vec<String>,
+    /// Force curves after contact (run and reference), for plotting.
+    #[serde(skip)]
+    pub force: (String, Vec<Curve>),
+    /// Velocity curves after contact, where the reference has one.
+    #[serde(skip)]
+    pub velocity: Option<(String, Vec<Curve>)>,
+}
+
+impl std::fmt::Display for Comparison {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{} (body {}) against {}; t from keel contact at {:.3} ms",
+            self.case,
+            self.body,
+            self.reference,
+            1e3 * self.contact_time
+        )?;
+        for m in &self.metrics {
+            write!(f, "  {:<58} {:>11.4} {:<4}", m.name, m.value, m.unit)?;
+            if let Some(r) = m.reference {
+                write!(f, "  reference {r:>10.4}")?;
+            }
+            if let Some(e) = m.error_percent {
+                write!(f, "  ({e:+.1} %)")?;
+            }
+            writeln!(f)?;
+        }
+        Ok(())
+    }
+}
+
+/// What went wrong comparing.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    #[error("unknown reference '{name}'; known: {}", REFERENCES.iter().map(|r| r.0).collect::<Vec<_>>().join(", "))]
+    UnknownReference { name: String },
+    #[error("{0}")]
+    Run(String),
+    #[error(transparent)]
+    Read(#[from] crate::error::Error),
+}
+
+/// Compares the recording with the named reference, on body `body` (default the first).
+pub fn compare(
+    rec: &Recording,
+    name: &str,
+    body: Option<&str>,
+) -> Result<Comparison, CompareError> {
+    if !REFERENCES.iter().any(|r| r.0 == name) {
+        return Err(CompareError::UnknownReference { name: name.into() });
+    }
+    let case = rec.case()?;
+    let run = RunData::new(rec, &case, body)?;
+    let mut c = match name {
+        "zhao1996_wedge30_drop" => zhao1996(&run),
+        _ => wedge_constant_speed(&run, &case, rec)?,
+    };
+    c.reference = name.into();
+    c.recording = rec.path.display().to_string();
+    c.case = case.name.clone();
+    Ok(c)
+}
+
+/// The histories of one body, with time counted from keel contact.
+struct RunData {
+    body: String,
+    contact: f64,
+    /// Vertical hydrodynamic force (N, or N/m in 2D).
+    force: Vec<(f64, f64)>,
+    /// Downward speed (m/s).
+    speed: Vec<(f64, f64)>,
+    dim: usize,
+}
+
+impl RunData {
+    fn new(rec: &Recording, case: &Case, body: Option<&str>) -> Result<Self, CompareError> {
+        let spec = match body {
+            Some(b) => case.bodies.iter().find(|s| s.name == b),
+            None => case.bodies.first(),
+        }
+        .ok_or_else(|| {
+            CompareError::Run(match body {
+                Some(b) => format!("the run has no body named '{b}'"),
+                None => "the run has no body".into(),
+            })
+        })?;
+        let topic = |t: &str| {
+            rec.history(&format!("/bodies/{}/{t}", spec.name))
+                .ok_or_else(|| CompareError::Run(format!("no /bodies/{}/{t} topic", spec.name)))
+        };
+        let (wrench, state) = (topic("wrench")?, topic("state")?);
+        // The body's lowest point: its origin plus the bottom of its shape's bounds (the keel
+        // of a wedge or cone is the origin itself), the body taken as not rotated.
+        let bottom = rec
+            .metadata
+            .get("splashdown.bodies")
+            .and_then(|m| m.get(&spec.name))
+            .and_then(|j| serde_json::from_str::<serde_json::Value>(j).ok())
+            .and_then(|v| v["bounds_min"][1].as_f64())
+            .ok_or_else(|| {
+                CompareError::Run(format!(
+                    "no extent of body '{}' in the recording's splashdown.bodies metadata (recorded by an older splashdown?)",
+                    spec.name
+                ))
+            })?;
+        let keel: Vec<(f64, f64)> = state
+            .series("position.y")
+            .into_iter()
+            .map(|(t, y)| (t, y + bottom))
+            .collect();
+        let contact = first_fall_to(&keel, case.still_water_level()).ok_or_else(|| {
+            CompareError::Run(format!(
+                "body '{}' never reaches the still-water level {:.4} m in this recording",
+                spec.name,
+                case.still_water_level()
+            ))
+        })?;
+        let shift =
+            |s: Vec<(f64, f64)>, k: f64| s.into_iter().map(|(t, v)| (t - contact, k * v)).collect();
+        Ok(Self {
+            body: spec.name.clone(),
+            contact,
+            force: shift(wrench.series("force.y"), 1.0),
+            speed: shift(state.series("linear_velocity.y"), -1.0),
+            dim: case.dim(),
+        })
+    }
+}
+
+fn base(run: &RunData, file: &str) -> Comparison {
+    Comparison {
+        reference: String::new(),
+        recording: String::new(),
+        case: String::new(),
+        body: run.body.clone(),
+        contact_time: run.contact,
+        metrics: Vec::new(),
+        provenance: reference::provenance(file)
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        force: (String::new(), Vec::new()),
+        velocity: None,
+    }
+}
+
+/// Zhao 1996 drop metrics; the run's per-metre force is scaled to the 0.2 m section.
+fn zhao1996(run: &RunData) -> Comparison {
+    let mut c = base(
+        run,
+        "zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv",
+    );
+    let scale = if run.dim == 2 { ZHAO1996_SECTION } else { 1.0 };
+    let force: Vec<(f64, f64)> = run.force.iter().map(|&(t, f)| (t, scale * f)).collect();
+    let smoothed = smooth(&force, 1e-3);
+    let (bem, exp) = (
+        reference::zhao1996("force_nonlinBEM_N"),
+        reference::zhao1996("force_exp_N"),
+    );
+    let velocity = reference::zhao1996("velocity_exp_mps");
+    let m = &mut c.metrics;
+    if let (Some((tp, fp)), Some((tb, fb)), Some((te, fe))) =
+        (peak(&smoothed), peak(&bem), peak(&exp))
+    {
+        m.push(Metric::against(
+            "peak section force vs nonlinear 2D (1 ms mean)",
+            "N",
+            fp,
+            fb,
+        ));
+        m.push(Metric::against(
+            "time of peak vs nonlinear 2D",
+            "ms",
+            1e3 * tp,
+            1e3 * tb,
+        ));
+        m.push(Metric::against(
+            "peak section force vs measured",
+            "N",
+            fp,
+            fe,
+        ));
+        m.push(Metric::against(
+            "time of peak vs measured",
+            "ms",
+            1e3 * tp,
+            1e3 * te,
+        ));
+        // Against a fixed level (1 % of the nonlinear 2D peak, 66.5 N), not the run's own
+        // peak, so that a run stopped early or a lower peak does not move the threshold.
+        if let Some(onset) = first_rise_above(&force, 0.01 * fb) {
+            m.push(Metric::plain(
+                "force onset (1 % of nonlinear 2D peak) from contact",
+                "ms",
+                1e3 * onset,
+            ));
+        }
+    }
+    for (label, curve) in [("nonlinear 2D", &bem), ("measured", &exp)] {
+        if let Some(l2) = relative_l2(&smoothed, curve, 0.0, 0.020) {
+            m.push(Metric::plain(
+                &format!("relative L2 of force vs {label}, 0-20 ms"),
+                "%",
+                100.0 * l2,
+            ));
+        }
+    }
+    if let Some(at) = interp(&bem, 0.0025).zip(interp(&smoothed, 0.0025)) {
+        m.push(Metric::against(
+            "early force at 2.5 ms vs nonlinear 2D",
+            "N",
+            at.1,
+            at.0,
+        ));
+    }
+    for t in [0.010, 0.020] {
+        if let (Some(v), Some(r)) = (interp(&run.speed, t), interp(&velocity, t)) {
+            m.push(Metric::against(
+                &format!("velocity at {:.0} ms vs measured", 1e3 * t),
+                "m/s",
+                v,
+                r,
+            ));
+        }
+    }
+    if let Some(l2) = relative_l2(&run.speed, &velocity, 0.0, 0.025) {
+        m.push(Metric::plain(
+            "relative L2 of velocity vs measured, 0-25 ms",
+            "%",
+            100.0 * l2,
+        ));
+    }
+    c.force = (
+        "force on the 0.2 m section (N)".into(),
+        vec![
+            Curve {
+                label: "splashdown (1 ms mean)".into(),
+                points: smoothed,
+            },
+            Curve {
+                label: "Zhao et al. 1996 nonlinear 2D".into(),
+                points: bem,
+            },
+            Curve {
+                label: "Zhao et al. 1996 measured".into(),
+                points: exp,
+            },
+        ],
+    );
+    c.velocity = Some((
+        "downward velocity (m/s)".into(),
+        vec![
+            Curve {
+                label: "splashdown".into(),
+                points: run.speed.clone(),
+            },
+            Curve {
+                label: "Zhao et al. 1996 measured".into(),
+                points: velocity,
+            },
+        ],
+    ));
+    c
+}
+
+/// Constant-speed wedge: C fitted over [0.1, 0.85] of the time the jet takes (Wagner) to reach
+/// the knuckles, the apparent contact offset, and Cp_max of probes attached to the body.
+fn wedge_constant_speed(
+    run: &RunData,
+    case: &Case,
+    rec: &Recording,
+) -> Result<Comparison, CompareError> {
+    let spec = case
+        .bodies
+        .iter()
+        .find(|b| b.name == run.body)
+        .expect("found before");
+    let ShapeSpec::Wedge {
+        deadrise_deg: beta,
+        half_breadth,
+        ..
+    } = spec.shape
+    else {
+        return Err(CompareError::Run(format!(
+            "body '{}' is not a wedge",
+            run.body
+        )));
+    };
+    if run.dim != 2 {
+        return Err(CompareError::Run(
+            "the constant-speed wedge reference is 2D (force per metre)".into(),
+        ));
+    }
+    let mut c = base(run, "zhao_faltinsen_1993_similarity_table.csv");
+    let after: Vec<f64> = run
+        .speed
+        .iter()
+        .filter(|s| s.0 >= 0.0)
+        .map(|s| s.1)
+        .collect();
+    let v = after.iter().sum::<f64>() / after.len().max(1) as f64;
+    let rho = case.fluid.density;
+    let t_knuckle = half_breadth * beta.to_radians().tan() / (std::f64::consts::FRAC_PI_2 * v);
+    let (t1, t2) = (0.1 * t_knuckle, 0.85 * t_knuckle);
+    let m = &mut c.metrics;
+    m.push(Metric::plain("entry speed", "m/s", v));
+    let (slope, intercept) = linear_fit(&run.force, t1, t2).ok_or_else(|| {
+        CompareError::Run(format!(
+            "the recording ends before the self-similar phase ({:.2} to {:.2} ms after contact)",
+            1e3 * t1,
+            1e3 * t2
+        ))
+    })?;
+    let coefficient = slope / (rho * v.powi(3));
+    match reference::similarity_force_coefficient(beta) {
+        Some(s) => m.push(Metric::against(
+            "force coefficient C vs similarity solution",
+            "-",
+            coefficient,
+            s,
+        )),
+        None => m.push(Metric::plain(
+            "force coefficient C (deadrise outside the table)",
+            "-",
+            coefficient,
+        )),
+    }
+    m.push(Metric::against(
+        "C vs Wagner",
+        "-",
+        coefficient,
+        reference::wagner_force_coefficient(beta),
+    ));
+    m.push(Metric::against(
+        "C vs von Karman",
+        "-",
+        coefficient,
+        reference::von_karman_force_coefficient(beta),
+    ));
+    let t0 = -intercept / slope;
+    m.push(Metric::plain("apparent contact offset t0", "ms", 1e3 * t0));
+    m.push(Metric::plain(
+        "offset limit 0.5 dp/V",
+        "ms",
+        1e3 * 0.5 * case.particle_spacing / v,
+    ));
+    for p in case
+        .probes
+        .iter()
+        .filter(|p| p.body.as_deref() == Some(run.body.as_str()))
+    {
+        if let Some(h) = rec.history(&format!("/probes/{}", p.name)) {
+            // A face probe sees the similarity profile pass over it, so its largest pressure
+            // is Cp_max; reported raw and as a 0.5 ms moving average (acoustic noise).
+            let series = h.series("pressure");
+            for (label, s) in [
+                ("", series.clone()),
+                (" (0.5 ms mean)", smooth(&series, 5e-4)),
+            ] {
+                let (_, pmax) = peak(&s).unwrap_or((0.0, 0.0));
+                let cp = pmax / (0.5 * rho * v * v);
+                let name = format!("Cp_max at probe {}{label}", p.name);
+                match reference::similarity_cp_max(beta) {
+                    Some(r) => m.push(Metric::against(
+                        &format!("{name} vs similarity"),
+                        "-",
+                        cp,
+                        r,
+                    )),
+                    None => m.push(Metric::plain(&name, "-", cp)),
+                }
+            }
+        }
+    }
+    let line = |k: f64| -> Vec<(f64, f64)> {
+        [0.0, t_knuckle]
+            .iter()
+            .map(|&t| (t, k * rho * v.powi(3) * t))
+            .collect()
+    };
+    let mut curves = vec![Curve {
+        label: "splashdown".into(),
+        points: run.force.clone(),
+    }];
+    if let Some(s) = reference::similarity_force_coefficient(beta) {
+        curves.push(Curve {
+            label: format!("similarity solution, C = {s:.1}"),
+            points: line(s),
+        });
+    }
+    let w = reference::wagner_force_coefficient(beta);
+    curves.push(Curve {
+        label: format!("Wagner, C = {w:.1}"),
+        points: line(w),
+    });
+    curves.push(Curve {
+        label: format!(
+            "fit over {:.1}-{:.1} ms, C = {coefficient:.2}",
+            1e3 * t1,
+            1e3 * t2
+        ),
+        points: [t1, t2]
+            .iter()
+            .map(|&t| (t, slope * t + intercept))
+            .collect(),
+    });
+    c.force = ("vertical force (N/m)".into(), curves);
+    Ok(c)
+}

@@ -1,0 +1,138 @@
+//! Figures for reports: the run's force (and velocity, where the reference has one) beside the
+//! reference curves, as PNG (plotters; text in DejaVu Sans, shipped in `assets/`).
+
+use crate::error::Error;
+use crate::post::compare::{Comparison, Curve};
+use plotters::prelude::*;
+use std::path::Path;
+
+const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+const COLOURS: [RGBColor; 5] = [
+    RGBColor(0, 90, 181),
+    RGBColor(220, 50, 32),
+    RGBColor(40, 40, 40),
+    RGBColor(0, 150, 60),
+    RGBColor(150, 80, 170),
+];
+
+fn plot_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Plot {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Draws the comparison's curves into a PNG at `out`: one panel for force, a second for
+/// velocity when the reference has one. Times are ms after keel contact.
+pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            return Err(plot_err(
+                out,
+                format!("directory {} does not exist", dir.display()),
+            ));
+        }
+    }
+    // Registering twice is harmless (the first registration stays).
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    let panels = 1 + c.velocity.is_some() as u32;
+    let root = BitMapBackend::new(out, (1000, 480 * panels)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(out, e))?;
+    let areas = root.split_evenly((panels as usize, 1));
+    let title = format!("{} against {}", c.case, c.reference);
+    panel(&areas[0], &title, &c.force.0, &c.force.1).map_err(|e| plot_err(out, e))?;
+    if let Some((label, curves)) = &c.velocity {
+        panel(&areas[1], "", label, curves).map_err(|e| plot_err(out, e))?;
+    }
+    root.present().map_err(|e| plot_err(out, e))
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+fn panel(
+    area: &Area,
+    title: &str,
+    y_label: &str,
+    curves: &[Curve],
+) -> Result<(), Box<dyn std::error::Error>> {
+    // Range: the references' time span (from contact), all values within it.
+    let t_max = curves
+        .iter()
+        .skip(1)
+        .flat_map(|c| c.points.iter().map(|p| p.0))
+        .fold(0.0f64, f64::max)
+        .max(
+            curves
+                .first()
+                .and_then(|c| c.points.last())
+                .map_or(0.0, |p| p.0.min(0.03)),
+        );
+    let t_min = curves
+        .first()
+        .and_then(|c| c.points.first())
+        .map_or(0.0, |p| p.0.max(-0.1 * t_max).min(0.0));
+    let in_range = |p: &&(f64, f64)| p.0 >= t_min && p.0 <= t_max;
+    let (lo, hi) = curves
+        .iter()
+        .flat_map(|c| c.points.iter().filter(in_range).map(|p| p.1))
+        .fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    // Start the axis at zero when the values come near it (forces), not for speeds far above.
+    let lo = if lo > 0.0 && lo < 0.3 * hi { 0.0 } else { lo };
+    let pad = 0.05 * (hi - lo).max(1e-12);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(1e3 * t_min..1e3 * t_max, (lo - pad)..(hi + pad))?;
+    let digits = if hi - lo >= 100.0 {
+        0
+    } else if hi - lo >= 1.0 {
+        1
+    } else {
+        3
+    };
+    let y_fmt = move |v: &f64| format!("{v:.digits$}");
+    let x_digits = if 1e3 * (t_max - t_min) >= 10.0 { 0 } else { 1 };
+    let x_fmt = move |v: &f64| format!("{v:.x_digits$}");
+    chart
+        .configure_mesh()
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt)
+        .x_desc("time after keel contact (ms)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()?;
+    for (k, c) in curves.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pts: Vec<(f64, f64)> = c
+            .points
+            .iter()
+            .filter(in_range)
+            .map(|p| (1e3 * p.0, p.1))
+            .collect();
+        let style = ShapeStyle::from(&colour).stroke_width(2);
+        if k == 0 || pts.len() <= 2 {
+            chart
+                .draw_series(LineSeries::new(pts, style))?
+                .label(&c.label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        } else {
+            chart.draw_series(LineSeries::new(pts.clone(), style.stroke_width(1)))?;
+            chart
+                .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, style.filled())))?
+                .label(&c.label)
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, style.filled()));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()?;
+    Ok(())
+}

@@ -1,0 +1,184 @@
+//! Building a [`Simulation`] from a case: the fluid blocks at rest with hydrostatic density,
+//! the tank's wall layers, the bodies (shapes loaded once, seeded, and put in a rapier world),
+//! the probes and the parameters derived from the case.
+
+use crate::bodies::coupling;
+use crate::config::Case;
+use crate::error::Error;
+use crate::sph::eos::Tait;
+use crate::sph::guards::GuardLimits;
+use crate::sph::math::{Real, Vect, UP};
+use crate::sph::particles::{Kind, Particles};
+use crate::sph::probes::Probe;
+use crate::sph::rigid::BodyDynamics;
+use crate::sph::simulation::{Params, Simulation, CELL_SKIN};
+
+impl<const D: usize> Simulation<D> {
+    /// Builds the initial state of a validated case: fluid blocks at rest with hydrostatic
+    /// density, tank walls of `layers` particle layers, probes.
+    pub fn from_case(case: &Case) -> Result<Self, Error> {
+        assert_eq!(
+            case.dim(),
+            D,
+            "Simulation::<{D}> built from a {}D case",
+            case.dim()
+        );
+        case.validate()?;
+        let dp = case.particle_spacing;
+        let h = case.smoothing_length();
+        let sound_speed = case.sound_speed();
+        let rho0 = case.fluid.density;
+        let eos = Tait::new(rho0, sound_speed.c0, case.sph.gamma);
+        let gravity = case.gravity::<D>();
+        let g = gravity.norm();
+        let mass = rho0 * dp.powi(D as i32);
+
+        let mut particles = Particles::<D>::default();
+        for blk in &case.fluid.blocks {
+            let lo = Vect::<D>::from_fn(|k, _| blk.min[k]);
+            let counts: [usize; D] =
+                std::array::from_fn(|k| ((blk.max[k] - blk.min[k]) / dp + 1e-6).floor() as usize);
+            let top = blk.max[UP];
+            for_each_lattice_point(counts, |idx| {
+                let p = Vect::<D>::from_fn(|k, _| lo[k] + (idx[k] as Real + 0.5) * dp);
+                let (rho, _) = eos.hydrostatic(g, top - p[UP]);
+                particles.push(Kind::Fluid, p, rho, mass);
+            });
+        }
+        // Tank walls: lattice points of the box grown by `layers` spacings that lie outside the
+        // inner box (above it only when the top is closed).
+        let layers = case.tank.layers as i64;
+        let tmin = Vect::<D>::from_fn(|k, _| case.tank.min[k]);
+        let n_in: [i64; D] =
+            std::array::from_fn(|k| ((case.tank.max[k] - case.tank.min[k]) / dp).round() as i64);
+        let counts: [usize; D] = std::array::from_fn(|k| {
+            let top_layers = if k == UP && case.tank.open_top {
+                0
+            } else {
+                layers
+            };
+            (n_in[k] + layers + top_layers) as usize
+        });
+        for_each_lattice_point(counts, |idx| {
+            let ijk: [i64; D] = std::array::from_fn(|k| idx[k] as i64 - layers);
+            let inside = (0..D).all(|k| ijk[k] >= 0 && ijk[k] < n_in[k]);
+            if inside {
+                return;
+            }
+            let p = Vect::<D>::from_fn(|k, _| tmin[k] + (ijk[k] as Real + 0.5) * dp);
+            // Hydrostatic start for dynamic boundary particles under a fluid block.
+            let rho = case
+                .fluid
+                .blocks
+                .iter()
+                .find(|b| {
+                    (0..D)
+                        .filter(|&k| k != UP)
+                        .all(|k| p[k] >= b.min[k] - 2.0 * h && p[k] <= b.max[k] + 2.0 * h)
+                })
+                .map(|b| eos.hydrostatic(g, b.max[UP] - p[UP]).0)
+                .unwrap_or(rho0)
+                .max(rho0);
+            particles.push(Kind::Wall, p, rho, mass);
+        });
+        let (dynamics, bodies) = coupling::add_bodies::<D>(case, &eos, &mut particles)?;
+        if case.sph.thermal_energy {
+            particles.energy = vec![0.0; particles.len()];
+        }
+
+        let (lo, hi) = case.domain::<D>();
+        let search = case.sph.kernel.kappa() * h * CELL_SKIN;
+        // The grid covers the tank with its walls and a margin of two supports; particles
+        // beyond it (spray above an open top) are clamped into the edge cells, which keeps the
+        // search exact (clamping never separates two neighbours) at some cost in candidates.
+        let margin = case.tank.layers as Real * dp + 2.0 * search;
+        let grid_lo = Vect::<D>::from_fn(|k, _| case.tank.min[k] - margin);
+        let grid_hi = Vect::<D>::from_fn(|k, _| case.tank.max[k] + margin);
+        let probes = case
+            .probes
+            .iter()
+            .map(|p| {
+                let local = Vect::<D>::from_fn(|k, _| p.position[k]);
+                let attached = p.body.as_ref().map(|b| {
+                    (
+                        case.bodies
+                            .iter()
+                            .position(|x| &x.name == b)
+                            .expect("validated"),
+                        local,
+                    )
+                });
+                Probe {
+                    name: p.name.clone(),
+                    position: local,
+                    attached,
+                }
+            })
+            .collect();
+        let cfl = case.time_step.cfl;
+        let dt0 = case
+            .time_step
+            .fixed
+            .unwrap_or_else(|| cfl * (h / g.max(1e-9)).sqrt().min(h / eos.c0));
+        let params = Params {
+            dp,
+            h,
+            kernel: case.sph.kernel,
+            eos,
+            sound_speed,
+            viscosity_alpha: case.sph.viscosity_alpha,
+            boundary_viscosity: case.sph.boundary_viscosity_factor,
+            density_diffusion: case.sph.density_diffusion,
+            xsph_epsilon: case.sph.xsph_epsilon,
+            shepard_every: case.sph.shepard_every,
+            thermal_energy: case.sph.thermal_energy,
+            wall_model: case.sph.wall_model,
+            integrator: case.time_step.integrator,
+            cfl,
+            fixed_dt: case.time_step.fixed,
+            gravity,
+            still_water_level: case.still_water_level(),
+            guards: GuardLimits {
+                domain: (lo, hi),
+                density_band: [
+                    case.guards.density_band[0] * rho0,
+                    case.guards.density_band[1] * rho0,
+                ],
+                dt_floor: case.time_step.min.unwrap_or(1e-3 * dt0),
+            },
+            grid: (grid_lo, grid_hi),
+            symmetric: case.symmetry.is_some(),
+        };
+        Ok(Self::new(
+            params,
+            particles,
+            probes,
+            bodies,
+            dynamics.map(|d| Box::new(d) as Box<dyn BodyDynamics>),
+            dt0,
+        ))
+    }
+}
+
+/// Calls `f` for every multi-index in `[0, counts)`, x varying fastest.
+fn for_each_lattice_point<const D: usize>(counts: [usize; D], mut f: impl FnMut([usize; D])) {
+    if counts.iter().any(|&c| c == 0) {
+        return;
+    }
+    let mut idx = [0usize; D];
+    loop {
+        f(idx);
+        let mut k = 0;
+        loop {
+            idx[k] += 1;
+            if idx[k] < counts[k] {
+                break;
+            }
+            idx[k] = 0;
+            k += 1;
+            if k == D {
+                return;
+            }
+        }
+    }
+}

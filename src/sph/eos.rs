@@ -1,0 +1,87 @@
+//! Tait equation of state (seed eq. 6-23) and the hydrostatic initial state.
+
+use crate::sph::math::Real;
+
+/// Tait: P = B((ρ/ρ₀)^γ − 1), B = ρ₀c₀²/γ [Monaghan 1994; Batchelor 1967].
+#[derive(Debug, Clone, Copy)]
+pub struct Tait {
+    /// Reference density ρ₀ (kg/m³).
+    pub rho0: Real,
+    /// Reference speed of sound c₀ (m/s).
+    pub c0: Real,
+    /// Polytropic index γ (7 for water).
+    pub gamma: Real,
+    /// Stiffness B = ρ₀c₀²/γ (Pa).
+    pub b: Real,
+}
+
+impl Tait {
+    pub fn new(rho0: Real, c0: Real, gamma: Real) -> Self {
+        Self {
+            rho0,
+            c0,
+            gamma,
+            b: rho0 * c0 * c0 / gamma,
+        }
+    }
+
+    /// P(ρ) = B((ρ/ρ₀)^γ − 1). γ = 7 is evaluated by multiplication, not `powf`.
+    #[inline(always)]
+    pub fn pressure(&self, rho: Real) -> Real {
+        let x = rho / self.rho0;
+        let xg = if self.gamma == 7.0 {
+            let x2 = x * x;
+            let x3 = x2 * x;
+            x3 * x3 * x
+        } else {
+            x.powf(self.gamma)
+        };
+        self.b * (xg - 1.0)
+    }
+
+    /// Inverse: ρ(P) = ρ₀ (1 + P/B)^(1/γ), with 1 + P/B floored at a small positive value.
+    #[inline]
+    pub fn density(&self, p: Real) -> Real {
+        self.rho0 * (1.0 + p / self.b).max(1e-6).powf(1.0 / self.gamma)
+    }
+
+    /// Local sound speed c = sqrt(dP/dρ) = c₀ (ρ/ρ₀)^((γ−1)/2).
+    #[inline(always)]
+    pub fn sound_speed(&self, rho: Real) -> Real {
+        let x = rho / self.rho0;
+        if self.gamma == 7.0 {
+            self.c0 * x * x * x
+        } else {
+            self.c0 * x.powf(0.5 * (self.gamma - 1.0))
+        }
+    }
+
+    /// Hydrostatic start: P = ρ₀ g d at depth d below the free surface, ρ from the inverse EOS
+    /// (NUMERICS.md, "Hydrostatic start"). Above the surface (d < 0) the state is (ρ₀, 0).
+    pub fn hydrostatic(&self, g: Real, depth: Real) -> (Real, Real) {
+        let p = self.rho0 * g * depth.max(0.0);
+        (self.density(p), p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tait_inverse_round_trips_and_matches_stiffness() {
+        let e = Tait::new(1000.0, 60.0, 7.0);
+        assert!((e.b - 1000.0 * 3600.0 / 7.0).abs() < 1e-9);
+        for p in [-1e3, 0.0, 9810.0, 1e6] {
+            let rho = e.density(p);
+            assert!((e.pressure(rho) - p).abs() < 1e-6 * (1.0 + p.abs()), "{p}");
+        }
+        // dP/dρ = c² at ρ₀.
+        let d = 1e-4;
+        let c2 = (e.pressure(1000.0 + d) - e.pressure(1000.0 - d)) / (2.0 * d);
+        assert!((c2 / 3600.0 - 1.0).abs() < 1e-8);
+        assert!((e.sound_speed(1000.0) - 60.0).abs() < 1e-12);
+        let g = Tait::new(1000.0, 60.0, 3.0);
+        assert!((g.pressure(1010.0) - g.b * (1.01f64.powi(3) - 1.0)).abs() < 1e-6);
+    }
+}

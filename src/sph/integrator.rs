@@ -1,0 +1,296 @@
+//! Time integration and time-step control.
+//!
+//! Two integrators, both symplectic for the conservative part of the equations:
+//! [`Integrator::Symplectic`] evaluates the pair loop twice a step, [`Integrator::Leapfrog`]
+//! once. Dynamic boundary particles integrate ρ like the fluid, floored at ρ₀ (they never pull
+//! on the fluid); their positions are not integrated.
+//!
+//! ## Symplectic (predictor–corrector)
+//!
+//! The predictor–corrector symplectic scheme of DualSPHysics (Leimkuhler et al. 1996;
+//! Domínguez et al. 2022, Comput. Part. Mech. 9:867), second order in time:
+//!
+//! predictor, with the rates at state n:
+//!   ρ^{n+½} = ρ^n + ½dt Dρ^n,  v^{n+½} = v^n + ½dt a^n,  r^{n+½} = r^n + ½dt ṽ^n;
+//! corrector, with the rates at state n+½:
+//!   ε = −(Dρ^{n+½}/ρ^{n+½}) dt,  ρ^{n+1} = ρ^n (2 − ε)/(2 + ε),
+//!   v^{n+1} = v^n + dt a^{n+½},  r^{n+1} = r^{n+½} + ½dt ṽ^{n+1},
+//! with ṽ = v + ε_X·(XSPH sum) when XSPH is on.
+//!
+//! ## Leapfrog (kick–drift–kick, velocity Verlet)
+//!
+//! With the rates of the previous step (Verlet 1967; Monaghan 2005, Rep. Prog. Phys. 68:1703):
+//!   kick:  v^{n+½} = v^n + ½dt a^n,  ρ^{n+½} = ρ^n + ½dt Dρ^n;
+//!   drift: r^{n+1} = r^n + dt ṽ^{n+½};
+//!   rates at r^{n+1}, with the velocity and density predicted to n+1 by the same half kick
+//!   (v* = v^{n+½} + ½dt a^n, ρ* = ρ^{n+½} + ½dt Dρ^n) for the velocity-dependent terms;
+//!   kick:  v^{n+1} = v^{n+½} + ½dt a^{n+1},  ρ^{n+1} = ρ^{n+½} + ½dt Dρ^{n+1}.
+//! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
+//! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
+
+use crate::sph::pairs::Rates;
+use serde::{Deserialize, Serialize};
+
+/// The time integrator a case selects.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// DualSPHysics' symplectic predictor–corrector: two pair-loop evaluations a step.
+    Symplectic,
+    /// Kick–drift–kick leapfrog: one pair-loop evaluation a step. The default: on the
+    /// hydrostatic tank and the dam break it matches the predictor–corrector to three digits
+    /// (tests/validate_*.rs run both) at half the cost.
+    #[default]
+    Leapfrog,
+}
+use crate::sph::math::{Real, Vect};
+use crate::sph::particles::Kind;
+use rayon::prelude::*;
+
+/// State at the start of the step, kept for the corrector.
+#[derive(Debug, Default, Clone)]
+pub struct SavedState<const D: usize> {
+    pub pos: Vec<Vect<D>>,
+    pub vel: Vec<Vect<D>>,
+    pub rho: Vec<Real>,
+    pub energy: Vec<Real>,
+}
+
+/// Integration options shared by predictor and corrector.
+#[derive(Debug, Clone, Copy)]
+pub struct StepOptions {
+    /// XSPH ε (0 when off).
+    pub xsph_epsilon: Real,
+    /// Dynamic boundary particles evolve ρ.
+    pub boundary_density: bool,
+    /// ρ₀, the floor of boundary densities.
+    pub rho0: Real,
+}
+
+impl<const D: usize> SavedState<D> {
+    /// Keeps copies of velocity, density and (when present) energy; no allocation once warm.
+    fn save(&mut self, vel: &[Vect<D>], rho: &[Real], energy: &[Real]) {
+        self.vel.clear();
+        self.vel.extend_from_slice(vel);
+        self.rho.clear();
+        self.rho.extend_from_slice(rho);
+        self.energy.clear();
+        self.energy.extend_from_slice(energy);
+    }
+}
+
+/// Half kick of one particle: fluid v += ½dt a, ρ += ½dt Dρ; dynamic boundary particles
+/// ρ = max(ρ + ½dt Dρ, ρ₀).
+#[inline(always)]
+fn half_kick<const D: usize>(
+    half: Real,
+    opt: &StepOptions,
+    k: &Kind,
+    rt: &Rates<D>,
+    v: &mut Vect<D>,
+    d: &mut Real,
+) {
+    if k.is_fluid() {
+        *v += rt.acc * half;
+        *d += half * rt.drho;
+    } else if opt.boundary_density {
+        *d = (*d + half * rt.drho).max(opt.rho0);
+    }
+}
+
+/// u += ½dt du/dt for every particle (when thermal energy is on).
+fn half_kick_energy<const D: usize>(half: Real, rates: &[Rates<D>], energy: &mut [Real]) {
+    if !energy.is_empty() {
+        (energy, rates)
+            .into_par_iter()
+            .for_each(|(u, rt)| *u += half * rt.du);
+    }
+}
+
+/// Predictor half step (see the module doc). Saves state n into `saved`.
+#[allow(clippy::too_many_arguments)]
+pub fn predictor<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+    saved: &mut SavedState<D>,
+) {
+    let half = 0.5 * dt;
+    saved.pos.clear();
+    saved.pos.extend_from_slice(pos);
+    saved.save(vel, rho, energy);
+    (pos, vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(r, v, d, k, rt)| {
+            // The drift uses v^n, so it comes before the kick.
+            if k.is_fluid() {
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
+            }
+            half_kick(half, opt, k, rt, v, d);
+        });
+    half_kick_energy(half, rates, energy);
+}
+
+/// Corrector full step (see the module doc), from `saved` state n and the rates at n+½.
+#[allow(clippy::too_many_arguments)]
+pub fn corrector<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    saved: &SavedState<D>,
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (pos, vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(r, v, d, k, rt, v0, d0)| {
+            if k.is_fluid() {
+                *d = symplectic_density(*d0, *d, rt.drho, dt);
+                *v = v0 + rt.acc * dt;
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
+            } else if opt.boundary_density {
+                *d = symplectic_density(*d0, *d, rt.drho, dt).max(opt.rho0);
+            }
+        });
+    if !energy.is_empty() {
+        (energy, rates, &saved.energy[..])
+            .into_par_iter()
+            .for_each(|(u, rt, u0)| *u = u0 + dt * rt.du);
+    }
+}
+
+/// Leapfrog, first half: kick by ½dt with the rates of the last step, then drift by dt.
+pub fn leapfrog_kick_drift<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (pos, vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(r, v, d, k, rt)| {
+            half_kick(half, opt, k, rt, v, d);
+            if k.is_fluid() {
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
+            }
+        });
+    half_kick_energy(half, rates, energy);
+}
+
+/// Leapfrog, before the evaluation: keeps (v^{n+½}, ρ^{n+½}) in `saved` and predicts v and ρ to
+/// n+1 with the last rates, for the velocity-dependent terms of the evaluation.
+#[allow(clippy::too_many_arguments)]
+pub fn leapfrog_predict<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+    saved: &mut SavedState<D>,
+) {
+    let half = 0.5 * dt;
+    saved.save(vel, rho, energy);
+    (vel, rho, kind, rates)
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(v, d, k, rt)| half_kick(half, opt, k, rt, v, d));
+    half_kick_energy(half, rates, energy);
+}
+
+/// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.
+pub fn leapfrog_kick<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+    saved: &SavedState<D>,
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
+        .into_par_iter()
+        .with_min_len(512)
+        .for_each(|(v, d, k, rt, v_half, d_half)| {
+            if k.is_fluid() {
+                *v = v_half + rt.acc * half;
+                *d = d_half + half * rt.drho;
+            } else if opt.boundary_density {
+                *d = (d_half + half * rt.drho).max(opt.rho0);
+            }
+        });
+    if !energy.is_empty() {
+        (energy, rates, &saved.energy[..])
+            .into_par_iter()
+            .for_each(|(u, rt, u_half)| *u = u_half + half * rt.du);
+    }
+}
+
+/// ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(Dρ^{n+½}/ρ^{n+½}) dt [DualSPHysics symplectic].
+#[inline(always)]
+pub fn symplectic_density(rho_n: Real, rho_half: Real, drho_half: Real, dt: Real) -> Real {
+    let eps = -drho_half / rho_half * dt;
+    rho_n * (2.0 - eps) / (2.0 + eps)
+}
+
+/// Monaghan & Kos (1999) variable time step, as DualSPHysics:
+/// dt = CFL · min( min_i sqrt(h/|a_i|), h / (c_max + h max_ij |v_ij·r_ij|/(|r_ij|² + η²)) ),
+/// over fluid particles; `c_max` is the largest sound speed present (at least c₀).
+pub fn monaghan_kos_dt<const D: usize>(
+    cfl: Real,
+    h: Real,
+    c_max: Real,
+    kind: &[Kind],
+    rates: &[Rates<D>],
+) -> Real {
+    let (a_max, visc_max) = (kind, rates)
+        .into_par_iter()
+        .with_min_len(1024)
+        .filter(|(k, _)| k.is_fluid())
+        .map(|(_, r)| (r.acc.norm(), r.visc_dt))
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+    let dt_f = if a_max > 0.0 {
+        (h / a_max).sqrt()
+    } else {
+        Real::INFINITY
+    };
+    let dt_cv = h / (c_max + h * visc_max);
+    cfl * dt_f.min(dt_cv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symplectic_density_is_second_order_for_uniform_compression() {
+        // dρ/dt = kρ has ρ(t) = ρ₀ e^{kt}; the scheme with the midpoint rate matches to O(dt³).
+        let (k, dt, rho0): (f64, f64, f64) = (3.0, 1e-3, 1000.0);
+        let rho_half = rho0 * (0.5 * k * dt).exp();
+        let rho1 = symplectic_density(rho0, rho_half, k * rho_half, dt);
+        let exact = rho0 * (k * dt).exp();
+        assert!((rho1 - exact).abs() / exact < 1e-8, "{rho1} vs {exact}");
+    }
+}

@@ -1,0 +1,408 @@
+//! Smoothing kernels W(r, h) (seed eqs. 6-8 .. 6-11), normalised in 2D and 3D.
+//!
+//! Every kernel is written as W(r, h) = α_D f(q), q = r/h, with compact support κh.
+//! The pair loop needs ∇_i W_ij = F(r) · r_ij, and each kernel provides F directly,
+//! F = α_D f'(q) / (h r), in a form that needs no division by r where possible.
+//! The hot loops are generic over [`KernelShape`] so the kernel is inlined; [`Kernel`]
+//! is the run-time choice a case makes, and [`with_kernel!`](crate::with_kernel) dispatches once.
+
+use crate::sph::lanes::Num;
+use crate::sph::math::Real;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The kernel a case selects.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelKind {
+    /// Wendland C2 (1995), the seed's choice and the default.
+    #[default]
+    Wendland,
+    /// Cubic B-spline (Monaghan & Lattanzio 1985).
+    CubicSpline,
+    /// Quadratic (Johnson et al. 1996).
+    Quadratic,
+    /// Gaussian, truncated at q = 3 and renormalised so that ∫W = 1 holds exactly.
+    Gaussian,
+}
+
+/// The shape function f(q) of one kernel; α_D comes from [`KernelShape::alpha`].
+pub trait KernelShape: Copy + Send + Sync + 'static {
+    /// Support radius in units of h (κ).
+    const KAPPA: Real;
+    /// Normalisation α_D · h^D (dimensionless), for D = 2 or 3.
+    fn alpha_hd(dim: usize) -> Real;
+    /// f(q), 0 ≤ q < κ (beyond κ the value is meaningless; callers mask it).
+    fn f<T: Num>(q: T) -> T;
+    /// f'(q)/q, which is finite at q → 0 for all kernels here except the quadratic.
+    fn df_over_q<T: Num>(q: T) -> T;
+}
+
+/// Wendland C2: f = (1 − q/2)⁴ (2q + 1), α₂ = 7/(4πh²), α₃ = 21/(16πh³) [Wendland 1995].
+#[derive(Clone, Copy, Debug)]
+pub struct Wendland;
+impl KernelShape for Wendland {
+    const KAPPA: Real = 2.0;
+    fn alpha_hd(dim: usize) -> Real {
+        if dim == 2 {
+            7.0 / (4.0 * PI)
+        } else {
+            21.0 / (16.0 * PI)
+        }
+    }
+    #[inline(always)]
+    fn f<T: Num>(q: T) -> T {
+        let a = T::splat(1.0) - T::splat(0.5) * q;
+        let a2 = a * a;
+        a2 * a2 * (T::splat(2.0) * q + T::splat(1.0))
+    }
+    /// f'(q) = −5 q (1 − q/2)³, so f'/q = −5 (1 − q/2)³.
+    #[inline(always)]
+    fn df_over_q<T: Num>(q: T) -> T {
+        let a = T::splat(1.0) - T::splat(0.5) * q;
+        T::splat(-5.0) * a * a * a
+    }
+}
+
+/// Cubic spline: f = 1 − 1.5q² + 0.75q³ (q < 1), (2 − q)³/4 (1 ≤ q < 2);
+/// α₂ = 10/(7πh²), α₃ = 1/(πh³) [Monaghan & Lattanzio 1985].
+#[derive(Clone, Copy, Debug)]
+pub struct CubicSpline;
+impl KernelShape for CubicSpline {
+    const KAPPA: Real = 2.0;
+    fn alpha_hd(dim: usize) -> Real {
+        if dim == 2 {
+            10.0 / (7.0 * PI)
+        } else {
+            1.0 / PI
+        }
+    }
+    #[inline(always)]
+    fn f<T: Num>(q: T) -> T {
+        let inner = T::splat(1.0) - T::splat(1.5) * q * q + T::splat(0.75) * q * q * q;
+        let a = T::splat(2.0) - q;
+        T::select(q.lt(T::splat(1.0)), inner, T::splat(0.25) * a * a * a)
+    }
+    /// f' = −3q + 2.25q² (q < 1), −0.75 (2 − q)² (1 ≤ q < 2).
+    #[inline(always)]
+    fn df_over_q<T: Num>(q: T) -> T {
+        let a = T::splat(2.0) - q;
+        T::select(
+            q.lt(T::splat(1.0)),
+            T::splat(-3.0) + T::splat(2.25) * q,
+            T::splat(-0.75) * a * a / q,
+        )
+    }
+}
+
+/// Quadratic: f = 3/16 q² − 3/4 q + 3/4, α₂ = 2/(πh²), α₃ = 5/(4πh³) [Johnson et al. 1996].
+#[derive(Clone, Copy, Debug)]
+pub struct Quadratic;
+impl KernelShape for Quadratic {
+    const KAPPA: Real = 2.0;
+    fn alpha_hd(dim: usize) -> Real {
+        if dim == 2 {
+            2.0 / PI
+        } else {
+            5.0 / (4.0 * PI)
+        }
+    }
+    #[inline(always)]
+    fn f<T: Num>(q: T) -> T {
+        T::splat(3.0 / 16.0) * q * q - T::splat(0.75) * q + T::splat(0.75)
+    }
+    /// f' = 3/8 q − 3/4; f'/q = 3/8 − 3/(4q) (the kernel has a cusp at q = 0; pairs never sit there).
+    #[inline(always)]
+    fn df_over_q<T: Num>(q: T) -> T {
+        T::splat(0.375) - T::splat(0.75) / q
+    }
+}
+
+/// Gaussian: f = exp(−q²), α₂ = 1/(πh²), α₃ = 1/(π^1.5 h³), truncated at κ = 3 and divided by
+/// the mass inside the support (1 − e^{−9} in 2D, erf 3 − (6/√π) e^{−9} in 3D) so ∫W = 1.
+#[derive(Clone, Copy, Debug)]
+pub struct Gaussian;
+impl KernelShape for Gaussian {
+    const KAPPA: Real = 3.0;
+    fn alpha_hd(dim: usize) -> Real {
+        let k = Self::KAPPA;
+        if dim == 2 {
+            1.0 / (PI * (1.0 - (-k * k).exp()))
+        } else {
+            let inside = libm::erf(k) - 2.0 * k / PI.sqrt() * (-k * k).exp();
+            1.0 / (PI.powf(1.5) * inside)
+        }
+    }
+    #[inline(always)]
+    fn f<T: Num>(q: T) -> T {
+        (-(q * q)).exp()
+    }
+    #[inline(always)]
+    fn df_over_q<T: Num>(q: T) -> T {
+        T::splat(-2.0) * (-(q * q)).exp()
+    }
+}
+
+/// A kernel of shape `K` at smoothing length h in dimension D, with its constants precomputed.
+#[derive(Clone, Copy, Debug)]
+pub struct KernelFn<K: KernelShape> {
+    /// Smoothing length h (m).
+    pub h: Real,
+    inv_h: Real,
+    alpha: Real,
+    grad_scale: Real,
+    /// (κh)², pairs at or beyond it do not interact.
+    pub support2: Real,
+    _k: std::marker::PhantomData<K>,
+}
+
+impl<K: KernelShape> KernelFn<K> {
+    pub fn new(h: Real, dim: usize) -> Self {
+        let alpha = K::alpha_hd(dim) / h.powi(dim as i32);
+        Self {
+            h,
+            inv_h: 1.0 / h,
+            alpha,
+            grad_scale: alpha / (h * h),
+            support2: (K::KAPPA * h).powi(2),
+            _k: std::marker::PhantomData,
+        }
+    }
+    /// Support radius κh (m).
+    pub fn support(&self) -> Real {
+        K::KAPPA * self.h
+    }
+    /// W(r) for r < κh (callers have already tested the support); 0 beyond.
+    #[inline(always)]
+    pub fn w(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q >= K::KAPPA {
+            0.0
+        } else {
+            self.alpha * K::f(q)
+        }
+    }
+    /// W(r) without the support test, for lanes that the caller masks.
+    #[inline(always)]
+    pub fn w_unmasked<T: Num>(&self, r: T) -> T {
+        T::splat(self.alpha) * K::f(r * T::splat(self.inv_h))
+    }
+    /// F(r) without the support test, for lanes that the caller masks.
+    #[inline(always)]
+    pub fn grad_factor_unmasked<T: Num>(&self, r: T) -> T {
+        T::splat(self.grad_scale) * K::df_over_q(r * T::splat(self.inv_h))
+    }
+    /// F(r) with ∇_i W_ij = F · r_ij, F = α_D f'(q)/(h r) = α_D (f'(q)/q) / h²; 0 beyond κh.
+    #[inline(always)]
+    pub fn grad_factor(&self, r: Real) -> Real {
+        let q = r * self.inv_h;
+        if q >= K::KAPPA {
+            0.0
+        } else {
+            self.grad_scale * K::df_over_q(q)
+        }
+    }
+}
+
+impl KernelKind {
+    /// Default h/dp for this kernel in dimension `dim`, from runs of the hydrostatic tank
+    /// (`tests/options.rs`): Wendland √D as DualSPHysics (coefh = 1); the cubic spline and the
+    /// quadratic kernel 1.2 (at 1.3 to 1.5 and beyond, particles near walls and the surface
+    /// start to wander, the quadratic kernel most); the Gaussian, whose support is 3h, 1.0.
+    pub fn default_h_over_dp(self, dim: usize) -> Real {
+        match self {
+            KernelKind::Wendland => (dim as Real).sqrt(),
+            KernelKind::CubicSpline | KernelKind::Quadratic => 1.2,
+            KernelKind::Gaussian => 1.0,
+        }
+    }
+
+    /// Support radius in units of h.
+    pub fn kappa(self) -> Real {
+        match self {
+            KernelKind::Wendland => Wendland::KAPPA,
+            KernelKind::CubicSpline => CubicSpline::KAPPA,
+            KernelKind::Quadratic => Quadratic::KAPPA,
+            KernelKind::Gaussian => Gaussian::KAPPA,
+        }
+    }
+}
+
+/// Runs `$body` with `$K` bound to the kernel type chosen at run time by `$kind`.
+#[macro_export]
+macro_rules! with_kernel {
+    ($kind:expr, $K:ident => $body:expr) => {
+        match $kind {
+            $crate::sph::kernel::KernelKind::Wendland => {
+                type $K = $crate::sph::kernel::Wendland;
+                $body
+            }
+            $crate::sph::kernel::KernelKind::CubicSpline => {
+                type $K = $crate::sph::kernel::CubicSpline;
+                $body
+            }
+            $crate::sph::kernel::KernelKind::Quadratic => {
+                type $K = $crate::sph::kernel::Quadratic;
+                $body
+            }
+            $crate::sph::kernel::KernelKind::Gaussian => {
+                type $K = $crate::sph::kernel::Gaussian;
+                $body
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ALL: [KernelKind; 4] = [
+        KernelKind::Wendland,
+        KernelKind::CubicSpline,
+        KernelKind::Quadratic,
+        KernelKind::Gaussian,
+    ];
+
+    /// Radial integral ∫W dV by composite Simpson (20 000 panels, split at q = 1 where the
+    /// cubic spline changes branch), so the quadrature error is far below the 1e-6 asked.
+    fn radial_integral<K: KernelShape>(h: Real, dim: usize) -> Real {
+        let k = KernelFn::<K>::new(h, dim);
+        let shell = |r: Real| {
+            if dim == 2 {
+                2.0 * PI * r
+            } else {
+                4.0 * PI * r * r
+            }
+        };
+        let simpson = |a: Real, b: Real, n: usize| {
+            let dr = (b - a) / n as Real;
+            let mut s = 0.0;
+            for i in 0..=n {
+                let r = a + i as Real * dr;
+                let wgt = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                s += wgt * k.w(r.min(k.support() * (1.0 - 1e-15))) * shell(r);
+            }
+            s * dr / 3.0
+        };
+        simpson(0.0, h, 10_000) + simpson(h, K::KAPPA * h, 10_000)
+    }
+
+    /// Cartesian midpoint sum of ∇W over a lattice shifted off the kernel centre, so the
+    /// antisymmetry that makes ∫∇W = 0 is not built into the lattice.
+    fn lattice_grad_sum<K: KernelShape>(h: Real, dim: usize) -> [Real; 3] {
+        let k = KernelFn::<K>::new(h, dim);
+        // The quadratic kernel's cusp at q = 0 limits the midpoint rule's accuracy, so the 2D
+        // lattice is finer (the 3D one is kept coarser for run time).
+        let n = if dim == 2 { 600i32 } else { 160 };
+        let dx = 2.0 * K::KAPPA * h / n as Real;
+        let shift = [0.3141 * dx, 0.2718 * dx, 0.1414 * dx];
+        let mut g = [0.0; 3];
+        let nz = if dim == 3 { n } else { 1 };
+        for i in -n..n {
+            for j in -n..n {
+                for l in 0..(2 * nz) {
+                    let l = l - nz;
+                    let x = i as Real * dx + shift[0];
+                    let y = j as Real * dx + shift[1];
+                    let z = if dim == 3 {
+                        l as Real * dx + shift[2]
+                    } else {
+                        0.0
+                    };
+                    let r = (x * x + y * y + z * z).sqrt();
+                    let f = k.grad_factor(r);
+                    g[0] += f * x;
+                    g[1] += f * y;
+                    g[2] += f * z;
+                }
+            }
+        }
+        let dv = dx.powi(dim as i32);
+        [g[0] * dv, g[1] * dv, g[2] * dv]
+    }
+
+    fn check_kind(kind: KernelKind) {
+        for dim in [2usize, 3] {
+            for h in [0.013, 1.0] {
+                let integral = crate::with_kernel!(kind, K => radial_integral::<K>(h, dim));
+                // ∫W dV = 1 within 1e-6, as NUMERICS.md asks of each kernel.
+                assert!(
+                    (integral - 1.0).abs() < 1e-6,
+                    "{kind:?} {dim}D h={h}: ∫W dV = {integral}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_kernel_integrates_to_one_in_2d_and_3d() {
+        for kind in ALL {
+            check_kind(kind);
+        }
+    }
+
+    #[test]
+    fn gradient_integrates_to_zero() {
+        for kind in ALL {
+            for dim in [2usize, 3] {
+                let h = 0.1;
+                let g = crate::with_kernel!(kind, K => lattice_grad_sum::<K>(h, dim));
+                // |∇W| is of order 1/h^(D+1); ask the sum to vanish to 1e-6 of that scale
+                // (the shifted midpoint rule is far more accurate than this for C² kernels; the
+                // quadratic kernel's cusp at the origin is what needs the finer 2D lattice: on a
+                // 320² lattice it left 1.25e-6 of the scale).
+                let scale = 1.0 / h.powi(dim as i32 + 1);
+                for c in g {
+                    assert!(c.abs() < 1e-6 * scale, "{kind:?} {dim}D: ∫∇W = {g:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn kernels_have_compact_support_and_decrease() {
+        for kind in ALL {
+            for dim in [2usize, 3] {
+                crate::with_kernel!(kind, K => {
+                    let k = KernelFn::<K>::new(0.5, dim);
+                    let s = k.support();
+                    assert_eq!(k.w(s), 0.0);
+                    assert_eq!(k.w(s * 1.01), 0.0);
+                    assert_eq!(k.grad_factor(s * 1.5), 0.0);
+                    assert!(k.w(0.0) > 0.0);
+                    // Monotone decreasing inside the support: F ≤ 0.
+                    for i in 1..100 {
+                        let r = s * i as Real / 100.0;
+                        assert!(k.grad_factor(r) <= 0.0, "{kind:?} F({r}) > 0");
+                        assert!(k.w(r) <= k.w(r - s / 100.0) + 1e-15);
+                    }
+                })
+            }
+        }
+    }
+
+    #[test]
+    fn gradient_factor_matches_finite_difference() {
+        for kind in ALL {
+            crate::with_kernel!(kind, K => {
+                let k = KernelFn::<K>::new(0.2, 2);
+                for i in 1..40 {
+                    let r = k.support() * i as Real / 41.0;
+                    let d = 1e-7;
+                    let dwdr = (k.w(r + d) - k.w(r - d)) / (2.0 * d);
+                    let f = k.grad_factor(r) * r;
+                    assert!((dwdr - f).abs() < 1e-5 * (1.0 + dwdr.abs()) / 0.04, "{kind:?}: r={r} {dwdr} vs {f}");
+                }
+            })
+        }
+    }
+}

@@ -1,0 +1,422 @@
+//! The pair loop: every particle gathers the terms of [`crate::sph::physics`] from its neighbours.
+//!
+//! Each particle i sums over its own neighbours and writes only its own [`Rates`], so the loop
+//! is parallel without locks and its result does not depend on the number of threads. A pair
+//! is evaluated from both sides with the same floating-point operations on r_ij = −r_ji, so the
+//! sums are antisymmetric to round-off (action equals reaction).
+//!
+//! Candidates come four at a time ([`F4`]) from the contiguous cell ranges of [`PairData`];
+//! lanes that are not neighbours (beyond the support, the particle itself, past the range) are
+//! masked, so the loop has no data-dependent branch. The per-lane sums are added in a fixed
+//! order at the end, so the result does not depend on threads.
+
+use crate::sph::kernel::{KernelFn, KernelShape};
+use crate::sph::lanes::{F4, M4};
+use crate::sph::math::{Real, Vect};
+use crate::sph::neighbours::CellList;
+use crate::sph::particles::Kind;
+use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
+use rayon::prelude::*;
+
+/// Time derivatives of one particle from one evaluation of the pair loop.
+#[derive(Debug, Clone, Copy)]
+pub struct Rates<const D: usize> {
+    /// dv/dt (m/s²), gravity included for fluid particles. For a body's boundary particle,
+    /// the fluid's force on it divided by its mass (no gravity).
+    pub acc: Vect<D>,
+    /// dρ/dt (kg/m³/s), continuity plus density diffusion.
+    pub drho: Real,
+    /// du/dt (J/kg/s), when thermal energy is on.
+    pub du: Real,
+    /// XSPH sum Σ_j (m_j/ρ̄_ij) v_ji W_ij (m/s), without ε; zero when XSPH is off.
+    pub xsph: Vect<D>,
+    /// max_j h |v_ij·r_ij| / (|r_ij|² + η²) (1/s), for the viscous time-step criterion.
+    pub visc_dt: Real,
+}
+
+impl<const D: usize> Default for Rates<D> {
+    fn default() -> Self {
+        Self {
+            acc: Vect::<D>::zeros(),
+            drho: 0.0,
+            du: 0.0,
+            xsph: Vect::<D>::zeros(),
+            visc_dt: 0.0,
+        }
+    }
+}
+
+/// Which terms the pair loop evaluates; a term that is off is skipped by a loop-invariant branch.
+#[derive(Debug, Clone, Copy)]
+pub struct PairTerms<const D: usize> {
+    /// Smoothing length h (m).
+    pub h: Real,
+    /// η² = 0.01 h² (m²).
+    pub eta2: Real,
+    /// Artificial viscosity α.
+    pub alpha: Real,
+    /// Factor on α for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
+    pub boundary_viscosity: Real,
+    /// 2δhc₀ for density diffusion, 0 when it is off.
+    pub two_delta_h_c0: Real,
+    /// Use the Fourtakas dynamic density difference (needs `rho_h`).
+    pub fourtakas: bool,
+    pub xsph: bool,
+    pub energy: bool,
+    /// Dynamic boundary particles: walls evolve ρ by continuity.
+    pub boundary_continuity: bool,
+    /// Gravity (m/s²), added to fluid accelerations.
+    pub gravity: Vect<D>,
+}
+
+/// What the pair loop reads of every particle, as struct-of-arrays in the sorted order, each
+/// array padded with [`PAD`] inert entries so that four lanes can always be loaded.
+/// Filled once per evaluation by [`PairData::fill`].
+#[derive(Debug, Clone)]
+pub struct PairData<const D: usize> {
+    pub pos: [Vec<Real>; D],
+    pub vel: [Vec<Real>; D],
+    pub rho: Vec<Real>,
+    pub mass: Vec<Real>,
+    /// Volume m/ρ.
+    pub vol: Vec<Real>,
+    /// P/ρ² (fluid from the EOS, boundary from the wall model).
+    pub p_over_rho2: Vec<Real>,
+    /// Local sound speed.
+    pub cs: Vec<Real>,
+    /// Hydrostatic density at the particle's depth (Fourtakas term only, else zeros).
+    pub rho_h: Vec<Real>,
+    /// 1 for fluid, 0 for boundary particles.
+    pub fluid: Vec<Real>,
+}
+
+impl<const D: usize> Default for PairData<D> {
+    fn default() -> Self {
+        Self {
+            pos: std::array::from_fn(|_| Vec::new()),
+            vel: std::array::from_fn(|_| Vec::new()),
+            rho: Vec::new(),
+            mass: Vec::new(),
+            vol: Vec::new(),
+            p_over_rho2: Vec::new(),
+            cs: Vec::new(),
+            rho_h: Vec::new(),
+            fluid: Vec::new(),
+        }
+    }
+}
+
+/// Padding entries after the last particle.
+pub const PAD: usize = 4;
+
+impl<const D: usize> PairData<D> {
+    /// Resizes for `n` particles plus padding (allocates only when `n` grows).
+    pub fn resize(&mut self, n: usize) {
+        let len = n + PAD;
+        for k in 0..D {
+            self.pos[k].resize(len, 0.0);
+            self.vel[k].resize(len, 0.0);
+        }
+        for v in [
+            &mut self.rho,
+            &mut self.mass,
+            &mut self.vol,
+            &mut self.p_over_rho2,
+            &mut self.cs,
+            &mut self.rho_h,
+            &mut self.fluid,
+        ] {
+            v.resize(len, 0.0);
+        }
+        // Inert padding: far away, massless, not fluid, finite everywhere.
+        for p in n..len {
+            for k in 0..D {
+                self.pos[k][p] = 1e10;
+                self.vel[k][p] = 0.0;
+            }
+            self.rho[p] = 1.0;
+            self.mass[p] = 0.0;
+            self.vol[p] = 0.0;
+            self.p_over_rho2[p] = 0.0;
+            self.cs[p] = 0.0;
+            self.rho_h[p] = 0.0;
+            self.fluid[p] = 0.0;
+        }
+    }
+
+    /// Fills the arrays from the particle state and this evaluation's pressures; the sound
+    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term).
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill(
+        &mut self,
+        eos: &crate::sph::eos::Tait,
+        pos: &[Vect<D>],
+        vel: &[Vect<D>],
+        rho: &[Real],
+        mass: &[Real],
+        kind: &[Kind],
+        press: &[Real],
+        rho_h: &[Real],
+    ) {
+        let n = pos.len();
+        if self.rho.len() != n + PAD {
+            self.resize(n);
+        }
+        for k in 0..D {
+            self.pos[k][..n]
+                .par_iter_mut()
+                .zip(pos)
+                .with_min_len(2048)
+                .for_each(|(o, p)| *o = p[k]);
+            self.vel[k][..n]
+                .par_iter_mut()
+                .zip(vel)
+                .with_min_len(2048)
+                .for_each(|(o, v)| *o = v[k]);
+        }
+        (
+            &mut self.rho[..n],
+            &mut self.mass[..n],
+            &mut self.vol[..n],
+            &mut self.p_over_rho2[..n],
+            &mut self.cs[..n],
+            &mut self.fluid[..n],
+        )
+            .into_par_iter()
+            .enumerate()
+            .with_min_len(2048)
+            .for_each(|(i, (r, m, v, q, c, f))| {
+                *r = rho[i];
+                *m = mass[i];
+                *v = mass[i] / rho[i];
+                *q = momentum::p_over_rho2(press[i], rho[i]);
+                *c = eos.sound_speed(rho[i]);
+                *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
+            });
+        if !rho_h.is_empty() {
+            self.rho_h[..n].copy_from_slice(rho_h);
+        }
+    }
+
+    /// Largest sound speed present (m/s).
+    pub fn max_sound_speed(&self) -> Real {
+        let n = self.rho.len().saturating_sub(PAD);
+        self.cs[..n].par_iter().cloned().reduce(|| 0.0, Real::max)
+    }
+}
+
+/// Evaluates continuity, density diffusion, pressure, artificial viscosity, XSPH and thermal
+/// energy for every particle (seed eqs. 6-15, 6-19, 6-21, 6-22, 6-25), writing `rates`.
+///
+/// Fluid particles interact with all neighbours (diffusion and XSPH with fluid ones only).
+/// Boundary particles gather from fluid neighbours only: continuity when `boundary_continuity`
+/// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
+/// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
+pub fn compute_rates<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    rates: &mut [Rates<D>],
+) {
+    // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
+    // are off their accumulators do not occupy registers.
+    match (terms.xsph, terms.energy) {
+        (false, false) => rates_with::<D, K, false, false>(kernel, cells, terms, kind, pd, rates),
+        (true, false) => rates_with::<D, K, true, false>(kernel, cells, terms, kind, pd, rates),
+        (false, true) => rates_with::<D, K, false, true>(kernel, cells, terms, kind, pd, rates),
+        (true, true) => rates_with::<D, K, true, true>(kernel, cells, terms, kind, pd, rates),
+    }
+}
+
+fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    rates: &mut [Rates<D>],
+) {
+    rates
+        .par_iter_mut()
+        .with_min_len(128)
+        .enumerate()
+        .for_each(|(i, out)| {
+            *out = match kind[i] {
+                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY>(i, kernel, cells, terms, pd),
+                Kind::Wall if !terms.boundary_continuity => Rates::default(),
+                Kind::Wall => boundary_rates(i, false, kernel, cells, terms, pd),
+                Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, pd),
+            };
+        });
+}
+
+/// Lanes j..j+4 that are neighbours of a particle at squared distance `r2`: inside the support,
+/// not the particle itself (r2 = 0; coincident particles have no direction), before `end`.
+#[inline(always)]
+fn neighbour_mask(r2: F4, support2: Real, j: usize, end: usize) -> M4 {
+    let inside = r2.lt(F4::splat(support2)).and(r2.gt(F4::splat(0.0)));
+    inside.and(F4::iota(j).lt(F4::splat(end as Real)))
+}
+
+#[inline(always)]
+fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+    i: usize,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    t: &PairTerms<D>,
+    pd: &PairData<D>,
+) -> Rates<D> {
+    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
+    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
+    let (rhoi, prhoi, ci) = (
+        F4::splat(pd.rho[i]),
+        F4::splat(pd.p_over_rho2[i]),
+        F4::splat(pd.cs[i]),
+    );
+    let rhohi = F4::splat(pd.rho_h[i]);
+    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let boundary_factor = F4::splat(t.boundary_viscosity);
+    let tdhc = F4::splat(t.two_delta_h_c0);
+    let zero = F4::splat(0.0);
+    let mut acc = [zero; D];
+    let mut xs = [zero; D];
+    let (mut drho, mut du, mut vmax) = (zero, zero, zero);
+    for (s, e) in cells.ranges(cells.cell_of(i)) {
+        let mut j = s;
+        while j < e {
+            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let r2 = dot(&dx, &dx);
+            let m = neighbour_mask(r2, kernel.support2, j, e);
+            if m.any() {
+                let r = r2.sqrt();
+                let fac = F4::select(m, kernel.grad_factor_unmasked(r), zero);
+                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let vdotr = dot(&dv, &dx);
+                let vdg = fac * vdotr;
+                let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
+                let inv_r2e = F4::splat(1.0) / (r2 + eta2);
+                drho += continuity::continuity(mj, vdg);
+                // Fluid–boundary pairs use α·(boundary factor).
+                let fl = F4::load(&pd.fluid, j);
+                let alpha_ij = alpha * (fl + (F4::splat(1.0) - fl) * boundary_factor);
+                let pi_ij = viscosity::artificial_viscosity(
+                    alpha_ij,
+                    h,
+                    vdotr,
+                    inv_r2e,
+                    ci + F4::load(&pd.cs, j),
+                    rhoi + rhoj,
+                );
+                let bracket =
+                    momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
+                let coef = mj * bracket * fac;
+                for k in 0..D {
+                    acc[k] -= dx[k] * coef;
+                }
+                if ENERGY {
+                    du += energy::thermal_energy(mj, bracket, vdg);
+                }
+                vmax = vmax.max(F4::select(m, (h * vdotr * inv_r2e).abs(), zero));
+                if t.two_delta_h_c0 != 0.0 {
+                    let psi = if t.fourtakas {
+                        density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
+                    } else {
+                        rhoj - rhoi
+                    };
+                    let vol = F4::load(&pd.vol, j) * fl;
+                    drho += density_diffusion::molteni_colagrossi(tdhc, psi, fac, r2, inv_r2e, vol);
+                }
+                if XSPH {
+                    let w = F4::select(m, kernel.w_unmasked(r), zero) * fl;
+                    let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
+                    for k in 0..D {
+                        xs[k] += dv[k] * wgt;
+                    }
+                }
+            }
+            j += 4;
+        }
+    }
+    Rates {
+        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
+        drho: drho.sum(),
+        du: du.sum(),
+        xsph: Vect::<D>::from_fn(|k, _| xs[k].sum()),
+        visc_dt: vmax.hmax(),
+    }
+}
+
+#[inline(always)]
+fn boundary_rates<const D: usize, K: KernelShape>(
+    i: usize,
+    body: bool,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    t: &PairTerms<D>,
+    pd: &PairData<D>,
+) -> Rates<D> {
+    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
+    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
+    let (rhoi, prhoi, ci) = (
+        F4::splat(pd.rho[i]),
+        F4::splat(pd.p_over_rho2[i]),
+        F4::splat(pd.cs[i]),
+    );
+    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let boundary_factor = F4::splat(t.boundary_viscosity);
+    let zero = F4::splat(0.0);
+    let mut acc = [zero; D];
+    let mut drho = zero;
+    for (s, e) in cells.fluid_ranges(cells.cell_of(i)) {
+        let mut j = s;
+        while j < e {
+            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let r2 = dot(&dx, &dx);
+            let m = neighbour_mask(r2, kernel.support2, j, e).and(F4::load(&pd.fluid, j).gt(zero));
+            if m.any() {
+                let fac = F4::select(m, kernel.grad_factor_unmasked(r2.sqrt()), zero);
+                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let vdotr = dot(&dv, &dx);
+                let mj = F4::load(&pd.mass, j);
+                if t.boundary_continuity {
+                    drho += continuity::continuity(mj, fac * vdotr);
+                }
+                if body {
+                    let inv_r2e = F4::splat(1.0) / (r2 + eta2);
+                    let c_sum = ci + F4::load(&pd.cs, j);
+                    let pi_ij = viscosity::artificial_viscosity(
+                        alpha * boundary_factor,
+                        h,
+                        vdotr,
+                        inv_r2e,
+                        c_sum,
+                        rhoi + F4::load(&pd.rho, j),
+                    );
+                    let bracket =
+                        momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
+                    let coef = mj * bracket * fac;
+                    for k in 0..D {
+                        acc[k] -= dx[k] * coef;
+                    }
+                }
+            }
+            j += 4;
+        }
+    }
+    Rates {
+        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()),
+        drho: drho.sum(),
+        ..Rates::default()
+    }
+}
+
+#[inline(always)]
+fn dot<const D: usize>(a: &[F4; D], b: &[F4; D]) -> F4 {
+    let mut s = a[0] * b[0];
+    for k in 1..D {
+        s += a[k] * b[k];
+    }
+    s
+}

@@ -1,0 +1,114 @@
+//! Struct-of-arrays particle storage: fluid and boundary particles in one set, sorted by cell.
+
+use crate::sph::math::{Real, Vect};
+
+/// What a particle is. Boundary particles (walls and bodies) carry the wall model's ρ and P.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Fluid,
+    /// Tank wall particle (fixed).
+    Wall,
+    /// Boundary particle of body `k` (index into the body list).
+    Body(u16),
+}
+
+impl Kind {
+    #[inline(always)]
+    pub fn is_fluid(self) -> bool {
+        matches!(self, Kind::Fluid)
+    }
+}
+
+/// Per-particle state. All arrays have the same length and are permuted together when the
+/// set is reordered by cell ([`Particles::permute`]).
+#[derive(Debug, Clone, Default)]
+pub struct Particles<const D: usize> {
+    /// Position r (m).
+    pub pos: Vec<Vect<D>>,
+    /// Velocity v (m/s); for boundary particles the wall's own velocity.
+    pub vel: Vec<Vect<D>>,
+    /// Density ρ (kg/m³).
+    pub rho: Vec<Real>,
+    /// Mass m (kg; kg per metre of span in 2D).
+    pub mass: Vec<Real>,
+    /// Specific thermal energy u (J/kg); empty unless the case switches thermal energy on.
+    pub energy: Vec<Real>,
+    pub kind: Vec<Kind>,
+    /// Creation index, stable across reorderings.
+    pub id: Vec<u32>,
+    /// Body-frame coordinates of body particles (zero for the others).
+    pub local: Vec<Vect<D>>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    pub fn push(&mut self, kind: Kind, pos: Vect<D>, rho: Real, mass: Real) {
+        self.id.push(self.pos.len() as u32);
+        self.pos.push(pos);
+        self.vel.push(Vect::<D>::zeros());
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.kind.push(kind);
+        self.local.push(Vect::<D>::zeros());
+    }
+
+    /// Removes the particles for which `drop` is true (before the run starts).
+    pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
+        let idx: Vec<usize> = (0..self.len()).filter(|&i| keep(i)).collect();
+        macro_rules! take {
+            ($v:expr) => {
+                if !$v.is_empty() {
+                    $v = idx.iter().map(|&i| $v[i]).collect();
+                }
+            };
+        }
+        take!(self.pos);
+        take!(self.vel);
+        take!(self.rho);
+        take!(self.mass);
+        take!(self.energy);
+        take!(self.kind);
+        take!(self.local);
+        self.id = (0..idx.len() as u32).collect();
+    }
+    pub fn fluid_count(&self) -> usize {
+        self.kind.iter().filter(|k| k.is_fluid()).count()
+    }
+
+    /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
+    /// The scratch buffers are reused so that no allocation happens once warm.
+    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
+        gather(&mut self.pos, perm, &mut scratch.vect);
+        gather(&mut self.vel, perm, &mut scratch.vect);
+        gather(&mut self.rho, perm, &mut scratch.real);
+        gather(&mut self.mass, perm, &mut scratch.real);
+        if !self.energy.is_empty() {
+            gather(&mut self.energy, perm, &mut scratch.real);
+        }
+        gather(&mut self.kind, perm, &mut scratch.kind);
+        gather(&mut self.id, perm, &mut scratch.index);
+        gather(&mut self.local, perm, &mut scratch.vect);
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`].
+#[derive(Debug, Default)]
+pub struct PermuteScratch<const D: usize> {
+    vect: Vec<Vect<D>>,
+    real: Vec<Real>,
+    kind: Vec<Kind>,
+    index: Vec<u32>,
+}
+
+fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+    use rayon::prelude::*;
+    scratch.clear();
+    let src = &v[..];
+    scratch.par_extend(perm.par_iter().with_min_len(4096).map(|&p| src[p as usize]));
+    std::mem::swap(v, scratch);
+}

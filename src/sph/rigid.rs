@@ -1,0 +1,136 @@
+//! Rigid bodies as the fluid sees them: a pose, a velocity, the wrench the fluid exerts, and
+//! the geometry a recording needs. What moves them is behind [`BodyDynamics`] (rapier, in
+//! [`crate::bodies`]); the fluid core only places the body particles from the pose and sums
+//! their forces.
+
+use super::math::{Real, Vect};
+use super::particles::Kind;
+use nalgebra::{UnitQuaternion, Vector3};
+use std::sync::Arc;
+
+/// A body's pose and velocity.
+#[derive(Debug, Clone, Copy)]
+pub struct BodyPose {
+    /// Origin of the body frame (m).
+    pub origin: Vector3<Real>,
+    pub rotation: UnitQuaternion<Real>,
+    /// Centre of mass (m).
+    pub com: Vector3<Real>,
+    /// Velocity of the centre of mass (m/s).
+    pub linvel: Vector3<Real>,
+    /// Angular velocity (rad/s).
+    pub angvel: Vector3<Real>,
+}
+
+/// How a body moves, as far as the fluid needs to know.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// Does not move.
+    Fixed,
+    /// Velocity imposed by the case.
+    Prescribed,
+    /// Moved by gravity and the fluid.
+    Free,
+    /// Moved by the calling program ([`crate::Simulation::set_body_motion`]).
+    External,
+}
+
+/// A body's surface in its own frame, loaded once (for viewers and for the analysis of a
+/// recording, which needs the body's lowest point).
+#[derive(Debug, Clone, Default)]
+pub struct Surface {
+    /// Triangle vertices (m, body frame); a 2D section is extruded over z ∈ [−½, ½] m.
+    pub vertices: Vec<Vector3<Real>>,
+    /// Vertex index triples.
+    pub triangles: Vec<[u32; 3]>,
+    /// Lower and upper corners of the shape's bounding box in the body frame (m).
+    pub bounds: (Vector3<Real>, Vector3<Real>),
+}
+
+/// A body's state as recorded.
+#[derive(Debug, Clone)]
+pub struct BodyState {
+    pub name: String,
+    pub drive: Drive,
+    /// Mass (kg; per metre of span in 2D).
+    pub mass: Real,
+    pub pose: BodyPose,
+    /// Hydrodynamic force of the last evaluation (N; N/m in 2D), gravity excluded.
+    pub force: Vector3<Real>,
+    /// Its torque about the centre of mass (N·m; N·m/m in 2D).
+    pub torque: Vector3<Real>,
+    /// Boundary particles of the body.
+    pub particles: usize,
+    /// Volume of its shape (m³; m² × 1 m in 2D).
+    pub volume: Real,
+    /// Its surface in the body frame.
+    pub surface: Arc<Surface>,
+    /// For an `external` body: the pose and velocity the caller set for the end of the next step.
+    pub commanded: Option<BodyPose>,
+}
+
+/// Moves the bodies through one time step.
+pub trait BodyDynamics: Send + Sync {
+    /// Advances every body from `time` to `time + dt` with the wrench in its state (the
+    /// fluid's force of the last evaluation) and writes the new poses into `states`.
+    fn advance(&mut self, time: Real, dt: Real, states: &mut [BodyState]);
+}
+
+fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {
+    Vector3::from_fn(|k, _| if k < D { v[k] } else { 0.0 })
+}
+
+fn cut<const D: usize>(v: &Vector3<Real>) -> Vect<D> {
+    Vect::<D>::from_fn(|k, _| v[k])
+}
+
+/// Places every body particle from its body's pose: r = x + R·r_local, v = v_c + ω × (r − x_c).
+pub fn place<const D: usize>(
+    states: &[BodyState],
+    kind: &[Kind],
+    local: &[Vect<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+) {
+    for i in 0..kind.len() {
+        if let Kind::Body(k) = kind[i] {
+            let p = &states[k as usize].pose;
+            let r = p.origin + p.rotation * pad3(&local[i]);
+            pos[i] = cut(&r);
+            vel[i] = cut(&(p.linvel + p.angvel.cross(&(r - p.com))));
+        }
+    }
+}
+
+/// Sums the fluid's force on each body's particles, F = Σ_b m_b a_b (a_b the body-particle
+/// rate of the pair loop: the negated fluid-side pair terms), and its torque about the centre of
+/// mass, in particle order (fixed for a given run).
+pub fn sum_wrenches<const D: usize>(
+    states: &mut [BodyState],
+    kind: &[Kind],
+    pos: &[Vect<D>],
+    mass: &[Real],
+    acc: impl Fn(usize) -> Vect<D>,
+    symmetric: bool,
+) {
+    for st in states.iter_mut() {
+        st.force = Vector3::zeros();
+        st.torque = Vector3::zeros();
+    }
+    for i in 0..kind.len() {
+        if let Kind::Body(k) = kind[i] {
+            let st = &mut states[k as usize];
+            let f = pad3(&acc(i)) * mass[i];
+            st.force += f;
+            st.torque += (pad3(&pos[i]) - st.pose.com).cross(&f);
+        }
+    }
+    if symmetric {
+        // Half body: add the mirror image about x = const. Force (−Fx, Fy, Fz); torque, a
+        // pseudo-vector, (τx, −τy, −τz).
+        for st in states.iter_mut() {
+            st.force = Vector3::new(0.0, 2.0 * st.force.y, 2.0 * st.force.z);
+            st.torque = Vector3::new(2.0 * st.torque.x, 0.0, 0.0);
+        }
+    }
+}

@@ -1,0 +1,671 @@
+//! [`Simulation`]: owns the particle state and advances it one time step at a time.
+//! It is built from a case by [`crate::setup`].
+
+use super::eos::Tait;
+use super::guards::{self, GuardLimits, StepInfo};
+use super::integrator::{self, Integrator, SavedState, StepOptions};
+use super::kernel::{KernelFn, KernelKind, KernelShape};
+use super::math::{Real, Vect, UP};
+use super::neighbours::CellList;
+use super::pairs::{self, PairData, PairTerms, Rates};
+use super::particles::{Kind, Particles, PermuteScratch};
+use super::physics::density_diffusion::DensityDiffusion;
+use super::physics::shepard;
+use super::probes::{self, Probe};
+use super::rigid::{self, BodyDynamics, BodyPose, BodyState, Drive};
+use super::walls::{self, WallModel};
+use crate::error::Error;
+use crate::with_kernel;
+use rayon::prelude::*;
+
+/// How c₀ was chosen, for `check` and the run summary.
+#[derive(Debug, Clone)]
+pub struct SoundSpeedChoice {
+    pub c0: Real,
+    /// The rule, in words.
+    pub rule: String,
+    /// The reference (largest expected) flow speed (m/s).
+    pub v_ref: Real,
+}
+
+/// The numbers a run uses, derived from the case (SI units).
+#[derive(Debug, Clone)]
+pub struct Params<const D: usize> {
+    /// Particle spacing dp (m).
+    pub dp: Real,
+    /// Smoothing length h (m).
+    pub h: Real,
+    pub kernel: KernelKind,
+    pub eos: Tait,
+    /// How c₀ was chosen.
+    pub sound_speed: SoundSpeedChoice,
+    pub viscosity_alpha: Real,
+    pub boundary_viscosity: Real,
+    pub density_diffusion: DensityDiffusion,
+    pub xsph_epsilon: Option<Real>,
+    pub shepard_every: Option<u32>,
+    pub thermal_energy: bool,
+    pub wall_model: WallModel,
+    pub integrator: Integrator,
+    pub cfl: Real,
+    pub fixed_dt: Option<Real>,
+    pub gravity: Vect<D>,
+    /// Level of the still-water surface that hydrostatic densities refer to (m).
+    pub still_water_level: Real,
+    /// Domain, density band and time-step floor of the guards.
+    pub guards: GuardLimits<D>,
+    /// The box the cell grid covers (m); particles beyond it (spray above an open top) are
+    /// clamped into its edge cells, which keeps the search exact at some cost in candidates.
+    pub grid: (Vect<D>, Vect<D>),
+    /// Half a symmetric scene: body wrenches are the whole body's (see
+    /// `config::SymmetrySpec`).
+    pub symmetric: bool,
+}
+
+/// The SPH state and its scratch buffers.
+pub struct Simulation<const D: usize> {
+    pub params: Params<D>,
+    pub particles: Particles<D>,
+    pub probes: Vec<Probe<D>>,
+    /// Simulated time (s).
+    pub time: Real,
+    /// Steps taken.
+    pub step_count: u64,
+    /// The time step the next step will take (s).
+    pub dt: Real,
+    /// The time step the last step took (s).
+    pub last_dt: Real,
+    cells: CellList<D>,
+    permute_scratch: PermuteScratch<D>,
+    saved: SavedState<D>,
+    rates: Vec<Rates<D>>,
+    /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
+    rates_current: bool,
+    rates_scratch: Vec<Rates<D>>,
+    /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
+    pos_at_sort: Vec<Vect<D>>,
+    /// Sorts by cell so far.
+    pub sorts: u64,
+    press: Vec<Real>,
+    rho_h: Vec<Real>,
+    pair_data: PairData<D>,
+    wall_state: Vec<(Real, Real)>,
+    filtered: Vec<Real>,
+    /// Acceleration of each body over the last step (for the extrapolated wall pressure).
+    body_acc: Vec<Vect<D>>,
+    /// The bodies as the fluid sees them, and what moves them.
+    pub bodies: Vec<BodyState>,
+    dynamics: Option<Box<dyn BodyDynamics>>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// A simulation of `particles` (fluid, walls and seeded bodies) with the given parameters
+    /// and probes; `bodies` are moved by `dynamics` (None when there are no bodies).
+    pub fn new(
+        params: Params<D>,
+        particles: Particles<D>,
+        probes: Vec<Probe<D>>,
+        bodies: Vec<BodyState>,
+        dynamics: Option<Box<dyn BodyDynamics>>,
+        dt0: Real,
+    ) -> Self {
+        let n = particles.len();
+        let fourtakas = matches!(params.density_diffusion, DensityDiffusion::Fourtakas { .. });
+        let search = params.kernel.kappa() * params.h * CELL_SKIN;
+        let (lo, hi) = params.grid;
+        let cells = CellList::new(lo, hi, search, 2);
+        Self {
+            particles,
+            probes,
+            time: 0.0,
+            step_count: 0,
+            dt: dt0,
+            last_dt: 0.0,
+            cells,
+            permute_scratch: PermuteScratch::default(),
+            saved: SavedState::default(),
+            rates: vec![Rates::default(); n],
+            rates_current: false,
+            rates_scratch: Vec::with_capacity(n),
+            pos_at_sort: Vec::with_capacity(n),
+            sorts: 0,
+            press: vec![0.0; n],
+            rho_h: if fourtakas { vec![0.0; n] } else { Vec::new() },
+            pair_data: PairData::default(),
+            wall_state: vec![(0.0, 0.0); n],
+            filtered: vec![0.0; n],
+            body_acc: vec![Vect::<D>::zeros(); bodies.len()],
+            bodies,
+            dynamics,
+            params,
+        }
+    }
+
+    /// Advances the state by one time step and returns the dt taken.
+    ///
+    /// Symplectic integrator:
+    /// 1. Sort particles by cell (memory locality) and rebuild the cell list, unless the last
+    ///    list still holds for the whole step (cells carry a skin of [`CELL_SKIN`]).
+    /// 2. Predictor: pressure from the EOS and the wall model at state n, pair loop, half step.
+    /// 3. Corrector: the same at state n+½, then the full step.
+    ///
+    /// Leapfrog integrator (one pair-loop evaluation):
+    /// 1. Kick by ½dt with the last rates and drift by dt; re-sort by cell if particles have
+    ///    moved too far for the last cell list.
+    /// 2. Predict v and ρ to n+1 for the velocity-dependent terms.
+    /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
+    ///
+    /// Then, for both:
+    /// 4. Shepard density filter every N steps, if the case asks for it.
+    /// 5. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
+    /// 6. Guards: non-finite values, particles out of the domain, density out of its band,
+    ///    dt below its floor; the first violation stops the step with an error.
+    pub fn step(&mut self) -> Result<Real, Error> {
+        with_kernel!(self.params.kernel, K => self.step_with::<K>())
+    }
+
+    fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
+        let kernel = KernelFn::<K>::new(self.params.h, D);
+        let dt = self.dt;
+        let opts = StepOptions {
+            xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
+            boundary_density: self.params.wall_model == WallModel::Dynamic,
+            rho0: self.params.eos.rho0,
+        };
+        match self.params.integrator {
+            Integrator::Symplectic => {
+                // Bodies move to n+1 first (first order in the body coupling); both evaluations
+                // see them there.
+                self.advance_bodies(dt);
+                // 1. Neighbour search (valid until the end of the step).
+                let lookahead = dt * self.max_speed();
+                self.update_cells(false, lookahead);
+                // 2. Predictor.
+                self.evaluate_rates(&kernel);
+                let p = &mut self.particles;
+                integrator::predictor(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                    &mut self.saved,
+                );
+                // 3. Corrector.
+                self.evaluate_rates(&kernel);
+                let p = &mut self.particles;
+                integrator::corrector(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &self.saved,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+                self.sum_body_wrenches();
+            }
+            Integrator::Leapfrog => {
+                if !self.rates_current {
+                    self.sort_by_cell(false);
+                    self.evaluate_rates(&kernel);
+                    self.sum_body_wrenches();
+                }
+                // 1. Kick and drift, then the cell list for the new positions (rates move along).
+                let p = &mut self.particles;
+                integrator::leapfrog_kick_drift(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+                // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
+                self.advance_bodies(dt);
+                self.update_cells(true, 0.0);
+                // 2. Predict.
+                let p = &mut self.particles;
+                integrator::leapfrog_predict(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                    &mut self.saved,
+                );
+                // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
+                self.evaluate_rates(&kernel);
+                self.sum_body_wrenches();
+                let p = &mut self.particles;
+                integrator::leapfrog_kick(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.rates,
+                    &self.saved,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
+                self.rates_current = true;
+            }
+        }
+        self.time += dt;
+        self.last_dt = dt;
+        self.step_count += 1;
+        // 4. Shepard filter.
+        if let Some(n) = self.params.shepard_every {
+            if self.step_count % n as u64 == 0 {
+                let p = &self.particles;
+                shepard::shepard_filter(
+                    &kernel,
+                    &self.cells,
+                    &p.pos,
+                    &p.rho,
+                    &p.mass,
+                    &p.kind,
+                    &mut self.filtered,
+                );
+                std::mem::swap(&mut self.particles.rho, &mut self.filtered);
+            }
+        }
+        // 5. Next time step.
+        if self.params.fixed_dt.is_none() {
+            let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
+            self.dt = integrator::monaghan_kos_dt(
+                self.params.cfl,
+                self.params.h,
+                c_max,
+                &self.particles.kind,
+                &self.rates,
+            );
+        }
+        // 6. Guards.
+        let p = &self.particles;
+        guards::check(
+            &self.params.guards,
+            StepInfo {
+                step: self.step_count,
+                time: self.time,
+                dt: self.dt,
+            },
+            &p.id,
+            &p.kind,
+            &p.pos,
+            &p.vel,
+            &p.rho,
+            &self.press,
+        )?;
+        Ok(dt)
+    }
+
+    /// Pressure and wall model, then the pair loop, at the current state.
+    fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
+        let eos = self.params.eos;
+        let p = &mut self.particles;
+        let fourtakas = matches!(
+            self.params.density_diffusion,
+            DensityDiffusion::Fourtakas { .. }
+        );
+        let dynamic = self.params.wall_model == WallModel::Dynamic;
+        // Equation of state for the fluid (and dynamic boundary particles), hydrostatic
+        // reference density for the Fourtakas term.
+        let g = self.params.gravity;
+        let surface = self.params.still_water_level;
+        (&mut self.press[..], &p.rho[..], &p.kind[..])
+            .into_par_iter()
+            .with_min_len(1024)
+            .for_each(|(pr, &rho, k)| {
+                if k.is_fluid() || dynamic {
+                    *pr = eos.pressure(rho);
+                }
+            });
+        if fourtakas {
+            (&mut self.rho_h[..], &p.pos[..])
+                .into_par_iter()
+                .with_min_len(1024)
+                .for_each(|(rh, x)| {
+                    *rh = hydrostatic_density(&eos, &g, surface, x);
+                });
+        }
+        // Wall model.
+        if !dynamic {
+            walls::extrapolate_wall_pressure(
+                kernel,
+                &self.cells,
+                &eos,
+                &g,
+                &self.body_acc,
+                &p.pos,
+                &p.rho,
+                &self.press,
+                &p.kind,
+                &mut self.wall_state,
+            );
+            (
+                &mut self.press[..],
+                &mut p.rho[..],
+                &p.kind[..],
+                &self.wall_state[..],
+            )
+                .into_par_iter()
+                .with_min_len(1024)
+                .for_each(|(pr, rho, k, &(rw, pw))| {
+                    if !k.is_fluid() {
+                        *rho = rw;
+                        *pr = pw;
+                    }
+                });
+        }
+        self.pair_data.fill(
+            &eos,
+            &p.pos,
+            &p.vel,
+            &p.rho,
+            &p.mass,
+            &p.kind,
+            &self.press,
+            &self.rho_h,
+        );
+        let terms = PairTerms {
+            h: self.params.h,
+            eta2: 0.01 * self.params.h * self.params.h,
+            alpha: self.params.viscosity_alpha,
+            boundary_viscosity: self.params.boundary_viscosity,
+            two_delta_h_c0: self
+                .params
+                .density_diffusion
+                .delta()
+                .map_or(0.0, |d| 2.0 * d * self.params.h * eos.c0),
+            fourtakas,
+            xsph: self.params.xsph_epsilon.is_some(),
+            energy: self.params.thermal_energy,
+            boundary_continuity: dynamic,
+            gravity: g,
+        };
+        pairs::compute_rates(
+            kernel,
+            &self.cells,
+            &terms,
+            &p.kind,
+            &self.pair_data,
+            &mut self.rates,
+        );
+    }
+
+    /// Pressure at every probe (Pa), `None` where the probe is dry.
+    pub fn probe_pressures(&mut self, out: &mut Vec<Option<Real>>) {
+        // Probes attached to a body move with it: r = x + R·r_local.
+        for probe in &mut self.probes {
+            if let Some((k, local)) = probe.attached {
+                let pose = &self.bodies[k].pose;
+                let r = pose.origin
+                    + pose.rotation
+                        * nalgebra::Vector3::from_fn(|i, _| if i < D { local[i] } else { 0.0 });
+                probe.position = Vect::<D>::from_fn(|i, _| r[i]);
+            }
+        }
+        out.clear();
+        let p = &self.particles;
+        with_kernel!(self.params.kernel, K => {
+            let kernel = KernelFn::<K>::new(self.params.h, D);
+            for probe in &self.probes {
+                out.push(probes::interpolate_pressure(
+                    &kernel, &self.cells, &self.params.eos, &probe.position, &p.pos, &p.rho, &p.mass, &p.kind,
+                ));
+            }
+        });
+    }
+
+    /// Moves the bodies by dt and places their particles; keeps each body's acceleration over
+    /// the step, (v_new − v_old)/dt, for the wall model.
+    fn advance_bodies(&mut self, dt: Real) {
+        if let Some(dynamics) = self.dynamics.as_mut() {
+            for (a, b) in self.body_acc.iter_mut().zip(&self.bodies) {
+                *a = Vect::<D>::from_fn(|k, _| b.pose.linvel[k]);
+            }
+            dynamics.advance(self.time, dt, &mut self.bodies);
+            for (a, b) in self.body_acc.iter_mut().zip(&self.bodies) {
+                *a = (Vect::<D>::from_fn(|k, _| b.pose.linvel[k]) - *a) / dt;
+            }
+            let p = &mut self.particles;
+            rigid::place(&self.bodies, &p.kind, &p.local, &mut p.pos, &mut p.vel);
+        }
+    }
+
+    /// The fluid's force and torque on each body from the last evaluation.
+    fn sum_body_wrenches(&mut self) {
+        if !self.bodies.is_empty() {
+            let p = &self.particles;
+            let rates = &self.rates;
+            rigid::sum_wrenches(
+                &mut self.bodies,
+                &p.kind,
+                &p.pos,
+                &p.mass,
+                |i| rates[i].acc,
+                self.params.symmetric,
+            );
+        }
+    }
+
+    /// Refreshes the cell list for the current positions (after changing particles from outside
+    /// a step, before [`Simulation::probe_pressures`]).
+    pub fn refresh_cells(&mut self) {
+        self.sort_by_cell(self.rates_current);
+    }
+
+    /// Keeps the cell list valid for the current positions and `lookahead` (m) of further
+    /// motion: the list built at the last sort still finds every neighbour while no particle has
+    /// moved more than half the cells' skin since, |r − r_sort| + lookahead ≤ (CELL_SKIN − 1)κh/2
+    /// (two particles then close by at most the whole skin). Otherwise sorts again.
+    fn update_cells(&mut self, keep_rates: bool, lookahead: Real) {
+        let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h;
+        let moved = if self.pos_at_sort.len() == self.particles.len() {
+            (&self.particles.pos[..], &self.pos_at_sort[..])
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|(a, b)| (a - b).norm_squared())
+                .reduce(|| 0.0, Real::max)
+                .sqrt()
+        } else {
+            Real::INFINITY
+        };
+        if !(moved + lookahead <= allowed) {
+            self.sort_by_cell(keep_rates);
+        }
+    }
+
+    /// Largest particle speed (m/s).
+    fn max_speed(&self) -> Real {
+        self.particles
+            .vel
+            .par_iter()
+            .with_min_len(4096)
+            .map(|v| v.norm_squared())
+            .reduce(|| 0.0, Real::max)
+            .sqrt()
+    }
+
+    /// Sorts the particles by cell and rebuilds the cell list; `keep_rates` permutes the last
+    /// rates along (the leapfrog reuses them), otherwise they are marked stale.
+    fn sort_by_cell(&mut self, keep_rates: bool) {
+        let kind = &self.particles.kind;
+        self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
+        self.particles
+            .permute(&self.cells.perm, &mut self.permute_scratch);
+        self.pos_at_sort.clear();
+        self.pos_at_sort.extend_from_slice(&self.particles.pos);
+        self.sorts += 1;
+        if keep_rates {
+            self.rates_scratch.clear();
+            let rates = &self.rates[..];
+            self.rates_scratch.par_extend(
+                self.cells
+                    .perm
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&k| rates[k as usize]),
+            );
+            std::mem::swap(&mut self.rates, &mut self.rates_scratch);
+        } else {
+            self.rates_current = false;
+        }
+    }
+
+    /// Pairs within the kernel support in the current state (each ordered pair counted once),
+    /// for interaction-rate figures.
+    pub fn count_pairs(&self) -> u64 {
+        let p = &self.particles;
+        let support2 = (self.params.kernel.kappa() * self.params.h).powi(2);
+        (0..p.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut n = 0u64;
+                self.cells.for_each_range(self.cells.cell_of(i), |s, e| {
+                    for j in s..e {
+                        if j != i && (p.pos[i] - p.pos[j]).norm_squared() < support2 {
+                            n += 1;
+                        }
+                    }
+                });
+                n
+            })
+            .sum()
+    }
+
+    /// Sets where an `external` body will be at the end of the next step: the pose (origin and
+    /// rotation of the body frame, centre of mass) and velocity its owner computed, for example
+    /// by stepping its own rapier body by [`Simulation::dt`] with the wrench in
+    /// `bodies[body]` (see `examples/drop_box.rs`). The body particles follow it, with the
+    /// acceleration (v_new − v_old)/dt in the wall model.
+    pub fn set_body_motion(&mut self, body: usize, pose: BodyPose) -> Result<(), Error> {
+        let n = self.bodies.len();
+        let state = self.bodies.get_mut(body).ok_or_else(|| Error::Body {
+            body: body.to_string(),
+            message: format!("there are {n} bodies"),
+        })?;
+        if state.drive != Drive::External {
+            return Err(Error::Body {
+                body: state.name.clone(),
+                message: "only a body with motion `external` can be moved by the caller".into(),
+            });
+        }
+        state.commanded = Some(pose);
+        Ok(())
+    }
+
+    /// Pressure of every particle from the last evaluation (Pa), in the current order; for
+    /// boundary particles, the wall model's.
+    pub fn pressure(&self) -> &[Real] {
+        &self.press
+    }
+
+    /// The fluid's force on body particle `i` from the last evaluation (N; N/m in 2D): m_i a_i,
+    /// a_i the negated fluid-side pair terms. Summed over a body's particles it is the body's
+    /// hydrodynamic force (in a half scene, that of the seeded half); per particle it shows
+    /// where on the body the load acts. None for fluid and tank-wall particles.
+    pub fn body_particle_force(&self, i: usize) -> Option<Vect<D>> {
+        matches!(self.particles.kind[i], Kind::Body(_))
+            .then(|| self.rates[i].acc * self.particles.mass[i])
+    }
+
+    /// Total linear momentum of the fluid (kg·m/s, per metre in 2D).
+    pub fn fluid_momentum(&self) -> Vect<D> {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .fold(Vect::<D>::zeros(), |acc, i| acc + p.vel[i] * p.mass[i])
+    }
+
+    /// Largest fluid speed (m/s).
+    pub fn max_fluid_speed(&self) -> Real {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid())
+            .map(|i| p.vel[i].norm())
+            .fold(0.0, Real::max)
+    }
+
+    /// Approximate memory held per particle (bytes), for `check`.
+    pub fn bytes_per_particle() -> usize {
+        let v = std::mem::size_of::<Vect<D>>();
+        let r = std::mem::size_of::<Real>();
+        // state (pos, vel, rho, mass, kind, id), saved state, rates, per-evaluation fields,
+        // permutation scratch and cell bookkeeping.
+        (2 * v + 2 * r + 8)
+            + (2 * v + r)
+            + std::mem::size_of::<Rates<D>>()
+            + 6 * r
+            + (v + r + 8)
+            + 8
+    }
+}
+
+/// Cells are this factor wider than the kernel support, so that a cell list stays valid while
+/// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
+/// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
+pub const CELL_SKIN: Real = 1.05;
+
+/// Hydrostatic density at a point: ρ^H = ρ₀(1 + x)^(1/γ), x = ρ₀ g·(r − r_s)/B, r_s on the
+/// still-water surface (the reference of the Fourtakas term; above the surface it falls below
+/// ρ₀ smoothly). For |x| ≤ 0.05 (about 35 m of depth at c₀ = 100 m/s) the binomial series to
+/// x³ is used, whose error (≈ 0.03 x⁴ relative, under 2e-7) is far below any density
+/// difference the term acts on; beyond, `powf`.
+#[inline]
+pub fn hydrostatic_density<const D: usize>(
+    eos: &Tait,
+    g: &Vect<D>,
+    surface: Real,
+    x: &Vect<D>,
+) -> Real {
+    let mut xs = *x;
+    xs[UP] -= surface;
+    let p = eos.rho0 * g.dot(&xs);
+    let x = p / eos.b;
+    if x.abs() <= 0.05 {
+        let a = 1.0 / eos.gamma;
+        eos.rho0
+            * (1.0 + x * (a + x * (0.5 * a * (a - 1.0) + x * (a * (a - 1.0) * (a - 2.0) / 6.0))))
+    } else {
+        deep_hydrostatic_density(eos, p)
+    }
+}
+
+/// The exact inverse EOS, out of line: otherwise the vectoriser if-converts the branch above and
+/// calls `powf` for every particle.
+#[cold]
+#[inline(never)]
+fn deep_hydrostatic_density(eos: &Tait, p: Real) -> Real {
+    eos.density(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hydrostatic_density_series_matches_the_inverse_eos() {
+        let eos = Tait::new(1000.0, 40.0, 7.0);
+        let g = Vect::<2>::new(0.0, -9.81);
+        for depth in [-0.5, 0.0, 0.3, 1.0, 5.0, 20.0] {
+            let x = Vect::<2>::new(0.1, 2.0 - depth);
+            let exact = eos.density(1000.0 * 9.81 * depth);
+            let approx = hydrostatic_density(&eos, &g, 2.0, &x);
+            assert!(
+                (approx - exact).abs() < 1e-9 * exact + 2e-4,
+                "depth {depth}: {approx} vs {exact}"
+            );
+        }
+    }
+}

@@ -9,7 +9,7 @@ use super::math::{Real, Vect, UP};
 use super::neighbours::CellList;
 use super::pairs::{self, PairData, PairTerms, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};
-use super::physics::density_diffusion::DensityDiffusion;
+use super::physics::density_diffusion::{self, DensityDiffusion};
 use super::physics::shepard;
 use super::probes::{self, Probe};
 use super::rigid::{self, BodyDynamics, BodyPose, BodyState, Drive};
@@ -335,7 +335,7 @@ impl<const D: usize> Simulation<D> {
                 .into_par_iter()
                 .with_min_len(1024)
                 .for_each(|(rh, x)| {
-                    *rh = hydrostatic_density(&eos, &g, surface, x);
+                    *rh = density_diffusion::hydrostatic_density(&eos, &g, surface, x);
                 });
         }
         // Wall model.
@@ -616,56 +616,3 @@ impl<const D: usize> Simulation<D> {
 /// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
 /// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
 pub const CELL_SKIN: Real = 1.05;
-
-/// Hydrostatic density at a point: ρ^H = ρ₀(1 + x)^(1/γ), x = ρ₀ g·(r − r_s)/B, r_s on the
-/// still-water surface (the reference of the Fourtakas term; above the surface it falls below
-/// ρ₀ smoothly). For |x| ≤ 0.05 (about 35 m of depth at c₀ = 100 m/s) the binomial series to
-/// x³ is used, whose error (≈ 0.03 x⁴ relative, under 2e-7) is far below any density
-/// difference the term acts on; beyond, `powf`.
-#[inline]
-pub fn hydrostatic_density<const D: usize>(
-    eos: &Tait,
-    g: &Vect<D>,
-    surface: Real,
-    x: &Vect<D>,
-) -> Real {
-    let mut xs = *x;
-    xs[UP] -= surface;
-    let p = eos.rho0 * g.dot(&xs);
-    let x = p / eos.b;
-    if x.abs() <= 0.05 {
-        let a = 1.0 / eos.gamma;
-        eos.rho0
-            * (1.0 + x * (a + x * (0.5 * a * (a - 1.0) + x * (a * (a - 1.0) * (a - 2.0) / 6.0))))
-    } else {
-        deep_hydrostatic_density(eos, p)
-    }
-}
-
-/// The exact inverse EOS, out of line: otherwise the vectoriser if-converts the branch above and
-/// calls `powf` for every particle.
-#[cold]
-#[inline(never)]
-fn deep_hydrostatic_density(eos: &Tait, p: Real) -> Real {
-    eos.density(p)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn hydrostatic_density_series_matches_the_inverse_eos() {
-        let eos = Tait::new(1000.0, 40.0, 7.0);
-        let g = Vect::<2>::new(0.0, -9.81);
-        for depth in [-0.5, 0.0, 0.3, 1.0, 5.0, 20.0] {
-            let x = Vect::<2>::new(0.1, 2.0 - depth);
-            let exact = eos.density(1000.0 * 9.81 * depth);
-            let approx = hydrostatic_density(&eos, &g, 2.0, &x);
-            assert!(
-                (approx - exact).abs() < 1e-9 * exact + 2e-4,
-                "depth {depth}: {approx} vs {exact}"
-            );
-        }
-    }
-}

@@ -1,0 +1,375 @@
+//! Validation of a parsed case: the values the types alone do not constrain, each error naming
+//! its JSON path.
+
+use super::body::{Dof, MotionSpec};
+use super::{Case, SoundSpeed, SymmetrySpec};
+use crate::error::CaseError;
+use crate::sph::math::{Real, UP};
+
+impl Case {
+    /// Checks values that the types alone do not.
+    /// A half scene must be symmetric: the plane on the tank's low-x wall, bodies on the plane
+    /// moving along it.
+    fn validate_symmetry(&self, sym: &SymmetrySpec, d: usize) -> Result<(), CaseError> {
+        let tol = 1e-9 * self.particle_spacing.max(1e-300);
+        if (self.tank.min[0] - sym.plane_x).abs() > tol {
+            return Err(CaseError::new(
+                "symmetry.plane_x",
+                format!(
+                    "must equal tank.min[0] = {} (the tank's low-x wall is the plane), got {}",
+                    self.tank.min[0], sym.plane_x
+                ),
+            ));
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let p = format!("bodies[{i}]");
+            if (b.position[0] - sym.plane_x).abs() > tol {
+                return Err(CaseError::new(
+                    format!("{p}.position"),
+                    format!(
+                        "a body of a half scene must sit on the symmetry plane x = {}",
+                        sym.plane_x
+                    ),
+                ));
+            }
+            if b.rotation_deg.iter().any(|r| *r != 0.0) {
+                return Err(CaseError::new(
+                    format!("{p}.rotation_deg"),
+                    "a body of a half scene cannot be rotated (it must stay symmetric)",
+                ));
+            }
+            // Along the plane x = const: no x component (y, and z in 3D, are free).
+            let along = |v: &[Real]| v.first().is_none_or(|x| *x == 0.0);
+            let moves_across = match &b.motion {
+                MotionSpec::Prescribed { velocity, history } => {
+                    velocity.as_ref().is_some_and(|v| !along(v))
+                        || history
+                            .as_ref()
+                            .is_some_and(|h| h.iter().any(|r| r.len() > 1 && !along(&r[1..])))
+                }
+                MotionSpec::Free {
+                    velocity,
+                    angular_velocity,
+                } => {
+                    b.dof(d) != Dof::Heave
+                        || velocity.as_ref().is_some_and(|v| !along(v))
+                        || angular_velocity
+                            .as_ref()
+                            .is_some_and(|w| w.iter().any(|x| *x != 0.0))
+                }
+                _ => false,
+            };
+            if moves_across {
+                return Err(CaseError::new(
+                    format!("{p}.motion"),
+                    "a body of a half scene must move along the symmetry plane: no x velocity, \
+                     no rotation, and `dof: heave` for a free body",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn validate(&self) -> Result<(), CaseError> {
+        if self.dimension != 2 && self.dimension != 3 {
+            return Err(CaseError::new(
+                "dimension",
+                format!("must be 2 or 3, got {}", self.dimension),
+            ));
+        }
+        let d = self.dim();
+        positive("particle_spacing", self.particle_spacing)?;
+        positive("end_time", self.end_time)?;
+        if let Some(g) = &self.gravity {
+            check_len("gravity", g, d)?;
+        }
+        positive("fluid.density", self.fluid.density)?;
+        check_len("tank.min", &self.tank.min, d)?;
+        check_len("tank.max", &self.tank.max, d)?;
+        let dp = self.particle_spacing;
+        for k in 0..d {
+            let ext = self.tank.max[k] - self.tank.min[k];
+            if ext <= 0.0 {
+                return Err(CaseError::new(
+                    "tank.max",
+                    format!(
+                        "must exceed tank.min along {} ({} ≤ {})",
+                        axis(k),
+                        self.tank.max[k],
+                        self.tank.min[k]
+                    ),
+                ));
+            }
+            let n = ext / dp;
+            if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+                return Err(CaseError::new(
+                    "tank.max",
+                    format!(
+                        "the tank's extent {ext} m along {} is not a whole number of particle spacings ({dp} m): {n:.4}",
+                        axis(k)
+                    ),
+                ));
+            }
+        }
+        if self.tank.layers < 3 {
+            return Err(CaseError::new(
+                "tank.layers",
+                format!("at least 3 layers of boundary particles are needed to fill the kernel support, got {}", self.tank.layers),
+            ));
+        }
+        if self.fluid.blocks.is_empty() {
+            return Err(CaseError::new(
+                "fluid.blocks",
+                "no fluid: give at least one block",
+            ));
+        }
+        let tol = 1e-9 * (1.0 + dp);
+        for (b, blk) in self.fluid.blocks.iter().enumerate() {
+            let p = format!("fluid.blocks[{b}]");
+            check_len(&format!("{p}.min"), &blk.min, d)?;
+            check_len(&format!("{p}.max"), &blk.max, d)?;
+            for k in 0..d {
+                let n = ((blk.max[k] - blk.min[k]) / dp + 1e-6).floor();
+                if n < 1.0 {
+                    return Err(CaseError::new(
+                        p.clone(),
+                        format!(
+                            "empty block: its extent along {} ({} m) holds no particle at spacing {dp} m",
+                            axis(k),
+                            blk.max[k] - blk.min[k]
+                        ),
+                    ));
+                }
+                if blk.min[k] < self.tank.min[k] - tol || blk.max[k] > self.tank.max[k] + tol {
+                    return Err(CaseError::new(
+                        p.clone(),
+                        format!(
+                            "fluid outside the tank along {}: block [{}, {}] m, tank [{}, {}] m",
+                            axis(k),
+                            blk.min[k],
+                            blk.max[k],
+                            self.tank.min[k],
+                            self.tank.max[k]
+                        ),
+                    ));
+                }
+            }
+            for (o, other) in self.fluid.blocks.iter().enumerate().take(b) {
+                let overlap = (0..d)
+                    .all(|k| blk.min[k] < other.max[k] - tol && other.min[k] < blk.max[k] - tol);
+                if overlap {
+                    return Err(CaseError::new(
+                        p.clone(),
+                        format!("overlaps fluid.blocks[{o}]"),
+                    ));
+                }
+            }
+        }
+        let sph = &self.sph;
+        if let Some(r) = sph.h_over_dp {
+            if !(0.9..=3.0).contains(&r) {
+                return Err(CaseError::new(
+                    "sph.h_over_dp",
+                    format!("must be between 0.9 and 3, got {r}"),
+                ));
+            }
+        }
+        match sph.sound_speed {
+            SoundSpeed::Explicit { value } => positive("sph.sound_speed.value", value)?,
+            SoundSpeed::StillWater { coef } => positive("sph.sound_speed.coef", coef)?,
+            SoundSpeed::Auto {
+                reference_velocity: Some(v),
+            } => positive("sph.sound_speed.reference_velocity", v)?,
+            SoundSpeed::Auto {
+                reference_velocity: None,
+            } => {}
+        }
+        if sph.gamma < 1.0 {
+            return Err(CaseError::new(
+                "sph.gamma",
+                format!("must be at least 1, got {}", sph.gamma),
+            ));
+        }
+        if sph.boundary_viscosity_factor < 0.0 {
+            return Err(CaseError::new(
+                "sph.boundary_viscosity_factor",
+                "must not be negative",
+            ));
+        }
+        if sph.viscosity_alpha < 0.0 {
+            return Err(CaseError::new(
+                "sph.viscosity_alpha",
+                format!("must not be negative, got {}", sph.viscosity_alpha),
+            ));
+        }
+        if let Some(delta) = sph.density_diffusion.delta() {
+            if !(0.0..=1.0).contains(&delta) {
+                return Err(CaseError::new(
+                    "sph.density_diffusion.delta",
+                    format!("must be in [0, 1], got {delta}"),
+                ));
+            }
+        }
+        if let Some(eps) = sph.xsph_epsilon {
+            if !(0.0..=1.0).contains(&eps) {
+                return Err(CaseError::new(
+                    "sph.xsph_epsilon",
+                    format!("must be in [0, 1], got {eps}"),
+                ));
+            }
+        }
+        if sph.shepard_every == Some(0) {
+            return Err(CaseError::new("sph.shepard_every", "must be at least 1"));
+        }
+        let ts = &self.time_step;
+        if !(ts.cfl > 0.0 && ts.cfl <= 1.0) {
+            return Err(CaseError::new(
+                "time_step.cfl",
+                format!("must be in (0, 1], got {}", ts.cfl),
+            ));
+        }
+        if let Some(dt) = ts.fixed {
+            positive("time_step.fixed", dt)?;
+        }
+        if let Some(dt) = ts.min {
+            positive("time_step.min", dt)?;
+        }
+        let mut names = std::collections::HashSet::new();
+        for (i, pr) in self.probes.iter().enumerate() {
+            let p = format!("probes[{i}]");
+            check_topic_name(&format!("{p}.name"), &pr.name)?;
+            if !names.insert(pr.name.clone()) {
+                return Err(CaseError::new(
+                    format!("{p}.name"),
+                    format!("duplicate probe name {:?}", pr.name),
+                ));
+            }
+            check_len(&format!("{p}.position"), &pr.position, d)?;
+            if let Some(b) = &pr.body {
+                if !self.bodies.iter().any(|body| &body.name == b) {
+                    return Err(CaseError::new(
+                        format!("{p}.body"),
+                        format!("no body named {b:?}"),
+                    ));
+                }
+                continue;
+            }
+            for k in 0..d {
+                if pr.position[k] < self.tank.min[k] || pr.position[k] > self.tank.max[k] {
+                    return Err(CaseError::new(
+                        format!("{p}.position"),
+                        format!("outside the tank along {}", axis(k)),
+                    ));
+                }
+            }
+        }
+        if let Some(dt) = self.output.probe_interval {
+            positive("output.probe_interval", dt)?;
+        }
+        if let Some(dt) = self.output.snapshot_interval {
+            positive("output.snapshot_interval", dt)?;
+        }
+        if self.output.snapshot_decimation == Some(0) {
+            return Err(CaseError::new(
+                "output.snapshot_decimation",
+                "must be at least 1 (1 keeps every particle)".to_string(),
+            ));
+        }
+        if let Some(dt) = self.output.body_interval {
+            positive("output.body_interval", dt)?;
+        }
+        let mut body_names = std::collections::HashSet::new();
+        if let Some(sym) = &self.symmetry {
+            self.validate_symmetry(sym, d)?;
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let p = format!("bodies[{i}]");
+            // The shape itself (a degenerate hull, a mesh file that cannot be read) is checked
+            // when the scene is built, where it is loaded once (crate::setup).
+            b.validate(&p, d)?;
+            if !body_names.insert(b.name.clone()) {
+                return Err(CaseError::new(
+                    format!("{p}.name"),
+                    format!("duplicate body name {:?}", b.name),
+                ));
+            }
+            // A body may start above the tank (a drop from a height up to the tank's own height
+            // above its top), not beside it.
+            for k in 0..d {
+                let above = if k == UP {
+                    self.tank.max[UP] - self.tank.min[UP]
+                } else {
+                    0.0
+                };
+                if b.position[k] < self.tank.min[k] || b.position[k] > self.tank.max[k] + above {
+                    return Err(CaseError::new(
+                        format!("{p}.position"),
+                        format!("outside the tank along {}", axis(k)),
+                    ));
+                }
+            }
+        }
+        let [lo, hi] = self.guards.density_band;
+        if !(lo > 0.0 && lo < 1.0 && hi > 1.0) {
+            return Err(CaseError::new(
+                "guards.density_band",
+                format!("must satisfy 0 < low < 1 < high, got [{lo}, {hi}]"),
+            ));
+        }
+        if let Some(hr) = self.guards.headroom {
+            if hr < 0.0 {
+                return Err(CaseError::new(
+                    "guards.headroom",
+                    format!("must not be negative, got {hr}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn axis(k: usize) -> &'static str {
+    ["x", "y", "z"][k]
+}
+
+fn positive(path: &str, v: Real) -> Result<(), CaseError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(CaseError::new(
+            path,
+            format!("must be positive and finite, got {v}"),
+        ))
+    }
+}
+
+/// A name that becomes part of an MCAP topic: non-empty ASCII letters, digits, `_` and `-`.
+pub(crate) fn check_topic_name(path: &str, name: &str) -> Result<(), CaseError> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(CaseError::new(
+            path,
+            format!("must be non-empty letters, digits, '_' or '-', got {name:?}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_len(path: &str, v: &[Real], d: usize) -> Result<(), CaseError> {
+    if v.len() != d {
+        return Err(CaseError::new(
+            path,
+            format!("expected {d} components for a {d}D case, got {}", v.len()),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(CaseError::new(
+            path,
+            format!("components must be finite, got {x}"),
+        ));
+    }
+    Ok(())
+}

@@ -5,7 +5,7 @@ use super::eos::Tait;
 use super::guards::{self, GuardLimits, StepInfo};
 use super::integrator::{self, Integrator, SavedState, StepOptions};
 use super::kernel::{KernelFn, KernelKind, KernelShape};
-use super::math::{Real, Vect, UP};
+use super::math::{Real, Vect};
 use super::neighbours::CellList;
 use super::pairs::{self, PairData, PairTerms, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};

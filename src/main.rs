@@ -76,7 +76,8 @@ enum Command {
 /// A recording and the reference to hold it against.
 #[derive(clap::Args)]
 struct Against {
-    recording: PathBuf,
+    /// The recording (not needed with `--reference list`).
+    recording: Option<PathBuf>,
     /// Reference name (`--reference list` lists them).
     #[arg(long)]
     reference: String,
@@ -183,6 +184,11 @@ fn comparison(a: &Against) -> Result<Comparison> {
         }
         std::process::exit(0);
     }
+    let Some(path) = path else {
+        anyhow::bail!(
+            "give the recording to compare with {reference} (only `--reference list` needs none)"
+        );
+    };
     let rec = read_recording(path)?;
     compare::compare(&rec, reference, body)
         .with_context(|| format!("comparing {} with {reference}", path.display()))
@@ -311,11 +317,11 @@ fn check_dim<const D: usize>(case: &Case) -> Result<()> {
         ss.v_ref / ss.c0,
         ss.v_ref
     );
-    // Estimated dt: the acoustic criterion with the reference speed as the flow speed.
-    let dt_est = p
-        .fixed_dt
-        .unwrap_or(p.cfl * p.h / (ss.c0 + ss.v_ref))
-        .min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt());
+    // Estimated dt: the fixed one, or the smaller of the acoustic criterion (with the
+    // reference speed as the flow speed) and the gravity criterion.
+    let dt_est = p.fixed_dt.unwrap_or_else(|| {
+        (p.cfl * p.h / (ss.c0 + ss.v_ref)).min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt())
+    });
     let steps = (case.end_time / dt_est).ceil();
     println!(
         "time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s",

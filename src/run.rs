@@ -252,14 +252,11 @@ fn step_loop<const D: usize>(
         )?),
         false => None,
     };
-    let snapshot_interval = case
-        .output
-        .snapshot_interval
-        .unwrap_or(case.end_time / 200.0);
+    let snapshot_interval = case.output.snapshot_interval.unwrap_or(end_time / 200.0);
     let mut next_snapshot = 0.0;
     let body_interval = case.output.body_interval.unwrap_or(0.0);
     let mut next_body_sample = 0.0;
-    let interval = case.output.probe_interval.unwrap_or(case.end_time / 500.0);
+    let interval = case.output.probe_interval.unwrap_or(end_time / 500.0);
     let mut next_sample = 0.0;
     let mut pressures = Vec::with_capacity(sim.probes.len());
     let mut last_progress = Instant::now();

@@ -275,7 +275,7 @@ pub struct ProbeSpec {
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
-    /// Probe sampling interval (s); default end_time/500.
+    /// Probe sampling interval (s); default 1/500 of the run (`end_time`, or `--end-time`).
     #[serde(default)]
     pub probe_interval: Option<Real>,
     /// Body wrench and state sampling interval (s); default every step, which resolves a
@@ -286,7 +286,8 @@ pub struct OutputSpec {
     /// `/bodies/<name>/frame|shape`); default true.
     #[serde(default = "default_true")]
     pub snapshots: bool,
-    /// Particle snapshot interval (s); default end_time/200 (about 200 frames a run).
+    /// Particle snapshot interval (s); default 1/200 of the run (`end_time`, or `--end-time`):
+    /// about 200 frames a run.
     #[serde(default)]
     pub snapshot_interval: Option<Real>,
     /// Keep every n-th particle (by creation index) in snapshots; default 1 (all).

@@ -149,23 +149,9 @@ impl<const D: usize> CellList<D> {
         self.cell_of[i] as usize
     }
 
-    /// Calls `f(start, end)` for the contiguous particle ranges that can hold neighbours of a
-    /// point in cell `c`.
-    #[inline(always)]
-    pub fn for_each_range(&self, c: usize, mut f: impl FnMut(usize, usize)) {
-        let r = self.reach;
-        for &o in &self.row_offsets {
-            let mid = (c as isize + o) as usize;
-            let s = self.cell_start[mid - r] as usize;
-            let e = self.cell_start[mid + r + 1] as usize;
-            if e > s {
-                f(s, e);
-            }
-        }
-    }
-
-    /// The contiguous particle ranges that can hold neighbours of a point in cell `c`, as an
-    /// iterator (no closure, so the caller's loop body stays in the caller's function).
+    /// The contiguous particle ranges that can hold neighbours of a point in cell `c`: the one
+    /// neighbour search every pass uses (the vectorised pair loop walks the ranges four
+    /// candidates at a time; the scalar passes take [`Ranges::candidates`]).
     #[inline(always)]
     pub fn ranges(&self, c: usize) -> Ranges<'_, D> {
         Ranges {
@@ -176,7 +162,8 @@ impl<const D: usize> CellList<D> {
         }
     }
 
-    /// Like [`CellList::ranges`], but only the ranges that hold fluid particles.
+    /// Like [`CellList::ranges`], but only the ranges that hold fluid particles (boundary
+    /// particles interact with fluid only). The ranges may still hold boundary particles.
     #[inline(always)]
     pub fn fluid_ranges(&self, c: usize) -> Ranges<'_, D> {
         Ranges {
@@ -187,25 +174,10 @@ impl<const D: usize> CellList<D> {
         }
     }
 
-    /// Like [`CellList::for_each_range`], but only the ranges that hold fluid particles.
-    #[inline(always)]
-    pub fn for_each_fluid_range(&self, c: usize, mut f: impl FnMut(usize, usize)) {
-        let r = self.reach;
-        for &o in &self.row_offsets {
-            let mid = (c as isize + o) as usize;
-            if self.fluid_before[mid + r + 1] > self.fluid_before[mid - r] {
-                f(
-                    self.cell_start[mid - r] as usize,
-                    self.cell_start[mid + r + 1] as usize,
-                );
-            }
-        }
-    }
-
-    /// Same as [`CellList::for_each_range`] for a point that need not be a particle.
+    /// [`CellList::ranges`] around a point that need not be a particle (a probe).
     #[inline]
-    pub fn for_each_range_at(&self, p: &Vect<D>, f: impl FnMut(usize, usize)) {
-        self.for_each_range(self.cell_index(p), f)
+    pub fn ranges_at(&self, p: &Vect<D>) -> Ranges<'_, D> {
+        self.ranges(self.cell_index(p))
     }
 }
 
@@ -215,6 +187,14 @@ pub struct Ranges<'a, const D: usize> {
     c: usize,
     row: usize,
     fluid_only: bool,
+}
+
+impl<'a, const D: usize> Ranges<'a, D> {
+    /// Every candidate index of the ranges, one at a time (for the scalar passes).
+    #[inline(always)]
+    pub fn candidates(self) -> impl Iterator<Item = usize> + 'a {
+        self.flat_map(|(s, e)| s..e)
+    }
 }
 
 impl<const D: usize> Iterator for Ranges<'_, D> {
@@ -264,19 +244,25 @@ mod tests {
         cl.sort(&pos, |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
-            let mut found = Vec::new();
-            cl.for_each_range(cl.cell_of(i), |s, e| {
-                for j in s..e {
-                    if j != i && (pos[i] - pos[j]).norm() < cut {
-                        found.push(j);
-                    }
-                }
-            });
+            // The fluid-only ranges hold every neighbour when every particle is fluid.
+            let fluid: Vec<usize> = cl
+                .fluid_ranges(cl.cell_of(i))
+                .candidates()
+                .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
+                .collect();
+            let mut found: Vec<usize> = cl
+                .ranges(cl.cell_of(i))
+                .candidates()
+                .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
+                .collect();
             found.sort();
             let brute: Vec<usize> = (0..n)
                 .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
                 .collect();
             assert_eq!(found, brute, "particle {i}");
+            let mut fluid = fluid;
+            fluid.sort();
+            assert_eq!(fluid, brute, "particle {i}, fluid ranges");
         }
     }
 

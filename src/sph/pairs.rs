@@ -13,8 +13,9 @@
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::lanes::{F4, M4};
 use crate::sph::math::{Real, Vect};
-use crate::sph::neighbours::CellList;
+use crate::sph::neighbours::{CellList, Ranges};
 use crate::sph::particles::Kind;
+use crate::sph::physics::density_diffusion::DensityDiffusion;
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
 use rayon::prelude::*;
 
@@ -67,6 +68,27 @@ pub struct PairTerms<const D: usize> {
     pub boundary_continuity: bool,
     /// Gravity (m/s²), added to fluid accelerations.
     pub gravity: Vect<D>,
+}
+
+impl<const D: usize> PairTerms<D> {
+    /// The terms a run's parameters switch on.
+    pub fn new(p: &crate::sph::simulation::Params<D>) -> Self {
+        Self {
+            h: p.h,
+            eta2: 0.01 * p.h * p.h,
+            alpha: p.viscosity_alpha,
+            boundary_viscosity: p.boundary_viscosity,
+            two_delta_h_c0: p
+                .density_diffusion
+                .delta()
+                .map_or(0.0, |d| 2.0 * d * p.h * p.eos.c0),
+            fourtakas: matches!(p.density_diffusion, DensityDiffusion::Fourtakas { .. }),
+            xsph: p.xsph_epsilon.is_some(),
+            energy: p.thermal_energy,
+            boundary_continuity: p.wall_model.evolves_density(),
+            gravity: p.gravity,
+        }
+    }
 }
 
 /// What the pair loop reads of every particle, as struct-of-arrays in the sorted order, each
@@ -252,12 +274,96 @@ fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bo
         });
 }
 
+/// Four candidates j..j+4 of particle i, with what every term needs: the mask of lanes that are
+/// neighbours, r_ij, |r_ij|, the kernel gradient factor F (∇_i W_ij = F r_ij, zero on masked
+/// lanes), v_ij and v_ij·r_ij.
+struct Lanes<const D: usize> {
+    j: usize,
+    m: M4,
+    dx: [F4; D],
+    r2: F4,
+    r: F4,
+    fac: F4,
+    dv: [F4; D],
+    vdotr: F4,
+}
+
 /// Lanes j..j+4 that are neighbours of a particle at squared distance `r2`: inside the support,
 /// not the particle itself (r2 = 0; coincident particles have no direction), before `end`.
 #[inline(always)]
 fn neighbour_mask(r2: F4, support2: Real, j: usize, end: usize) -> M4 {
     let inside = r2.lt(F4::splat(support2)).and(r2.gt(F4::splat(0.0)));
     inside.and(F4::iota(j).lt(F4::splat(end as Real)))
+}
+
+/// The one walk over a particle's neighbours that both sides of the pair loop use: candidates
+/// four at a time from `ranges`, `f` called for every batch with at least one neighbour.
+/// `fluid_only` also masks out boundary candidates.
+#[inline(always)]
+fn for_each_neighbour_batch<const D: usize, K: KernelShape>(
+    i: usize,
+    ranges: Ranges<'_, D>,
+    fluid_only: bool,
+    kernel: &KernelFn<K>,
+    pd: &PairData<D>,
+    mut f: impl FnMut(&Lanes<D>),
+) {
+    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
+    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
+    let zero = F4::splat(0.0);
+    for (s, e) in ranges {
+        let mut j = s;
+        while j < e {
+            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let r2 = dot(&dx, &dx);
+            let mut m = neighbour_mask(r2, kernel.support2, j, e);
+            if fluid_only {
+                m = m.and(F4::load(&pd.fluid, j).gt(zero));
+            }
+            if m.any() {
+                let r = r2.sqrt();
+                let fac = F4::select(m, kernel.grad_factor_unmasked(r), zero);
+                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let vdotr = dot(&dv, &dx);
+                f(&Lanes {
+                    j,
+                    m,
+                    dx,
+                    r2,
+                    r,
+                    fac,
+                    dv,
+                    vdotr,
+                });
+            }
+            j += 4;
+        }
+    }
+}
+
+/// The momentum bracket of a pair with Monaghan's viscosity, P_i/ρ_i² + P_j/ρ_j² + Π_ij
+/// (seed eqs. 6-19, 6-21), and 1/(r² + η²) for the other velocity terms.
+#[inline(always)]
+fn bracket_with_viscosity<const D: usize>(
+    l: &Lanes<D>,
+    pd: &PairData<D>,
+    alpha_ij: F4,
+    t: &PairTerms<D>,
+    (rhoi, prhoi, ci): (F4, F4, F4),
+) -> (F4, F4) {
+    let inv_r2e = F4::splat(1.0) / (l.r2 + F4::splat(t.eta2));
+    let pi_ij = viscosity::artificial_viscosity(
+        alpha_ij,
+        F4::splat(t.h),
+        l.vdotr,
+        inv_r2e,
+        ci + F4::load(&pd.cs, l.j),
+        rhoi + F4::load(&pd.rho, l.j),
+    );
+    (
+        momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, l.j)) + pi_ij,
+        inv_r2e,
+    )
 }
 
 #[inline(always)]
@@ -268,77 +374,56 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Rates<D> {
-    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
-    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
-    let (rhoi, prhoi, ci) = (
+    let own = (
         F4::splat(pd.rho[i]),
         F4::splat(pd.p_over_rho2[i]),
         F4::splat(pd.cs[i]),
     );
+    let rhoi = own.0;
     let rhohi = F4::splat(pd.rho_h[i]);
-    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
+    let (h, alpha) = (F4::splat(t.h), F4::splat(t.alpha));
     let boundary_factor = F4::splat(t.boundary_viscosity);
     let tdhc = F4::splat(t.two_delta_h_c0);
     let zero = F4::splat(0.0);
+    let one = F4::splat(1.0);
     let mut acc = [zero; D];
     let mut xs = [zero; D];
     let (mut drho, mut du, mut vmax) = (zero, zero, zero);
-    for (s, e) in cells.ranges(cells.cell_of(i)) {
-        let mut j = s;
-        while j < e {
-            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
-            let r2 = dot(&dx, &dx);
-            let m = neighbour_mask(r2, kernel.support2, j, e);
-            if m.any() {
-                let r = r2.sqrt();
-                let fac = F4::select(m, kernel.grad_factor_unmasked(r), zero);
-                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
-                let vdotr = dot(&dv, &dx);
-                let vdg = fac * vdotr;
-                let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
-                let inv_r2e = F4::splat(1.0) / (r2 + eta2);
-                drho += continuity::continuity(mj, vdg);
-                // Fluid–boundary pairs use α·(boundary factor).
-                let fl = F4::load(&pd.fluid, j);
-                let alpha_ij = alpha * (fl + (F4::splat(1.0) - fl) * boundary_factor);
-                let pi_ij = viscosity::artificial_viscosity(
-                    alpha_ij,
-                    h,
-                    vdotr,
-                    inv_r2e,
-                    ci + F4::load(&pd.cs, j),
-                    rhoi + rhoj,
-                );
-                let bracket =
-                    momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
-                let coef = mj * bracket * fac;
-                for k in 0..D {
-                    acc[k] -= dx[k] * coef;
-                }
-                if ENERGY {
-                    du += energy::thermal_energy(mj, bracket, vdg);
-                }
-                vmax = vmax.max(F4::select(m, (h * vdotr * inv_r2e).abs(), zero));
-                if t.two_delta_h_c0 != 0.0 {
-                    let psi = if t.fourtakas {
-                        density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
-                    } else {
-                        rhoj - rhoi
-                    };
-                    let vol = F4::load(&pd.vol, j) * fl;
-                    drho += density_diffusion::molteni_colagrossi(tdhc, psi, fac, r2, inv_r2e, vol);
-                }
-                if XSPH {
-                    let w = F4::select(m, kernel.w_unmasked(r), zero) * fl;
-                    let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
-                    for k in 0..D {
-                        xs[k] += dv[k] * wgt;
-                    }
-                }
-            }
-            j += 4;
+    let ranges = cells.ranges(cells.cell_of(i));
+    for_each_neighbour_batch(i, ranges, false, kernel, pd, |l| {
+        let j = l.j;
+        let vdg = l.fac * l.vdotr;
+        let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
+        drho += continuity::continuity(mj, vdg);
+        // Fluid–boundary pairs use α·(boundary factor).
+        let fl = F4::load(&pd.fluid, j);
+        let alpha_ij = alpha * (fl + (one - fl) * boundary_factor);
+        let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, t, own);
+        let coef = mj * bracket * l.fac;
+        for k in 0..D {
+            acc[k] -= l.dx[k] * coef;
         }
-    }
+        if ENERGY {
+            du += energy::thermal_energy(mj, bracket, vdg);
+        }
+        vmax = vmax.max(F4::select(l.m, (h * l.vdotr * inv_r2e).abs(), zero));
+        if t.two_delta_h_c0 != 0.0 {
+            let psi = if t.fourtakas {
+                density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
+            } else {
+                rhoj - rhoi
+            };
+            let vol = F4::load(&pd.vol, j) * fl;
+            drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
+        }
+        if XSPH {
+            let w = F4::select(l.m, kernel.w_unmasked(l.r), zero) * fl;
+            let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
+            for k in 0..D {
+                xs[k] += l.dv[k] * wgt;
+            }
+        }
+    });
     Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
         drho: drho.sum(),
@@ -348,6 +433,9 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
     }
 }
 
+/// A boundary particle gathers from fluid neighbours only: continuity when the wall model
+/// evolves boundary density, and for a body particle the momentum bracket, which is the exact
+/// reaction to the fluid-side force (the same operations on r_ji = −r_ij).
 #[inline(always)]
 fn boundary_rates<const D: usize, K: KernelShape>(
     i: usize,
@@ -357,54 +445,29 @@ fn boundary_rates<const D: usize, K: KernelShape>(
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Rates<D> {
-    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
-    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
-    let (rhoi, prhoi, ci) = (
+    let own = (
         F4::splat(pd.rho[i]),
         F4::splat(pd.p_over_rho2[i]),
         F4::splat(pd.cs[i]),
     );
-    let (h, eta2, alpha) = (F4::splat(t.h), F4::splat(t.eta2), F4::splat(t.alpha));
-    let boundary_factor = F4::splat(t.boundary_viscosity);
+    let alpha_b = F4::splat(t.alpha * t.boundary_viscosity);
     let zero = F4::splat(0.0);
     let mut acc = [zero; D];
     let mut drho = zero;
-    for (s, e) in cells.fluid_ranges(cells.cell_of(i)) {
-        let mut j = s;
-        while j < e {
-            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
-            let r2 = dot(&dx, &dx);
-            let m = neighbour_mask(r2, kernel.support2, j, e).and(F4::load(&pd.fluid, j).gt(zero));
-            if m.any() {
-                let fac = F4::select(m, kernel.grad_factor_unmasked(r2.sqrt()), zero);
-                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
-                let vdotr = dot(&dv, &dx);
-                let mj = F4::load(&pd.mass, j);
-                if t.boundary_continuity {
-                    drho += continuity::continuity(mj, fac * vdotr);
-                }
-                if body {
-                    let inv_r2e = F4::splat(1.0) / (r2 + eta2);
-                    let c_sum = ci + F4::load(&pd.cs, j);
-                    let pi_ij = viscosity::artificial_viscosity(
-                        alpha * boundary_factor,
-                        h,
-                        vdotr,
-                        inv_r2e,
-                        c_sum,
-                        rhoi + F4::load(&pd.rho, j),
-                    );
-                    let bracket =
-                        momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, j)) + pi_ij;
-                    let coef = mj * bracket * fac;
-                    for k in 0..D {
-                        acc[k] -= dx[k] * coef;
-                    }
-                }
-            }
-            j += 4;
+    let ranges = cells.fluid_ranges(cells.cell_of(i));
+    for_each_neighbour_batch(i, ranges, true, kernel, pd, |l| {
+        let mj = F4::load(&pd.mass, l.j);
+        if t.boundary_continuity {
+            drho += continuity::continuity(mj, l.fac * l.vdotr);
         }
-    }
+        if body {
+            let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, t, own);
+            let coef = mj * bracket * l.fac;
+            for k in 0..D {
+                acc[k] -= l.dx[k] * coef;
+            }
+        }
+    });
     Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()),
         drho: drho.sum(),

@@ -40,7 +40,26 @@ pub struct Particles<const D: usize> {
     pub local: Vec<Vect<D>>,
 }
 
+/// What the neighbour passes read of every particle, in the current (sorted) order.
+#[derive(Clone, Copy)]
+pub struct View<'a, const D: usize> {
+    pub pos: &'a [Vect<D>],
+    pub rho: &'a [Real],
+    pub mass: &'a [Real],
+    pub kind: &'a [Kind],
+}
+
 impl<const D: usize> Particles<D> {
+    /// Positions, densities, masses and kinds, for the neighbour passes.
+    pub fn view(&self) -> View<'_, D> {
+        View {
+            pos: &self.pos,
+            rho: &self.rho,
+            mass: &self.mass,
+            kind: &self.kind,
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.pos.len()
     }

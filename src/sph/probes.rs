@@ -4,7 +4,7 @@ use crate::sph::eos::Tait;
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::math::{Real, Vect};
 use crate::sph::neighbours::CellList;
-use crate::sph::particles::Kind;
+use crate::sph::particles::View;
 
 /// A pressure probe, fixed or attached to a body.
 #[derive(Debug, Clone)]
@@ -19,30 +19,24 @@ pub struct Probe<const D: usize> {
 /// Shepard-normalised kernel interpolation over fluid neighbours [Shepard 1968; seed eq. 6-17]:
 /// P(x) = Σ_f P_f V_f W(x − r_f) / Σ_f V_f W(x − r_f), V_f = m_f/ρ_f, P_f = P(ρ_f) from the EOS.
 /// Returns `None` where no fluid particle is within the kernel support (a dry probe).
-#[allow(clippy::too_many_arguments)]
 pub fn interpolate_pressure<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     eos: &Tait,
     x: &Vect<D>,
-    pos: &[Vect<D>],
-    rho: &[Real],
-    mass: &[Real],
-    kind: &[Kind],
+    p: View<'_, D>,
 ) -> Option<Real> {
     let (mut num, mut den) = (0.0, 0.0);
-    cells.for_each_range_at(x, |s, e| {
-        for f in s..e {
-            if !kind[f].is_fluid() {
-                continue;
-            }
-            let r2 = (x - pos[f]).norm_squared();
-            if r2 < kernel.support2 {
-                let vw = mass[f] / rho[f] * kernel.w(r2.sqrt());
-                num += eos.pressure(rho[f]) * vw;
-                den += vw;
-            }
+    for f in cells.ranges_at(x).candidates() {
+        if !p.kind[f].is_fluid() {
+            continue;
         }
-    });
+        let r2 = (x - p.pos[f]).norm_squared();
+        if r2 < kernel.support2 {
+            let vw = p.mass[f] / p.rho[f] * kernel.w(r2.sqrt());
+            num += eos.pressure(p.rho[f]) * vw;
+            den += vw;
+        }
+    }
     (den > 0.0).then(|| num / den)
 }

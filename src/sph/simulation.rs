@@ -13,7 +13,7 @@ use super::physics::density_diffusion::{self, DensityDiffusion};
 use super::physics::shepard;
 use super::probes::{self, Probe};
 use super::rigid::{self, BodyDynamics, BodyPose, BodyState, Drive};
-use super::walls::{self, WallModel};
+use super::walls::{WallInputs, WallModel};
 use crate::error::Error;
 use crate::with_kernel;
 use rayon::prelude::*;
@@ -169,7 +169,7 @@ impl<const D: usize> Simulation<D> {
         let dt = self.dt;
         let opts = StepOptions {
             xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
-            boundary_density: self.params.wall_model == WallModel::Dynamic,
+            boundary_density: self.params.wall_model.evolves_density(),
             rho0: self.params.eos.rho0,
         };
         match self.params.integrator {
@@ -267,15 +267,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(n) = self.params.shepard_every {
             if self.step_count % n as u64 == 0 {
                 let p = &self.particles;
-                shepard::shepard_filter(
-                    &kernel,
-                    &self.cells,
-                    &p.pos,
-                    &p.rho,
-                    &p.mass,
-                    &p.kind,
-                    &mut self.filtered,
-                );
+                shepard::shepard_filter(&kernel, &self.cells, p.view(), &mut self.filtered);
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
             }
         }
@@ -309,28 +301,25 @@ impl<const D: usize> Simulation<D> {
         Ok(dt)
     }
 
-    /// Pressure and wall model, then the pair loop, at the current state.
+    /// Rates at the current state:
+    /// 1. fluid pressure from the EOS (and the hydrostatic reference density of the Fourtakas
+    ///    term, when it is on);
+    /// 2. boundary density and pressure from the wall model;
+    /// 3. the pair loop over the packed neighbour data.
     fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
         let eos = self.params.eos;
         let p = &mut self.particles;
-        let fourtakas = matches!(
-            self.params.density_diffusion,
-            DensityDiffusion::Fourtakas { .. }
-        );
-        let dynamic = self.params.wall_model == WallModel::Dynamic;
-        // Equation of state for the fluid (and dynamic boundary particles), hydrostatic
-        // reference density for the Fourtakas term.
-        let g = self.params.gravity;
-        let surface = self.params.still_water_level;
+        // 1. Equation of state.
         (&mut self.press[..], &p.rho[..], &p.kind[..])
             .into_par_iter()
             .with_min_len(1024)
             .for_each(|(pr, &rho, k)| {
-                if k.is_fluid() || dynamic {
+                if k.is_fluid() {
                     *pr = eos.pressure(rho);
                 }
             });
-        if fourtakas {
+        if !self.rho_h.is_empty() {
+            let (g, surface) = (self.params.gravity, self.params.still_water_level);
             (&mut self.rho_h[..], &p.pos[..])
                 .into_par_iter()
                 .with_min_len(1024)
@@ -338,35 +327,23 @@ impl<const D: usize> Simulation<D> {
                     *rh = density_diffusion::hydrostatic_density(&eos, &g, surface, x);
                 });
         }
-        // Wall model.
-        if !dynamic {
-            walls::extrapolate_wall_pressure(
-                kernel,
-                &self.cells,
-                &eos,
-                &g,
-                &self.body_acc,
-                &p.pos,
-                &p.rho,
-                &self.press,
-                &p.kind,
-                &mut self.wall_state,
-            );
-            (
-                &mut self.press[..],
-                &mut p.rho[..],
-                &p.kind[..],
-                &self.wall_state[..],
-            )
-                .into_par_iter()
-                .with_min_len(1024)
-                .for_each(|(pr, rho, k, &(rw, pw))| {
-                    if !k.is_fluid() {
-                        *rho = rw;
-                        *pr = pw;
-                    }
-                });
-        }
+        // 2. Wall model.
+        self.params.wall_model.boundary_state(
+            kernel,
+            &self.cells,
+            &WallInputs {
+                eos: &eos,
+                gravity: &self.params.gravity,
+                body_acc: &self.body_acc,
+            },
+            &mut p.rho,
+            &mut self.press,
+            &p.kind,
+            &p.pos,
+            &p.mass,
+            &mut self.wall_state,
+        );
+        // 3. Pair loop.
         self.pair_data.fill(
             &eos,
             &p.pos,
@@ -377,22 +354,7 @@ impl<const D: usize> Simulation<D> {
             &self.press,
             &self.rho_h,
         );
-        let terms = PairTerms {
-            h: self.params.h,
-            eta2: 0.01 * self.params.h * self.params.h,
-            alpha: self.params.viscosity_alpha,
-            boundary_viscosity: self.params.boundary_viscosity,
-            two_delta_h_c0: self
-                .params
-                .density_diffusion
-                .delta()
-                .map_or(0.0, |d| 2.0 * d * self.params.h * eos.c0),
-            fourtakas,
-            xsph: self.params.xsph_epsilon.is_some(),
-            energy: self.params.thermal_energy,
-            boundary_continuity: dynamic,
-            gravity: g,
-        };
+        let terms = PairTerms::new(&self.params);
         pairs::compute_rates(
             kernel,
             &self.cells,
@@ -421,7 +383,7 @@ impl<const D: usize> Simulation<D> {
             let kernel = KernelFn::<K>::new(self.params.h, D);
             for probe in &self.probes {
                 out.push(probes::interpolate_pressure(
-                    &kernel, &self.cells, &self.params.eos, &probe.position, &p.pos, &p.rho, &p.mass, &p.kind,
+                    &kernel, &self.cells, &self.params.eos, &probe.position, p.view(),
                 ));
             }
         });
@@ -531,15 +493,11 @@ impl<const D: usize> Simulation<D> {
         (0..p.len())
             .into_par_iter()
             .map(|i| {
-                let mut n = 0u64;
-                self.cells.for_each_range(self.cells.cell_of(i), |s, e| {
-                    for j in s..e {
-                        if j != i && (p.pos[i] - p.pos[j]).norm_squared() < support2 {
-                            n += 1;
-                        }
-                    }
-                });
-                n
+                self.cells
+                    .ranges(self.cells.cell_of(i))
+                    .candidates()
+                    .filter(|&j| j != i && (p.pos[i] - p.pos[j]).norm_squared() < support2)
+                    .count() as u64
             })
             .sum()
     }

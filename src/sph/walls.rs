@@ -1,10 +1,13 @@
 //! Wall models: how boundary particles (tank walls and bodies) get their density and pressure.
+//! A new model is one variant of [`WallModel`] and its function here: the step asks the model
+//! for the boundary state ([`WallModel::boundary_state`]) and whether boundary particles evolve
+//! their density by continuity ([`WallModel::evolves_density`]).
 
 use crate::sph::eos::Tait;
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::math::{Real, Vect};
 use crate::sph::neighbours::CellList;
-use crate::sph::particles::Kind;
+use crate::sph::particles::{Kind, View};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -22,57 +25,122 @@ pub enum WallModel {
     Extrapolated,
 }
 
+/// What the wall models read besides the particles.
+pub struct WallInputs<'a, const D: usize> {
+    pub eos: &'a Tait,
+    /// Gravity (m/s²).
+    pub gravity: &'a Vect<D>,
+    /// Acceleration of each body over the last step (m/s²); tank walls are at rest.
+    pub body_acc: &'a [Vect<D>],
+}
+
+impl WallModel {
+    /// Whether boundary particles evolve ρ by continuity with the fluid (and the integrator
+    /// advances their density).
+    #[inline]
+    pub fn evolves_density(self) -> bool {
+        match self {
+            WallModel::Dynamic => true,
+            WallModel::Extrapolated => false,
+        }
+    }
+
+    /// Sets the density and pressure of every boundary particle for this evaluation; the fluid's
+    /// pressures in `press` are already set from the EOS. `scratch` holds one (ρ, P) per
+    /// particle.
+    pub fn boundary_state<const D: usize, K: KernelShape>(
+        self,
+        kernel: &KernelFn<K>,
+        cells: &CellList<D>,
+        inputs: &WallInputs<'_, D>,
+        rho: &mut [Real],
+        press: &mut [Real],
+        kind: &[Kind],
+        pos: &[Vect<D>],
+        mass: &[Real],
+        scratch: &mut [(Real, Real)],
+    ) {
+        match self {
+            WallModel::Dynamic => dynamic_pressure(inputs.eos, rho, press, kind),
+            WallModel::Extrapolated => {
+                let view = View {
+                    pos,
+                    rho,
+                    mass,
+                    kind,
+                };
+                extrapolate_wall_pressure(kernel, cells, inputs, view, press, scratch);
+                (&mut press[..], &mut rho[..], kind, &scratch[..])
+                    .into_par_iter()
+                    .with_min_len(1024)
+                    .for_each(|(pr, rho, k, &(rw, pw))| {
+                        if !k.is_fluid() {
+                            *rho = rw;
+                            *pr = pw;
+                        }
+                    });
+            }
+        }
+    }
+}
+
+/// Dynamic boundary particles take their pressure from the EOS of their own density, like the
+/// fluid: P_b = B((ρ_b/ρ₀)^γ − 1) [Crespo et al. 2007].
+fn dynamic_pressure(eos: &Tait, rho: &[Real], press: &mut [Real], kind: &[Kind]) {
+    (press, rho, kind)
+        .into_par_iter()
+        .with_min_len(1024)
+        .for_each(|(pr, &rho, k)| {
+            if !k.is_fluid() {
+                *pr = eos.pressure(rho);
+            }
+        });
+}
+
 /// Adami, Hu & Adams (2012), eq. 27:
 /// P_w = [Σ_f P_f W_wf + (g − a_w) · Σ_f ρ_f r_wf W_wf] / Σ_f W_wf, r_wf = r_w − r_f,
 /// ρ_w from the inverse Tait EOS. A wall particle with no fluid neighbour gets (ρ₀, 0), and the
 /// extrapolated pressure is floored at 0 so that walls never pull on the fluid (no adhesion).
 ///
-/// Reads fluid `pos`, `rho`, `press`; writes (ρ_w, P_w) of every boundary particle into `out`
-/// (entries of fluid particles are left untouched). `wall_acc[k]` is the acceleration of body k;
-/// tank walls are at rest.
-#[allow(clippy::too_many_arguments)]
+/// Reads fluid positions, densities and `press`; writes (ρ_w, P_w) of every boundary particle
+/// into `out` (entries of fluid particles are left untouched).
 pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
-    eos: &Tait,
-    gravity: &Vect<D>,
-    wall_acc: &[Vect<D>],
-    pos: &[Vect<D>],
-    rho: &[Real],
+    inputs: &WallInputs<'_, D>,
+    p: View<'_, D>,
     press: &[Real],
-    kind: &[Kind],
     out: &mut [(Real, Real)],
 ) {
+    let eos = inputs.eos;
     out.par_iter_mut()
         .with_min_len(128)
         .enumerate()
         .for_each(|(w, o)| {
-            let a_w = match kind[w] {
+            let a_w = match p.kind[w] {
                 Kind::Fluid => return,
                 Kind::Wall => Vect::<D>::zeros(),
-                Kind::Body(k) => wall_acc[k as usize],
+                Kind::Body(k) => inputs.body_acc[k as usize],
             };
-            let pw = pos[w];
+            let pw = p.pos[w];
             let (mut sw, mut spw) = (0.0, 0.0);
             let mut srw = Vect::<D>::zeros();
-            cells.for_each_fluid_range(cells.cell_of(w), |s, e| {
-                for f in s..e {
-                    if !kind[f].is_fluid() {
-                        continue;
-                    }
-                    let rwf = pw - pos[f];
-                    let r2 = rwf.norm_squared();
-                    if r2 < kernel.support2 {
-                        let wgt = kernel.w(r2.sqrt());
-                        sw += wgt;
-                        spw += press[f] * wgt;
-                        srw += rwf * (rho[f] * wgt);
-                    }
+            for f in cells.fluid_ranges(cells.cell_of(w)).candidates() {
+                if !p.kind[f].is_fluid() {
+                    continue;
                 }
-            });
+                let rwf = pw - p.pos[f];
+                let r2 = rwf.norm_squared();
+                if r2 < kernel.support2 {
+                    let wgt = kernel.w(r2.sqrt());
+                    sw += wgt;
+                    spw += press[f] * wgt;
+                    srw += rwf * (p.rho[f] * wgt);
+                }
+            }
             *o = if sw > 0.0 {
-                let p = ((spw + (gravity - a_w).dot(&srw)) / sw).max(0.0);
-                (eos.density(p), p)
+                let pr = ((spw + (inputs.gravity - a_w).dot(&srw)) / sw).max(0.0);
+                (eos.density(pr), pr)
             } else {
                 (eos.rho0, 0.0)
             };

@@ -1,9 +1,9 @@
 //! Shepard density filter (seed eqs. 6-16, 6-17).
 
 use crate::sph::kernel::{KernelFn, KernelShape};
-use crate::sph::math::{Real, Vect};
+use crate::sph::math::Real;
 use crate::sph::neighbours::CellList;
-use crate::sph::particles::Kind;
+use crate::sph::particles::View;
 use rayon::prelude::*;
 
 /// Shepard filter: ρ_i ← Σ_j m_j W̃_ij, W̃_ij = W_ij / Σ_j (m_j/ρ_j) W_ij, sums over all
@@ -13,30 +13,25 @@ use rayon::prelude::*;
 pub fn shepard_filter<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
-    pos: &[Vect<D>],
-    rho: &[Real],
-    mass: &[Real],
-    kind: &[Kind],
+    p: View<'_, D>,
     out: &mut [Real],
 ) {
     out.par_iter_mut().enumerate().for_each(|(i, out_i)| {
-        if !kind[i].is_fluid() {
-            *out_i = rho[i];
+        if !p.kind[i].is_fluid() {
+            *out_i = p.rho[i];
             return;
         }
-        let pi = pos[i];
+        let pi = p.pos[i];
         let mut num = 0.0;
         let mut den = 0.0;
-        cells.for_each_range(cells.cell_of(i), |s, e| {
-            for j in s..e {
-                let r2 = (pi - pos[j]).norm_squared();
-                if r2 < kernel.support2 {
-                    let w = kernel.w(r2.sqrt());
-                    num += mass[j] * w;
-                    den += mass[j] / rho[j] * w;
-                }
+        for j in cells.ranges(cells.cell_of(i)).candidates() {
+            let r2 = (pi - p.pos[j]).norm_squared();
+            if r2 < kernel.support2 {
+                let w = kernel.w(r2.sqrt());
+                num += p.mass[j] * w;
+                den += p.mass[j] / p.rho[j] * w;
             }
-        });
-        *out_i = if den > 0.0 { num / den } else { rho[i] };
+        }
+        *out_i = if den > 0.0 { num / den } else { p.rho[i] };
     });
 }

@@ -21,7 +21,7 @@ fn still_water(edit: impl FnOnce(&mut Case), label: &str) {
     let mut p = Vec::new();
     while sim.time < 0.3 {
         sim.step().unwrap();
-        if sim.time >= 0.15 && sim.step_count % 10 == 0 {
+        if sim.time >= 0.15 && sim.step_count.is_multiple_of(10) {
             sim.probe_pressures(&mut p);
             for (s, p) in sum.iter_mut().zip(&p) {
                 *s += p.expect("wet probe");

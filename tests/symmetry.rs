@@ -57,7 +57,7 @@ fn half_wedge_with_a_symmetry_plane_matches_the_whole() {
 
 #[test]
 fn a_half_scene_must_be_symmetric() {
-    let good = serde_json::to_value(&case(true)).unwrap();
+    let good = serde_json::to_value(case(true)).unwrap();
     let err = |edit: &dyn Fn(&mut serde_json::Value)| {
         let mut v = good.clone();
         edit(&mut v);

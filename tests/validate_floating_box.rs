@@ -93,7 +93,7 @@ fn settle(heel_deg: f64) -> Settled {
         if sim.time > case.end_time - 1.0 {
             late_max_roll = late_max_roll.max(roll.abs());
         }
-        if sim.time > case.end_time - 1.0 && sim.step_count % 20 == 0 {
+        if sim.time > case.end_time - 1.0 && sim.step_count.is_multiple_of(20) {
             let p = &sim.particles;
             // Free-surface level near the side walls: the highest fluid particle in each column
             // of width dp, averaged over the columns, plus dp/2.

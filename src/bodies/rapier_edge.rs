@@ -223,10 +223,12 @@ fn load_mesh(path: &Path, scale: Real) -> Result<SharedShape, String> {
     let mut triangles: Vec<[usize; 3]> = Vec::new();
     match mesh_format(&path.to_string_lossy()) {
         Some(MeshFormat::Obj) => {
-            let mut options = tobj::LoadOptions::default();
-            options.triangulate = true;
-            options.ignore_points = true;
-            options.ignore_lines = true;
+            let options = tobj::LoadOptions {
+                triangulate: true,
+                ignore_points: true,
+                ignore_lines: true,
+                ..Default::default()
+            };
             // Materials play no part; a `mtllib` line is not followed.
             let (models, _) = tobj::load_obj_buf(&mut &bytes[..], &options, |_| {
                 Ok((Vec::new(), Default::default()))

@@ -174,7 +174,7 @@ impl SceneRecorder {
         let press = sim.pressure();
         self.data.clear();
         for i in 0..p.len() {
-            if !keep(p.kind[i]) || p.id[i] % self.decimation != 0 {
+            if !keep(p.kind[i]) || !p.id[i].is_multiple_of(self.decimation) {
                 continue;
             }
             let r = to3(&p.pos[i]);

@@ -122,8 +122,15 @@ pub enum CompareError {
     UnknownReference { name: String },
     #[error("{0}")]
     Run(String),
+    /// Boxed: the library error is large, and it is the rare case here.
     #[error(transparent)]
-    Read(#[from] crate::error::Error),
+    Read(Box<crate::error::Error>),
+}
+
+impl From<crate::error::Error> for CompareError {
+    fn from(e: crate::error::Error) -> Self {
+        CompareError::Read(Box::new(e))
+    }
 }
 
 /// Compares the recording with the named reference, on body `body` (default the first).

@@ -91,6 +91,8 @@ mod imp {
     pub struct M4(pub(super) __m256d);
 
     // SAFETY (every `unsafe` below): this module is compiled only when the target has AVX2.
+    // Named like the operator traits on purpose: the traits below delegate to these.
+    #[allow(clippy::should_implement_trait)]
     impl F4 {
         #[inline(always)]
         pub fn new(a: [f64; 4]) -> F4 {
@@ -205,6 +207,8 @@ mod imp {
         }};
     }
 
+    // Named like the operator traits on purpose: the traits below delegate to these.
+    #[allow(clippy::should_implement_trait)]
     impl F4 {
         #[inline(always)]
         pub fn new(a: [f64; 4]) -> F4 {
@@ -288,6 +292,8 @@ mod imp {
 
 pub use imp::{F4, M4};
 
+// Named like the operator traits on purpose: the traits delegate to these.
+#[allow(clippy::should_implement_trait)]
 impl F4 {
     /// Lanes j, j+1, j+2, j+3 as numbers (exact below 2^53).
     #[inline(always)]

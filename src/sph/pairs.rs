@@ -10,6 +10,9 @@
 //! masked, so the loop has no data-dependent branch. The per-lane sums are added in a fixed
 //! order at the end, so the result does not depend on threads.
 
+// Per-axis loops index the lane arrays of r_ij, v_ij and the sums together.
+#![allow(clippy::needless_range_loop)]
+
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::lanes::{F4, M4};
 use crate::sph::math::{Real, Vect};

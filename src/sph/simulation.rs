@@ -265,7 +265,7 @@ impl<const D: usize> Simulation<D> {
         self.step_count += 1;
         // 4. Shepard filter.
         if let Some(n) = self.params.shepard_every {
-            if self.step_count % n as u64 == 0 {
+            if self.step_count.is_multiple_of(n as u64) {
                 let p = &self.particles;
                 shepard::shepard_filter(&kernel, &self.cells, p.view(), &mut self.filtered);
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
@@ -443,7 +443,10 @@ impl<const D: usize> Simulation<D> {
         } else {
             Real::INFINITY
         };
-        if !(moved + lookahead <= allowed) {
+        // Written so that a NaN distance also rebuilds the list.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let stale = !(moved + lookahead <= allowed);
+        if stale {
             self.sort_by_cell(keep_rates);
         }
     }

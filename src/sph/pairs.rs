@@ -223,6 +223,16 @@ impl<const D: usize> PairData<D> {
         }
     }
 
+    /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
+    #[inline(always)]
+    fn own_lanes(&self, i: usize) -> (F4, F4, F4) {
+        (
+            F4::splat(self.rho[i]),
+            F4::splat(self.p_over_rho2[i]),
+            F4::splat(self.cs[i]),
+        )
+    }
+
     /// Largest sound speed present (m/s).
     pub fn max_sound_speed(&self) -> Real {
         let n = self.rho.len().saturating_sub(PAD);
@@ -377,11 +387,7 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Rates<D> {
-    let own = (
-        F4::splat(pd.rho[i]),
-        F4::splat(pd.p_over_rho2[i]),
-        F4::splat(pd.cs[i]),
-    );
+    let own = pd.own_lanes(i);
     let rhoi = own.0;
     let rhohi = F4::splat(pd.rho_h[i]);
     let (h, alpha) = (F4::splat(t.h), F4::splat(t.alpha));
@@ -448,11 +454,7 @@ fn boundary_rates<const D: usize, K: KernelShape>(
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Rates<D> {
-    let own = (
-        F4::splat(pd.rho[i]),
-        F4::splat(pd.p_over_rho2[i]),
-        F4::splat(pd.cs[i]),
-    );
+    let own = pd.own_lanes(i);
     let alpha_b = F4::splat(t.alpha * t.boundary_viscosity);
     let zero = F4::splat(0.0);
     let mut acc = [zero; D];

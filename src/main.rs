@@ -2,11 +2,12 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use splashdown::config::{self, Case};
+use splashdown::config::{self, size, Case};
 use splashdown::io::record::McapRecorder;
 use splashdown::io::replay::Recording;
 use splashdown::post::compare::{self, Comparison};
 use splashdown::run::{self, Progress, RunOptions};
+use splashdown::setup::SetupOptions;
 use splashdown::Simulation;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -39,12 +40,20 @@ enum Command {
         /// Stop at this simulated time (s) instead of the case's end_time.
         #[arg(long)]
         end_time: Option<f64>,
+        /// Refuse a case whose initial state needs more memory than this (bytes, or with a
+        /// suffix: 512M, 8G); default the machine's available memory.
+        #[arg(long, value_parser = size::parse_bytes)]
+        max_memory: Option<u64>,
     },
     /// Validate a case and print what a run of it will cost.
     Check {
         case: PathBuf,
         #[arg(long)]
         threads: Option<usize>,
+        /// Refuse a case whose initial state needs more memory than this (bytes, or with a
+        /// suffix: 512M, 8G); default the machine's available memory.
+        #[arg(long, value_parser = size::parse_bytes)]
+        max_memory: Option<u64>,
     },
     /// Print the JSON Schema of the case format.
     Schema,
@@ -101,6 +110,7 @@ fn real_main() -> Result<()> {
             threads,
             max_steps,
             end_time,
+            max_memory,
         } => {
             // Ctrl-C (or SIGTERM) asks the run to stop after the current step; it then writes
             // the summary and closes the recording. A second Ctrl-C exits at once.
@@ -121,6 +131,7 @@ fn real_main() -> Result<()> {
                     end_time,
                     stop: Some(stop),
                     threads,
+                    setup: SetupOptions { max_memory },
                 },
             )
         }
@@ -141,9 +152,13 @@ fn real_main() -> Result<()> {
             eprintln!("figure written to {}", out.display());
             Ok(())
         }
-        Command::Check { case, threads } => {
+        Command::Check {
+            case,
+            threads,
+            max_memory,
+        } => {
             set_threads(threads)?;
-            check(&case)
+            check(&case, &SetupOptions { max_memory })
         }
         Command::Schema => {
             println!("{}", serde_json::to_string_pretty(&config::schema())?);
@@ -278,16 +293,27 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
     Ok(())
 }
 
-fn check(path: &Path) -> Result<()> {
+fn check(path: &Path, setup: &SetupOptions) -> Result<()> {
     let (case, _) = load(path)?;
+    // Sized from the geometry before anything is built: a case too large for the machine is
+    // refused here, naming the field that makes it large.
+    let limit = setup.memory_limit();
+    let estimate = case
+        .check_size(limit)
+        .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     match case.dim() {
-        2 => check_dim::<2>(&case),
-        _ => check_dim::<3>(&case),
+        2 => check_dim::<2>(&case, setup, &estimate, limit),
+        _ => check_dim::<3>(&case, setup, &estimate, limit),
     }
 }
 
-fn check_dim<const D: usize>(case: &Case) -> Result<()> {
-    let mut sim = Simulation::<D>::from_case(case)?;
+fn check_dim<const D: usize>(
+    case: &Case,
+    setup: &SetupOptions,
+    estimate: &size::SizeEstimate,
+    limit: u64,
+) -> Result<()> {
+    let mut sim = Simulation::<D>::from_case_with(case, setup)?;
     let params = sim.params.clone();
     let p = &params;
     let fluid = sim.particles.fluid_count();
@@ -322,7 +348,12 @@ fn check_dim<const D: usize>(case: &Case) -> Result<()> {
         p.cfl, case.end_time
     );
     let mem = total * Simulation::<D>::bytes_per_particle();
-    println!("memory          ~{:.1} MiB", mem as f64 / (1 << 20) as f64);
+    println!(
+        "memory          ~{:.1} MiB (estimated from the geometry {}, limit {})",
+        mem as f64 / (1 << 20) as f64,
+        size::human_bytes(estimate.bytes),
+        size::human_bytes(limit as f64)
+    );
     // Wall time from a short timed run of this very case.
     let n = 10u64;
     let t0 = Instant::now();

@@ -24,6 +24,8 @@ pub struct RunOptions {
     pub stop: Option<Arc<AtomicBool>>,
     /// Worker threads (default: one per core).
     pub threads: Option<usize>,
+    /// How the simulation is built (the memory limit).
+    pub setup: crate::setup::SetupOptions,
 }
 
 /// What the progress callback sees.
@@ -130,7 +132,7 @@ fn run_dim<const D: usize>(
     opts: &RunOptions,
     progress: &mut (dyn FnMut(&Progress) + Send),
 ) -> Result<RunSummary, Error> {
-    let mut sim = Simulation::<D>::from_case(case)?;
+    let mut sim = Simulation::<D>::from_case_with(case, &opts.setup)?;
     run_simulation(
         &mut sim,
         case,

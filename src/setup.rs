@@ -3,8 +3,9 @@
 //! the probes and the parameters derived from the case.
 
 use crate::bodies::coupling;
+use crate::config::size::available_memory;
 use crate::config::Case;
-use crate::error::Error;
+use crate::error::{CaseError, Error};
 use crate::sph::eos::Tait;
 use crate::sph::guards::GuardLimits;
 use crate::sph::math::{Real, Vect, UP};
@@ -13,10 +14,33 @@ use crate::sph::probes::Probe;
 use crate::sph::rigid::BodyDynamics;
 use crate::sph::simulation::{Params, Simulation, CELL_SKIN};
 
+/// How [`Simulation::from_case_with`] builds a case.
+#[derive(Debug, Clone, Default)]
+pub struct SetupOptions {
+    /// Memory the initial state may need (bytes); default the machine's available memory
+    /// ([`available_memory`]). A case estimated beyond it is refused before anything is built.
+    pub max_memory: Option<u64>,
+}
+
+impl SetupOptions {
+    /// The limit in force: `max_memory`, or the machine's available memory.
+    pub fn memory_limit(&self) -> u64 {
+        self.max_memory.unwrap_or_else(available_memory)
+    }
+}
+
 impl<const D: usize> Simulation<D> {
     /// Builds the initial state of a validated case: fluid blocks at rest with hydrostatic
-    /// density, tank walls of `layers` particle layers, probes.
+    /// density, tank walls of `layers` particle layers, probes. A case larger than the
+    /// machine's available memory is refused (see [`Simulation::from_case_with`]).
     pub fn from_case(case: &Case) -> Result<Self, Error> {
+        Self::from_case_with(case, &SetupOptions::default())
+    }
+
+    /// [`Simulation::from_case`] with options: the case is sized from its geometry first
+    /// ([`Case::check_size`]) and refused, naming the field that makes it large, when its
+    /// estimate exceeds the memory limit.
+    pub fn from_case_with(case: &Case, opts: &SetupOptions) -> Result<Self, Error> {
         assert_eq!(
             case.dim(),
             D,
@@ -24,6 +48,8 @@ impl<const D: usize> Simulation<D> {
             case.dim()
         );
         case.validate()?;
+        let limit = opts.memory_limit();
+        case.check_size(limit)?;
         let dp = case.particle_spacing;
         let h = case.smoothing_length();
         let sound_speed = case.sound_speed();
@@ -34,10 +60,11 @@ impl<const D: usize> Simulation<D> {
         let mass = rho0 * dp.powi(D as i32);
 
         let mut particles = Particles::<D>::default();
-        for blk in &case.fluid.blocks {
+        for (b, blk) in case.fluid.blocks.iter().enumerate() {
             let lo = Vect::<D>::from_fn(|k, _| blk.min[k]);
-            let counts: [usize; D] =
-                std::array::from_fn(|k| ((blk.max[k] - blk.min[k]) / dp + 1e-6).floor() as usize);
+            let counts = lattice_counts::<D>(&format!("fluid.blocks[{b}]"), |k| {
+                ((blk.max[k] - blk.min[k]) / dp + 1e-6).floor()
+            })?;
             let top = blk.max[UP];
             for_each_lattice_point(counts, |idx| {
                 let p = Vect::<D>::from_fn(|k, _| lo[k] + (idx[k] as Real + 0.5) * dp);
@@ -49,16 +76,18 @@ impl<const D: usize> Simulation<D> {
         // inner box (above it only when the top is closed).
         let layers = case.tank.layers as i64;
         let tmin = Vect::<D>::from_fn(|k, _| case.tank.min[k]);
-        let n_in: [i64; D] =
-            std::array::from_fn(|k| ((case.tank.max[k] - case.tank.min[k]) / dp).round() as i64);
-        let counts: [usize; D] = std::array::from_fn(|k| {
+        let n_in = lattice_counts::<D>("tank.max", |k| {
+            ((case.tank.max[k] - case.tank.min[k]) / dp).round()
+        })?
+        .map(|n| n as i64);
+        let counts = lattice_counts::<D>("tank.layers", |k| {
             let top_layers = if k == UP && case.tank.open_top {
                 0
             } else {
                 layers
             };
-            (n_in[k] + layers + top_layers) as usize
-        });
+            (n_in[k] + layers + top_layers) as Real
+        })?;
         for_each_lattice_point(counts, |idx| {
             let ijk: [i64; D] = std::array::from_fn(|k| idx[k] as i64 - layers);
             let inside = (0..D).all(|k| ijk[k] >= 0 && ijk[k] < n_in[k]);
@@ -81,7 +110,7 @@ impl<const D: usize> Simulation<D> {
                 .max(rho0);
             particles.push(Kind::Wall, p, rho, mass);
         });
-        let (dynamics, bodies) = coupling::add_bodies::<D>(case, &eos, &mut particles)?;
+        let (dynamics, bodies) = coupling::add_bodies::<D>(case, &eos, &mut particles, limit)?;
         if case.sph.thermal_energy {
             particles.energy = vec![0.0; particles.len()];
         }
@@ -158,6 +187,29 @@ impl<const D: usize> Simulation<D> {
             dt0,
         ))
     }
+}
+
+/// Lattice counts per axis from `n(k)`, refused (naming `path`) unless each is a finite count
+/// whose product fits in memory indices: [`Case::check_size`] has sized the case already, so
+/// this only keeps an absurd count from wrapping around in the casts below.
+fn lattice_counts<const D: usize>(
+    path: &str,
+    n: impl Fn(usize) -> Real,
+) -> Result<[usize; D], CaseError> {
+    let mut out = [0usize; D];
+    let mut total: Real = 1.0;
+    for (k, c) in out.iter_mut().enumerate() {
+        let x = n(k);
+        total *= x;
+        if !(x >= 0.0 && total < (1u64 << 40) as Real) {
+            return Err(CaseError::new(
+                path,
+                format!("a lattice of {total:.3e} points is beyond any memory"),
+            ));
+        }
+        *c = x as usize;
+    }
+    Ok(out)
 }
 
 /// Calls `f` for every multi-index in `[0, counts)`, x varying fastest.

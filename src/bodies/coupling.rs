@@ -13,6 +13,7 @@
 use super::rapier_edge::{BodyShape, World};
 use super::seeding;
 use crate::config::body::{BodySpec, MotionSpec};
+use crate::config::size;
 use crate::config::Case;
 use crate::error::Error;
 use crate::sph::eos::Tait;
@@ -40,11 +41,13 @@ fn cut<const D: usize>(v: &Vector3<Real>) -> Vect<D> {
 }
 
 /// Seeds the case's bodies into `particles` (removing fluid particles closer than dp/2 to a
-/// body), and builds their rapier world.
+/// body), and builds their rapier world. Each body is sized from its loaded shape before it is
+/// seeded and refused beyond `max_memory` bytes (a mesh's size is only known here).
 pub fn add_bodies<const D: usize>(
     case: &Case,
     eos: &Tait,
     particles: &mut Particles<D>,
+    max_memory: u64,
 ) -> Result<(Option<RapierBodies>, Vec<BodyState>), Error> {
     if case.bodies.is_empty() {
         return Ok((None, Vec::new()));
@@ -57,6 +60,16 @@ pub fn add_bodies<const D: usize>(
     for (k, spec) in case.bodies.iter().enumerate() {
         let shape = BodyShape::new(&spec.shape, D, &case.base_dir)
             .map_err(|e| Error::CaseValue(e.at(&format!("bodies[{k}].shape"))))?;
+        let (lo, hi) = shape.bounds();
+        let extent: Vec<Real> = (0..D).map(|i| hi[i] - lo[i]).collect();
+        size::check_body(
+            &format!("bodies[{k}].shape"),
+            &extent,
+            D,
+            dp,
+            spec.layers,
+            max_memory,
+        )?;
         let origin = Vector3::from_fn(|i, _| if i < D { spec.position[i] } else { 0.0 });
         let rotvec = rotation_vector(spec, D);
         let idx = world.add(spec, D, &shape, origin, rotvec);

@@ -234,10 +234,14 @@ impl BodySpec {
             }
             len("center_of_mass", com, dim)?;
         }
-        if self.layers < 3 {
+        let max_layers = crate::config::validate::MAX_LAYERS;
+        if !(3..=max_layers).contains(&self.layers) {
             return Err(CaseError::new(
                 format!("{path}.layers"),
-                format!("at least 3 layers are needed, got {}", self.layers),
+                format!(
+                    "at least 3 layers are needed and at most {max_layers} are useful, got {}",
+                    self.layers
+                ),
             ));
         }
         match &self.shape {

@@ -6,6 +6,7 @@
 
 pub mod body;
 mod derive;
+pub mod size;
 mod validate;
 
 pub(crate) use validate::check_topic_name;

@@ -89,6 +89,12 @@ impl Case {
         let dp = self.particle_spacing;
         for k in 0..d {
             let ext = self.tank.max[k] - self.tank.min[k];
+            if !ext.is_finite() {
+                return Err(CaseError::new(
+                    "tank.max",
+                    format!("the tank's extent along {} is not finite", axis(k)),
+                ));
+            }
             if ext <= 0.0 {
                 return Err(CaseError::new(
                     "tank.max",
@@ -111,10 +117,10 @@ impl Case {
                 ));
             }
         }
-        if self.tank.layers < 3 {
+        if !(3..=MAX_LAYERS).contains(&self.tank.layers) {
             return Err(CaseError::new(
                 "tank.layers",
-                format!("at least 3 layers of boundary particles are needed to fill the kernel support, got {}", self.tank.layers),
+                format!("at least 3 layers of boundary particles are needed to fill the kernel support, and more than {MAX_LAYERS} fill none (the support is at most 9 dp), got {}", self.tank.layers),
             ));
         }
         if self.fluid.blocks.is_empty() {
@@ -279,9 +285,6 @@ impl Case {
             positive("output.body_interval", dt)?;
         }
         let mut body_names = std::collections::HashSet::new();
-        if let Some(sym) = &self.symmetry {
-            self.validate_symmetry(sym, d)?;
-        }
         for (i, b) in self.bodies.iter().enumerate() {
             let p = format!("bodies[{i}]");
             // The shape itself (a degenerate hull, a mesh file that cannot be read) is checked
@@ -309,6 +312,10 @@ impl Case {
                 }
             }
         }
+        // After the bodies: it reads their positions, which must have been checked first.
+        if let Some(sym) = &self.symmetry {
+            self.validate_symmetry(sym, d)?;
+        }
         let [lo, hi] = self.guards.density_band;
         if !(lo > 0.0 && lo < 1.0 && hi > 1.0) {
             return Err(CaseError::new(
@@ -327,6 +334,10 @@ impl Case {
         Ok(())
     }
 }
+
+/// Most boundary-particle layers a tank or body may have: the kernel support is at most
+/// κ·(h/dp) = 3 × 3 = 9 spacings, so more layers only cost memory (and seeding time).
+pub(crate) const MAX_LAYERS: usize = 32;
 
 fn axis(k: usize) -> &'static str {
     ["x", "y", "z"][k]

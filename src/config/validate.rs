@@ -236,6 +236,13 @@ impl Case {
         }
         if let Some(dt) = ts.fixed {
             positive("time_step.fixed", dt)?;
+            let steps = self.end_time / dt;
+            if !(steps <= MAX_STEPS) {
+                return Err(CaseError::new(
+                    "time_step.fixed",
+                    format!("end_time / fixed = {steps:.3e} steps, more than {MAX_STEPS:.0e}: the run would never finish"),
+                ));
+            }
         }
         if let Some(dt) = ts.min {
             positive("time_step.min", dt)?;
@@ -338,6 +345,9 @@ impl Case {
 /// Most boundary-particle layers a tank or body may have: the kernel support is at most
 /// κ·(h/dp) = 3 × 3 = 9 spacings, so more layers only cost memory (and seeding time).
 pub(crate) const MAX_LAYERS: usize = 32;
+
+/// Most steps a fixed time step may take to `end_time` (at a microsecond a step, 11 days).
+const MAX_STEPS: Real = 1e12;
 
 fn axis(k: usize) -> &'static str {
     ["x", "y", "z"][k]

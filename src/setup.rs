@@ -214,7 +214,7 @@ fn lattice_counts<const D: usize>(
 
 /// Calls `f` for every multi-index in `[0, counts)`, x varying fastest.
 fn for_each_lattice_point<const D: usize>(counts: [usize; D], mut f: impl FnMut([usize; D])) {
-    if counts.iter().any(|&c| c == 0) {
+    if counts.contains(&0) {
         return;
     }
     let mut idx = [0usize; D];

@@ -265,25 +265,18 @@ impl Case {
         };
         // The tank's field: the side (min or max) farther from the fluid along its longest axis
         // (relative to the fluid's extent there).
-        let fluid_lo = |k: usize| {
-            self.fluid
-                .blocks
-                .iter()
-                .map(|b| b.min[k])
-                .fold(Real::MAX, Real::min)
-        };
-        let fluid_hi = |k: usize| {
-            self.fluid
-                .blocks
-                .iter()
-                .map(|b| b.max[k])
-                .fold(Real::MIN, Real::max)
-        };
         let tank_field = {
             let excess = |k: usize| {
-                let below = count(fluid_lo(k) - self.tank.min[k]);
-                let above = count(self.tank.max[k] - fluid_hi(k));
-                let width = (fluid_hi(k) - fluid_lo(k)).max(dp);
+                let (lo, hi) = self
+                    .fluid
+                    .blocks
+                    .iter()
+                    .fold((Real::MAX, Real::MIN), |a, b| {
+                        (a.0.min(b.min[k]), a.1.max(b.max[k]))
+                    });
+                let width = (hi - lo).max(dp);
+                let below = count(lo - self.tank.min[k]);
+                let above = count(self.tank.max[k] - hi);
                 (below / width, above / width)
             };
             let (mut best, mut field) = (-1.0, "tank.max");
@@ -354,7 +347,7 @@ impl Case {
         let largest = parts
             .into_iter()
             .fold(None::<Part>, |best, p| match best {
-                Some(b) if !(p.bytes > b.bytes) => Some(b),
+                Some(b) if p.bytes <= b.bytes => Some(b),
                 _ => Some(p),
             })
             .map(|p| (p.field, p.what))
@@ -376,7 +369,8 @@ impl Case {
     pub fn check_size(&self, limit_bytes: u64) -> Result<SizeEstimate, CaseError> {
         let est = self.estimate();
         let limit = limit_bytes as Real;
-        if !(est.bytes <= limit) {
+        // Never NaN: `count` and `product` turn NaN into infinity.
+        if est.bytes > limit {
             let (field, what) = &est.largest;
             return Err(CaseError::new(
                 field.clone(),
@@ -423,7 +417,7 @@ pub fn check_body(
         Simulation::<3>::bytes_per_particle()
     } as Real;
     let bytes = particles * bpp;
-    if !(bytes <= limit_bytes as Real) {
+    if bytes > limit_bytes as Real {
         return Err(CaseError::new(
             path,
             format!(
@@ -435,7 +429,7 @@ pub fn check_body(
             ),
         ));
     }
-    if !(points <= MAX_SEEDING_POINTS) {
+    if points > MAX_SEEDING_POINTS {
         return Err(CaseError::new(
             path,
             format!(

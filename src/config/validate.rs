@@ -237,7 +237,7 @@ impl Case {
         if let Some(dt) = ts.fixed {
             positive("time_step.fixed", dt)?;
             let steps = self.end_time / dt;
-            if !(steps <= MAX_STEPS) {
+            if steps > MAX_STEPS {
                 return Err(CaseError::new(
                     "time_step.fixed",
                     format!("end_time / fixed = {steps:.3e} steps, more than {MAX_STEPS:.0e}: the run would never finish"),

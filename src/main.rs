@@ -224,6 +224,9 @@ fn load(path: &Path) -> Result<(Case, String)> {
 
 fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
     let (case, text) = load(path)?;
+    // Refused before the recording is created, as `check` would.
+    case.check_size(opts.setup.memory_limit())
+        .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{}.mcap", case.name)));
     let mut recorder = McapRecorder::create(&out)?;
     let end = opts.end_time.unwrap_or(case.end_time);

@@ -55,6 +55,10 @@ pub struct RunSummary {
     pub wall_time_s: Real,
     /// `end_time`, `max_steps`, `interrupted`, or `error: ...`.
     pub exit_reason: String,
+    /// The fluid's total thermal energy Σ m u at the end (J; J/m in 2D), when the case
+    /// integrates it (`sph.thermal_energy`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thermal_energy_j: Option<Real>,
 }
 
 /// `splashdown.bodies`: body name → JSON `{"bounds_min": [x, y, z], "bounds_max": [...],
@@ -175,6 +179,7 @@ pub fn run_simulation<const D: usize>(
         simulated_time: 0.0,
         wall_time_s: 0.0,
         exit_reason: String::new(),
+        thermal_energy_j: None,
     };
     recorder.attach("case.json", "application/json", case_json.as_bytes())?;
     // Written at the start, so a killed run's file still says where its meshes are.
@@ -191,6 +196,7 @@ pub fn run_simulation<const D: usize>(
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
     summary.wall_time_s = start.elapsed().as_secs_f64();
+    summary.thermal_energy_j = sim.particles.thermal_energy();
     summary.exit_reason = match &result {
         Ok(reason) => reason.to_string(),
         Err(e) => format!("error: {e}"),

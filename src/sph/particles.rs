@@ -80,6 +80,17 @@ impl<const D: usize> Particles<D> {
         self.kind.iter().filter(|k| k.is_fluid()).count()
     }
 
+    /// Total thermal energy of the fluid, Σ m u (J; J/m in 2D), when the case integrates it
+    /// (seed eq. 6-25); None otherwise. Boundary particles carry no thermal energy.
+    pub fn thermal_energy(&self) -> Option<Real> {
+        (!self.energy.is_empty()).then(|| {
+            (0..self.len())
+                .filter(|&i| self.kind[i].is_fluid())
+                .map(|i| self.mass[i] * self.energy[i])
+                .sum()
+        })
+    }
+
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
     /// The scratch buffers are reused so that no allocation happens once warm.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {

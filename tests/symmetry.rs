@@ -26,32 +26,74 @@ fn case(half: bool) -> Case {
     .unwrap()
 }
 
-/// Mean vertical force over 2–10 ms after keel contact (contact at 2 ms), and particle count.
-fn mean_force(half: bool) -> (f64, f64, usize) {
+/// The body's force and torque after every step from 2 ms after keel contact (contact at
+/// 2 ms) to 10 ms after it: (t, F_x, F_y, τ_z); and the particle count.
+fn wrench_history(half: bool) -> (Vec<[f64; 4]>, usize) {
     let case = case(half);
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
-    let (mut sum, mut n, mut fx) = (0.0, 0, 0.0f64);
+    let mut history = Vec::new();
     while sim.time < 0.012 {
         sim.step().unwrap();
         if sim.time >= 0.004 {
-            sum += sim.bodies[0].force.y;
-            fx = fx.max(sim.bodies[0].force.x.abs());
-            n += 1;
+            let b = &sim.bodies[0];
+            history.push([sim.time, b.force.x, b.force.y, b.torque.z]);
         }
     }
-    (sum / n as f64, fx, sim.particles.len())
+    (history, sim.particles.len())
 }
 
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0), |(s, n), x| (s + x, n + 1));
+    s / n as f64
+}
+
+/// The half scene against the whole one, and the whole one against its own symmetry:
+/// - the half scene's mean F_y over 2–10 ms after contact within 5 % of the whole's (see the
+///   module doc);
+/// - the whole scene's net side force and torque (about the centre of mass) are those of a
+///   symmetric scene: the means of F_x and τ_z over the same window below 1 % of the mean F_y
+///   and of F_y × the half-breadth (0.25 m). Its particles and wedge start as mirror images,
+///   and the pair loop treats both sides alike, so only round-off can make them differ; the
+///   difference it seeds grows in the acoustic noise of this coarse scene (per step |F_x| is
+///   0.7 % of F_y) but does not pull to one side: measured mean F_x +0.20 % of F_y, mean τ_z
+///   +0.009 % of F_y × 0.25 m. (The half scene's F_x and τ_z are zero by construction in
+///   `sph::rigid::sum_wrenches`, so they are not checked.)
+///
+/// F_y as a history is not compared: at dp = 10 mm its 0.5 ms means swing by ±30 % with the
+/// scene's acoustic modes, differently in the two runs (relative L2 of 35 % between them while
+/// the means agree to 3 %).
+///
+/// Shown to fail on planted errors, planted together in `sph::rigid::sum_wrenches`: the half
+/// scene's mirrored F_y taken as 1.8 F_y instead of 2 (mean F_y −12.5 %: the first check
+/// failed) and the x force summed as |f_x| (the whole scene's mean F_x then +49 % of F_y and
+/// τ_z +27 %, far beyond their bounds; the test had stopped at the first check).
 #[test]
 fn half_wedge_with_a_symmetry_plane_matches_the_whole() {
-    let (whole, whole_fx, n_whole) = mean_force(false);
-    let (half, half_fx, n_half) = mean_force(true);
-    println!(
-        "mean F_y over 2–10 ms: whole {whole:.1} N/m ({n_whole} particles), half {half:.1} N/m ({n_half} particles), {:+.2} %; |F_x| ≤ {whole_fx:.2} / {half_fx:.2} N/m",
-        100.0 * (half / whole - 1.0)
+    let (whole, n_whole) = wrench_history(false);
+    let (half, n_half) = wrench_history(true);
+    let (fy_whole, fy_half) = (
+        mean(whole.iter().map(|s| s[2])),
+        mean(half.iter().map(|s| s[2])),
     );
-    assert!((half / whole - 1.0).abs() < 0.05);
-    assert_eq!(half_fx, 0.0, "the half scene's force has no x component");
+    let fx_whole = mean(whole.iter().map(|s| s[1]));
+    let tz_whole = mean(whole.iter().map(|s| s[3]));
+    println!(
+        "mean F_y over 2–10 ms: whole {fy_whole:.1} N/m ({n_whole} particles), half \
+         {fy_half:.1} N/m ({n_half} particles), {:+.2} %; whole scene: mean F_x {:+.3} % of \
+         F_y, mean τ_z {:+.3} % of F_y × 0.25 m",
+        100.0 * (fy_half / fy_whole - 1.0),
+        100.0 * fx_whole / fy_whole,
+        100.0 * tz_whole / (0.25 * fy_whole)
+    );
+    assert!((fy_half / fy_whole - 1.0).abs() < 0.05);
+    assert!(
+        fx_whole.abs() < 0.01 * fy_whole,
+        "whole scene mean F_x {fx_whole} N/m"
+    );
+    assert!(
+        tz_whole.abs() < 0.01 * 0.25 * fy_whole,
+        "whole scene mean τ_z {tz_whole} N"
+    );
     assert!((n_half as f64) < 0.6 * n_whole as f64);
 }
 

@@ -744,10 +744,41 @@ fn lattice_row_half_a_spacing_under_a_face_is_kept() {
         (f / exact - 1.0).abs() < 0.02,
         "force {f} N/m against ρgwd = {exact}"
     );
-    // The per-particle loads add up to the body's force (the same sum, in the same order).
-    let sum: f64 = (0..sim.particles.len())
-        .filter_map(|i| sim.body_particle_force(i))
-        .map(|f| f[1])
-        .sum();
-    assert_eq!(sum, f);
+    // The per-particle loads, summed independently of the body's force, carry the same
+    // hydrostatic load, and they carry it where it acts: spread evenly along the bottom face,
+    // each dp-wide column of body particles under the face's middle (more than one kernel
+    // support 2h = 0.028 m from the corners, 14 columns) bearing ρ g d dp, within 5 % (the
+    // 2 % above for the lattice's quadrature, plus as much again for the extrapolated wall
+    // pressure of a single column, which a face averages out; measured: see the printout).
+    // Shown to fail with `body_particle_force` reading the rates by creation id instead of by
+    // the sorted index: the loads summed to 0 N/m (the first check failed).
+    let p = &sim.particles;
+    let loads: Vec<(f64, f64)> = (0..p.len())
+        .filter_map(|i| sim.body_particle_force(i).map(|f| (p.pos[i][0], f[1])))
+        .collect();
+    let sum: f64 = loads.iter().map(|l| l.1).sum();
+    assert!(
+        (sum / exact - 1.0).abs() < 0.02,
+        "per-particle loads sum to {sum} N/m against ρgwd = {exact}"
+    );
+    let column = 1000.0 * 9.81 * 0.05 * dp;
+    let mut worst = 0.0f64;
+    for c in -7..7 {
+        let xc = (c as f64 + 0.5) * dp;
+        let load: f64 = loads
+            .iter()
+            .filter(|l| (l.0 - xc).abs() < 0.25 * dp)
+            .map(|l| l.1)
+            .sum();
+        worst = worst.max((load / column - 1.0).abs());
+        assert!(
+            (load / column - 1.0).abs() < 0.05,
+            "column x = {xc:.3} m bears {load} N/m against ρ g d dp = {column}"
+        );
+    }
+    println!(
+        "sum of per-particle loads {:+.2} % of ρgwd; worst column {:.2} % off ρ g d dp",
+        100.0 * (sum / exact - 1.0),
+        100.0 * worst
+    );
 }

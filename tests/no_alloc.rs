@@ -1,5 +1,15 @@
 //! No allocation inside `Simulation::step` once warm: a counting global allocator watches 50
-//! steps of the hydrostatic tank (each wall model and integrator, all optional terms on).
+//! steps of the hydrostatic tank (each wall model and integrator, all optional terms on), and
+//! 50 steps of a tank with three bodies: a free box, a wedge at a prescribed constant velocity
+//! and one following a prescribed velocity history. With bodies, rapier 0.36 allocates twice
+//! a step inside its own calls, which we cannot avoid from outside (traced with backtraces from
+//! this allocator): `RigidBodySet::index_mut`, which `set_wrench` and `set_velocity` go
+//! through, pushes the body onto the set's modified list (`data/modified_objects.rs:68`),
+//! which the pipeline takes away each step, so the first push of the next step allocates
+//! (32 bytes); and the island solver builds a `Vec<PaddedCursor>` each step
+//! (`dynamics/solver/staged_island_solver/sync.rs:62`, 64 bytes). So the test with bodies
+//! counts the allocations of the bare rapier world holding the same bodies, driven the same way,
+//! and requires `Simulation::step` to allocate exactly as many: nothing in our code path.
 //! The steps run inside a rayon pool, as `run_case` runs them: a parallel loop started from
 //! outside any pool goes through rayon's global queue, which allocates a 1.5 KB block every 63
 //! such calls (rayon's, not ours).
@@ -9,6 +19,7 @@ use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Mutex, MutexGuard};
 
 struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
@@ -39,8 +50,16 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global, so the tests of this file take turns (whole tests: the other one's
+/// set-up would be counted).
+fn take_turn() -> MutexGuard<'static, ()> {
+    static TURN: Mutex<()> = Mutex::new(());
+    TURN.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 #[test]
 fn step_does_not_allocate_once_warm() {
+    let _turn = take_turn();
     for (wall, integrator) in [
         (WallModel::Extrapolated, Integrator::Leapfrog),
         (WallModel::Dynamic, Integrator::Leapfrog),
@@ -53,30 +72,143 @@ fn step_does_not_allocate_once_warm() {
         case.sph.xsph_epsilon = Some(0.5);
         case.sph.shepard_every = Some(7);
         case.sph.thermal_energy = true;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap();
-        pool.install(|| {
-            let mut sim = Simulation::<2>::from_case(&case).unwrap();
-            let mut probes = Vec::with_capacity(sim.probes.len());
-            for _ in 0..30 {
-                sim.step().unwrap();
-                sim.probe_pressures(&mut probes);
-            }
-            ALLOCS.store(0, Ordering::Relaxed);
-            COUNTING.store(true, Ordering::Relaxed);
-            for _ in 0..50 {
-                sim.step().unwrap();
-                sim.probe_pressures(&mut probes);
-            }
-            COUNTING.store(false, Ordering::Relaxed);
-        });
-        let n = ALLOCS.load(Ordering::Relaxed);
-        let sizes: Vec<usize> = SIZES.iter().map(|s| s.load(Ordering::Relaxed)).collect();
+        let (n, sizes) = allocations_in_warm_steps(&case);
         assert_eq!(
             n, 0,
             "{wall:?}, {integrator:?}: {n} allocations in 50 warm steps, sizes {sizes:?}"
         );
     }
+}
+
+/// Counts the allocations of 50 warm steps of `case` (after 30 to warm up), inside a rayon pool.
+fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::<2>::from_case(case).unwrap();
+        let mut probes = Vec::with_capacity(sim.probes.len());
+        for _ in 0..30 {
+            sim.step().unwrap();
+            sim.probe_pressures(&mut probes);
+        }
+        ALLOCS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        for _ in 0..50 {
+            sim.step().unwrap();
+            sim.probe_pressures(&mut probes);
+        }
+        COUNTING.store(false, Ordering::Relaxed);
+    });
+    let n = ALLOCS.load(Ordering::Relaxed);
+    (n, SIZES.iter().map(|s| s.load(Ordering::Relaxed)).collect())
+}
+
+/// With bodies: the floating-box tank (dp = 0.01 m) with its box free at the left, a wedge
+/// entering at a prescribed 1 m/s in the middle and one following a prescribed velocity
+/// history at the right; each integrator and wall model. The bodies move by rapier's step
+/// (`bodies::coupling`) and the fluid's force on them is summed every step. Allocations:
+/// exactly those of rapier's own calls (see the module doc). Shown to fail with a
+/// `Vec::with_capacity(8)` planted in `RapierBodies::advance` (50 more than rapier's).
+#[test]
+fn step_with_bodies_does_not_allocate_once_warm() {
+    let _turn = take_turn();
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
+    json["bodies"][0]["position"] = serde_json::json!([-0.3, 0.51]);
+    let wedge = |name: &str, x: f64, motion: serde_json::Value| {
+        serde_json::json!({
+            "name": name,
+            "shape": { "type": "wedge", "deadrise_deg": 30.0, "half_breadth": 0.08,
+                       "side_height": 0.05 },
+            "position": [x, 0.5],
+            "motion": motion,
+        })
+    };
+    let bodies = json["bodies"].as_array_mut().unwrap();
+    bodies.push(wedge(
+        "constant",
+        0.0,
+        serde_json::json!({ "type": "prescribed", "velocity": [0.0, -1.0] }),
+    ));
+    bodies.push(wedge(
+        "history",
+        0.3,
+        serde_json::json!({ "type": "prescribed",
+                            "history": [[0.0, 0.0, -0.5], [0.01, 0.2, -1.0], [1.0, 0.0, -0.2]] }),
+    ));
+    for (wall, integrator) in [
+        (WallModel::Extrapolated, Integrator::Leapfrog),
+        (WallModel::Dynamic, Integrator::Leapfrog),
+        (WallModel::Extrapolated, Integrator::Symplectic),
+        (WallModel::Dynamic, Integrator::Symplectic),
+    ] {
+        let mut case = Case::from_json(&json.to_string()).unwrap();
+        case.sph.wall_model = wall;
+        case.time_step.integrator = integrator;
+        let (n, sizes) = allocations_in_warm_steps(&case);
+        let (n_rapier, rapier_sizes) = rapier_allocations(&case);
+        println!(
+            "{wall:?}, {integrator:?}: {n} allocations in 50 warm steps, rapier's own world \
+             {n_rapier} (sizes {rapier_sizes:?})"
+        );
+        assert!(
+            n_rapier <= 2 * 50,
+            "rapier allocates {n_rapier} times in 50 steps"
+        );
+        assert_eq!(
+            n, n_rapier,
+            "{wall:?}, {integrator:?}, with bodies: {n} allocations in 50 warm steps against \
+             rapier's own {n_rapier}; sizes {sizes:?}"
+        );
+    }
+}
+
+/// Allocations in 50 warm steps (after 30) of the bare rapier world holding the case's bodies,
+/// driven as `bodies::coupling` drives it: the prescribed bodies' velocity, every body's
+/// wrench, the step; inside the same kind of rayon pool.
+fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
+    use nalgebra::Vector3;
+    use splashdown::bodies::rapier_edge::{BodyShape, World};
+    use splashdown::config::body::MotionSpec;
+    let mut world = World::new(Vector3::new(0.0, -9.81, 0.0));
+    for spec in &case.bodies {
+        let shape = BodyShape::new(&spec.shape, 2, &case.base_dir).unwrap();
+        let origin = Vector3::new(spec.position[0], spec.position[1], 0.0);
+        world.add(spec, 2, &shape, origin, Vector3::zeros());
+    }
+    let drive = |world: &mut World| {
+        for (k, spec) in case.bodies.iter().enumerate() {
+            if matches!(spec.motion, MotionSpec::Prescribed { .. }) {
+                world.set_velocity(k, Vector3::new(0.0, -1.0, 0.0));
+            }
+            world.set_wrench(k, Vector3::new(0.0, 50.0, 0.0), Vector3::zeros());
+        }
+        world.step(1e-4);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        for _ in 0..30 {
+            drive(&mut world);
+        }
+        ALLOCS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        for _ in 0..50 {
+            drive(&mut world);
+        }
+        COUNTING.store(false, Ordering::Relaxed);
+    });
+    let n = ALLOCS.load(Ordering::Relaxed);
+    (
+        n,
+        SIZES
+            .iter()
+            .take(n.min(4))
+            .map(|s| s.load(Ordering::Relaxed))
+            .collect(),
+    )
 }

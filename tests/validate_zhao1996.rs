@@ -106,6 +106,7 @@ fn zhao1996_measured_velocity_peak_force() {
 fn zhao1996_free_fall_coupling_and_velocity() {
     let text = include_str!("../cases/zhao1996_wedge30_drop_2d.json");
     let r = run("zhao1996_free_fall", text);
+    regression_bounds(&r.comparison);
     let case = Case::from_json(text).unwrap();
     let mass = case.bodies[0].mass.unwrap();
     let g = 9.81;
@@ -148,6 +149,51 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         r.max_wall_pressure < 1.0e6,
         "wedge-particle pressure {} Pa",
         r.max_wall_pressure
+    );
+}
+
+/// Regression bounds on the main job's figures as the README gives them (`splashdown compare`
+/// on `cases/zhao1996_wedge30_drop_2d.json`, commit 0bcadc7): the run is deterministic (the
+/// same figures on any thread count), so a bound is what a legitimate change of round-off,
+/// time step or integrator may move a figure, measured on this case at dp = 5 mm:
+///
+/// | change (December 2026)                 | peak F    | t of peak | v(10 ms)  | v(20 ms)  |
+/// |----------------------------------------|-----------|-----------|-----------|-----------|
+/// | CFL 0.2 → 0.18 (10 % smaller dt)       | +0.22 %   | +0.003 ms | 0.000 %   | −0.002 %  |
+/// | leapfrog → symplectic integrator       | +0.39 %   | +0.008 ms | +0.004 %  | +0.009 %  |
+/// | whole scene → half scene (6939a77)     | +3.7 %    | −0.03 ms  | −0.39 %   | −1.6 %    |
+///
+/// The last is a change of the discretisation next to the keel, which must show; the first two
+/// must not. Bounds: peak ±1 % (2.5 times the largest integrator change); the velocities by
+/// what a 1 % change of the force over the drop does to them, 1 % of the velocity lost so far
+/// (6.15 − 5.63 and 6.15 − 4.70 m/s): ±0.1 % at 10 ms and ±0.3 % at 20 ms (the scene change
+/// moved them 4 and 5 times that); time of peak ±0.5 ms: the 1 ms mean peaks on a flat top
+/// (the README), along which a small change of the force can move its maximum, so the time
+/// bound is wider than the shifts measured. Shown to fail on a planted error, the half
+/// scene's mirrored force taken as 1.8 F_y instead of 2 in `sph::rigid::sum_wrenches`: peak
+/// 5488 N (−4.5 %) failed it, and the other three were beyond their bounds too (13.93 ms,
+/// v(10 ms) +0.93 %, v(20 ms) +2.4 %).
+fn regression_bounds(c: &Comparison) {
+    for (name, readme, tol) in [
+        (
+            "peak section force vs nonlinear 2D (1 ms mean)",
+            5747.8268,
+            0.01,
+        ),
+        ("velocity at 10 ms vs measured", 5.6344, 0.001),
+        ("velocity at 20 ms vs measured", 4.6955, 0.003),
+    ] {
+        let v = metric(c, name);
+        assert!(
+            (v / readme - 1.0).abs() < tol,
+            "{name}: {v} against the README's {readme} (bound ±{} %)",
+            100.0 * tol
+        );
+    }
+    let t_peak = metric(c, "time of peak vs nonlinear 2D");
+    assert!(
+        (t_peak - 10.5547).abs() < 0.5,
+        "time of peak {t_peak} ms against the README's 10.5547 ms (bound ±0.5 ms)"
     );
 }
 

@@ -105,7 +105,7 @@ fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
     (n, SIZES.iter().map(|s| s.load(Ordering::Relaxed)).collect())
 }
 
-/// With bodies: the floating-box tank (dp = 0.01 m) with its box free at the left, a wedge
+/// With bodies: the floating-box tank with its box free at the left, a wedge
 /// entering at a prescribed 1 m/s in the middle and one following a prescribed velocity
 /// history at the right; each integrator and wall model. The bodies move by rapier's step
 /// (`bodies::coupling`) and the fluid's force on them is summed every step. Allocations:
@@ -116,6 +116,8 @@ fn step_with_bodies_does_not_allocate_once_warm() {
     let _turn = take_turn();
     let mut json: serde_json::Value =
         serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
+    // dp = 0.02 m (1,250 fluid particles): the allocations do not depend on the count.
+    json["particle_spacing"] = serde_json::json!(0.02);
     json["bodies"][0]["position"] = serde_json::json!([-0.3, 0.51]);
     let wedge = |name: &str, x: f64, motion: serde_json::Value| {
         serde_json::json!({

@@ -153,14 +153,12 @@ fn xsph_moves_particles_by_its_formula_on_a_moving_flow() {
     let (at_with, at_without) = (index_of(&with), index_of(&without));
     let (mut err, mut scale) = (0.0f64, 0.0f64);
     for &i in &fluid {
-        let mut s = [0.0; 2];
+        let mut s = Vect::<2>::zeros();
         for &j in &fluid {
             let r = (p0.pos[i] - p0.pos[j]).norm();
             if j != i && r < 2.0 * h {
                 let wgt = p0.mass[j] / (0.5 * (p0.rho[i] + p0.rho[j])) * wendland_2d(r, h);
-                for d in 0..2 {
-                    s[d] += wgt * (p0.vel[j][d] - p0.vel[i][d]);
-                }
+                s += (p0.vel[j] - p0.vel[i]) * wgt;
             }
         }
         let id = p0.id[i] as usize;

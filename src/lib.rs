@@ -26,6 +26,7 @@ pub mod replay;
 pub mod run;
 pub mod scene;
 pub mod simulation;
+pub mod sweep;
 pub mod walls;
 
 pub use case::Case;

@@ -14,6 +14,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
+mod sweep_cli;
+
 #[derive(Parser)]
 #[command(name = "splashdown", version, about = "SPH water-entry simulator")]
 struct Cli {
@@ -39,15 +41,34 @@ enum Command {
         /// Stop at this simulated time (s) instead of the case's end_time.
         #[arg(long)]
         end_time: Option<f64>,
+        /// Change the case: a JSON pointer and a JSON value (repeatable).
+        #[arg(long = "set", value_name = "POINTER=VALUE")]
+        set: Vec<String>,
     },
     /// Validate a case and print what a run of it will cost.
     Check {
         case: PathBuf,
         #[arg(long)]
         threads: Option<usize>,
+        /// Change the case: a JSON pointer and a JSON value (repeatable).
+        #[arg(long = "set", value_name = "POINTER=VALUE")]
+        set: Vec<String>,
     },
-    /// Print the JSON Schema of the case format.
-    Schema,
+    /// Print the JSON Schema of the case format (of the sweep file format with --sweep).
+    Schema {
+        #[arg(long)]
+        sweep: bool,
+    },
+    /// Run a case at every point of a sweep file (or `sweep collect DIR`).
+    Sweep(SweepArgs),
+    /// Speed against error from a sweep's results: figures and tables.
+    Report {
+        /// The sweep's output directory.
+        dir: PathBuf,
+        /// Where to write report.md and the figures (default DIR/report).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Write every history topic of a recording as CSV (also from a run that was killed).
     Export {
         recording: PathBuf,
@@ -85,6 +106,44 @@ struct Against {
     body: Option<String>,
 }
 
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    /// Sweep file (JSON; `splashdown schema --sweep` prints its schema).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// Output directory (default: the sweep's name, in the current directory).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Points run at the same time.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Worker threads of each point (default: the cores shared among the jobs).
+    #[arg(long)]
+    threads_per_job: Option<usize>,
+    /// List the points with check's cost estimate; run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// `--emit slurm DIR`: write the points and an sbatch job-array script instead of running.
+    #[arg(long, num_args = 2, value_names = ["KIND", "DIR"])]
+    emit: Option<Vec<String>>,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Build results.csv and results.json from whatever points have finished.
+    Collect { dir: PathBuf },
+    /// Run one point directory (what a Slurm array task does).
+    #[command(hide = true)]
+    Point {
+        dir: PathBuf,
+        #[arg(long)]
+        threads: usize,
+    },
+}
+
 fn main() {
     if let Err(e) = real_main() {
         eprintln!("error: {e:#}");
@@ -101,6 +160,7 @@ fn real_main() -> Result<()> {
             threads,
             max_steps,
             end_time,
+            set,
         } => {
             // Ctrl-C (or SIGTERM) asks the run to stop after the current step; it then writes
             // the summary and closes the recording. A second Ctrl-C exits at once.
@@ -115,6 +175,7 @@ fn real_main() -> Result<()> {
             .context("installing the Ctrl-C handler")?;
             run(
                 &case,
+                &set,
                 out,
                 RunOptions {
                     max_steps,
@@ -141,12 +202,25 @@ fn real_main() -> Result<()> {
             eprintln!("figure written to {}", out.display());
             Ok(())
         }
-        Command::Check { case, threads } => {
+        Command::Check { case, threads, set } => {
             set_threads(threads)?;
-            check(&case)
+            check(&case, &set)
         }
-        Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&case::schema())?);
+        Command::Schema { sweep } => {
+            let s = if sweep {
+                splashdown::sweep::schema()
+            } else {
+                case::schema()
+            };
+            println!("{}", serde_json::to_string_pretty(&s)?);
+            Ok(())
+        }
+        Command::Sweep(args) => sweep_cli::sweep(args),
+        Command::Report { dir, out } => {
+            let out = out.unwrap_or_else(|| dir.join("report"));
+            let r = splashdown::sweep::report::report(&dir, &out)?;
+            print!("{}", r.markdown);
+            eprintln!("report written to {}", out.join("report.md").display());
             Ok(())
         }
     }
@@ -198,17 +272,33 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-fn load(path: &Path) -> Result<(Case, String)> {
-    let text = std::fs::read_to_string(path)
+fn load(path: &Path, sets: &[String]) -> Result<(Case, String)> {
+    let mut text = std::fs::read_to_string(path)
         .with_context(|| format!("reading case file {}", path.display()))?;
+    if !sets.is_empty() {
+        use splashdown::sweep::set;
+        let mut doc: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+        for s in sets {
+            let (p, v) = set::parse(s)?;
+            set::apply(&mut doc, &p, v)?;
+        }
+        text = serde_json::to_string_pretty(&doc)?;
+    }
     let dir = path.parent().unwrap_or(Path::new(""));
-    let case = Case::from_json_in(&text, dir)
-        .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+    let case = Case::from_json_in(&text, dir).map_err(|e| {
+        let with = if sets.is_empty() {
+            String::new()
+        } else {
+            format!(" with --set {}", sets.join(" --set "))
+        };
+        anyhow::anyhow!("case file {}{with}: {e}", path.display())
+    })?;
     Ok((case, text))
 }
 
-fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
-    let (case, text) = load(path)?;
+fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
+    let (case, text) = load(path, sets)?;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{}.mcap", case.name)));
     let mut recorder = McapRecorder::create(&out)?;
     let end = opts.end_time.unwrap_or(case.end_time);
@@ -278,8 +368,8 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
     Ok(())
 }
 
-fn check(path: &Path) -> Result<()> {
-    let (case, _) = load(path)?;
+fn check(path: &Path, sets: &[String]) -> Result<()> {
+    let (case, _) = load(path, sets)?;
     match case.dim() {
         2 => check_dim::<2>(&case),
         _ => check_dim::<3>(&case),

@@ -471,7 +471,7 @@ struct Summary {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PointOutcome {
     /// `result.json` written (the point succeeded or failed).
-    Finished(Row),
+    Finished(Box<Row>),
     /// Stopped by an interrupt: no `result.json`, the next sweep runs it again.
     Interrupted,
 }
@@ -502,11 +502,15 @@ pub fn run_point(
     let log2 = log.try_clone().map_err(io("duplicating the log handle"))?;
     let mcap = point_dir.join("run.mcap");
     let _ = std::fs::remove_file(&mcap);
-    let mut cmd = Command::new(exe);
-    cmd.arg("run")
-        .arg(point_dir.join("case.json"))
+    let exe = std::path::absolute(exe).unwrap_or_else(|_| exe.to_path_buf());
+    let mut cmd = Command::new(&exe);
+    // Run inside the point's directory with relative names, so that messages (which name the
+    // recording) are the same wherever the sweep lives.
+    cmd.current_dir(point_dir)
+        .arg("run")
+        .arg("case.json")
         .arg("--out")
-        .arg(&mcap)
+        .arg("run.mcap")
         .arg("--threads")
         .arg(threads.to_string())
         .stdin(Stdio::null())
@@ -614,7 +618,7 @@ pub fn run_point(
         }
     }
     write_json(&point_dir.join("result.json"), &row)?;
-    Ok(PointOutcome::Finished(row))
+    Ok(PointOutcome::Finished(Box::new(row)))
 }
 
 /// The finished point's row, if `result.json` exists.
@@ -736,7 +740,7 @@ pub fn results_csv(m: &Manifest, rows: &[Row]) -> String {
 #[derive(Debug, Clone)]
 pub enum Event {
     Started { id: String },
-    Finished { row: Row },
+    Finished { row: Box<Row> },
     Interrupted { id: String },
 }
 

@@ -46,6 +46,9 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     }
     let file = args.file.context("a sweep file is needed")?;
     let s = Sweep::load(&file)?;
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
     let jobs = args.jobs.max(1);
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = args.threads_per_job.unwrap_or((cores / jobs).max(1));

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
-const COLOURS: [RGBColor; 8] = [
+const COLOURS: [RGBColor; 12] = [
     RGBColor(0, 90, 181),
     RGBColor(220, 50, 32),
     RGBColor(0, 150, 60),
@@ -24,6 +24,10 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(0, 170, 190),
     RGBColor(120, 80, 40),
     RGBColor(200, 60, 150),
+    RGBColor(90, 90, 90),
+    RGBColor(140, 190, 40),
+    RGBColor(60, 40, 140),
+    RGBColor(250, 120, 120),
 ];
 
 /// Error targets of the "cheapest point" table (per cent).
@@ -51,11 +55,21 @@ fn series_of(m: &Manifest, row: &Row) -> String {
     if m.combine == Combine::Zip {
         return "all points".into();
     }
+    // Axes by the last token of their pointer where that is unambiguous.
+    let last = |p: &str| p.rsplit('/').next().unwrap_or(p).to_string();
+    let unique = |p: &str| m.axes.iter().filter(|a| last(a) == last(p)).count() == 1;
     let rest: BTreeMap<String, serde_json::Value> = row
         .values
         .iter()
         .filter(|(p, _)| **p != m.resolution)
-        .map(|(p, v)| (p.trim_start_matches('/').to_string(), v.clone()))
+        .map(|(p, v)| {
+            let name = if unique(p) {
+                last(p)
+            } else {
+                p.trim_start_matches('/').to_string()
+            };
+            (name, v.clone())
+        })
         .collect();
     if rest.is_empty() {
         "all points".into()
@@ -316,6 +330,8 @@ fn work_precision(
         .configure_mesh()
         .x_desc("wall time (s)")
         .y_desc("|relative error| (%)")
+        .x_labels(12)
+        .y_labels(12)
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|x| fig_err(path, x))?;
@@ -380,6 +396,8 @@ fn error_vs_dp(
         .configure_mesh()
         .x_desc("dp (mm)")
         .y_desc("|relative error| (%)")
+        .x_labels(12)
+        .y_labels(12)
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|x| fig_err(path, x))?;

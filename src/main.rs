@@ -10,8 +10,6 @@ use splashdown::run::{self, Progress, RunOptions};
 use splashdown::Simulation;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
 
 mod sweep_cli;
@@ -164,15 +162,9 @@ fn real_main() -> Result<()> {
         } => {
             // Ctrl-C (or SIGTERM) asks the run to stop after the current step; it then writes
             // the summary and closes the recording. A second Ctrl-C exits at once.
-            let stop = Arc::new(AtomicBool::new(false));
-            let flag = stop.clone();
-            ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-                eprintln!("interrupt: finishing the step and closing the recording");
-            })
-            .context("installing the Ctrl-C handler")?;
+            let stop = sweep_cli::interrupt_flag(
+                "interrupt: finishing the step and closing the recording",
+            )?;
             run(
                 &case,
                 &set,

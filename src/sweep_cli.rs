@@ -10,6 +10,8 @@ use std::process::Command;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
+const STOPPING: &str = "interrupt: letting the running points close their recordings";
+
 pub fn sweep(args: SweepArgs) -> Result<()> {
     let exe = std::env::current_exe().context("finding the splashdown binary")?;
     match args.action {
@@ -33,7 +35,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
                 .and_then(Path::parent)
                 .context("a point directory is DIR/runs/<id>")?;
             let manifest = Manifest::read(root)?;
-            let stop = interrupt_flag()?;
+            let stop = interrupt_flag(STOPPING)?;
             return match sweep::run_point(&exe, &dir, &manifest, threads, &stop)? {
                 PointOutcome::Finished(row) => {
                     eprintln!("{}: {}", row.id, row.status);
@@ -102,7 +104,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     if args.dry_run {
         return Ok(());
     }
-    let stop = interrupt_flag()?;
+    let stop = interrupt_flag(STOPPING)?;
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new((total * 1e3).max(1.0) as u64);
         b.set_style(
@@ -156,16 +158,16 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     Ok(())
 }
 
-/// Ctrl-C (or SIGTERM) sets the flag: the running points get one interrupt each, close their
-/// recordings, and no new point starts. A second Ctrl-C exits at once.
-fn interrupt_flag() -> Result<Arc<AtomicBool>> {
+/// A flag that Ctrl-C (or SIGTERM) sets, saying `message`; a second Ctrl-C exits at once. A
+/// sweep then gives each running point one interrupt (it closes its recording) and starts none.
+pub fn interrupt_flag(message: &'static str) -> Result<Arc<AtomicBool>> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {
             std::process::exit(130);
         }
-        eprintln!("interrupt: letting the running points close their recordings");
+        eprintln!("{message}");
     })
     .context("installing the Ctrl-C handler")?;
     Ok(stop)

@@ -308,71 +308,97 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
+type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+type Drawn = Result<(), Box<dyn std::error::Error>>;
+
+/// A PNG with logarithmic axes over the given x and y values (y: |relative error| in %);
+/// `draw` adds the series, then the legend goes to `legend`.
+fn log_log_figure(
+    path: &Path,
+    caption: &str,
+    x_desc: &str,
+    xs: &[f64],
+    ys: &[f64],
+    legend: SeriesLabelPosition,
+    draw: impl FnOnce(&mut Chart) -> Drawn,
+) -> Result<(), SweepError> {
+    let inner = || -> Drawn {
+        let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (x0, x1) = log_range(xs.iter().copied());
+        let (y0, y1) = log_range(ys.iter().copied());
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(65)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("|relative error| (%)")
+            .x_labels(12)
+            .y_labels(12)
+            .label_style(("sans-serif", 13))
+            .draw()?;
+        draw(&mut chart)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 12))
+            .position(legend)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    inner().map_err(|e| fig_err(path, e))
+}
+
 fn work_precision(
     path: &Path,
     name: &str,
     series: &BTreeMap<String, Vec<&Sample>>,
     samples: &[Sample],
 ) -> Result<(), SweepError> {
-    let e = |x| fig_err(path, x);
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(e)?;
-    let (x0, x1) = log_range(samples.iter().map(|s| s.wall));
-    let (y0, y1) = log_range(samples.iter().map(|s| s.error.abs()));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("work-precision: {name}"), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(65)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(|x| fig_err(path, x))?;
-    chart
-        .configure_mesh()
-        .x_desc("wall time (s)")
-        .y_desc("|relative error| (%)")
-        .x_labels(12)
-        .y_labels(12)
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|x| fig_err(path, x))?;
     let pts: Vec<(f64, f64)> = samples.iter().map(|s| (s.wall, s.error.abs())).collect();
     let front: Vec<(f64, f64)> = gci::pareto_front(&pts)
         .into_iter()
         .map(|i| pts[i])
         .collect();
-    chart
-        .draw_series(LineSeries::new(front.clone(), BLACK.stroke_width(1)))
-        .map_err(|x| fig_err(path, x))?
-        .label("Pareto front")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
-    chart
-        .draw_series(
-            front
-                .iter()
-                .map(|p| Circle::new(*p, 8, BLACK.stroke_width(1))),
-        )
-        .map_err(|x| fig_err(path, x))?;
-    for (i, (k, v)) in series.iter().enumerate() {
-        let c = COLOURS[i % COLOURS.len()];
-        chart
-            .draw_series(
-                v.iter()
-                    .filter(|s| s.error != 0.0)
-                    .map(|s| Circle::new((s.wall, s.error.abs()), 4, c.filled())),
-            )
-            .map_err(|x| fig_err(path, x))?
-            .label(k.clone())
-            .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|x| fig_err(path, x))?;
-    root.present().map_err(|x| fig_err(path, x))
+    let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    log_log_figure(
+        path,
+        &format!("work-precision: {name}"),
+        "wall time (s)",
+        &xs,
+        &ys,
+        SeriesLabelPosition::UpperRight,
+        |chart| {
+            chart
+                .draw_series(LineSeries::new(front.clone(), BLACK.stroke_width(1)))?
+                .label("Pareto front")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+            chart.draw_series(
+                front
+                    .iter()
+                    .map(|p| Circle::new(*p, 8, BLACK.stroke_width(1))),
+            )?;
+            for (i, (k, v)) in series.iter().enumerate() {
+                let c = COLOURS[i % COLOURS.len()];
+                chart
+                    .draw_series(
+                        v.iter()
+                            .filter(|s| s.error != 0.0)
+                            .map(|s| Circle::new((s.wall, s.error.abs()), 4, c.filled())),
+                    )?
+                    .label(k.clone())
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
+            }
+            Ok(())
+        },
+    )
 }
 
 fn error_vs_dp(
@@ -380,65 +406,44 @@ fn error_vs_dp(
     name: &str,
     series: &BTreeMap<String, Vec<&Sample>>,
 ) -> Result<(), SweepError> {
-    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|x| fig_err(path, x))?;
-    let all = || series.values().flatten();
-    let (x0, x1) = log_range(all().map(|s| 1e3 * s.dp));
-    let (y0, y1) = log_range(all().map(|s| s.error.abs()));
-    let mut chart = ChartBuilder::on(&root)
-        .caption(format!("error against dp: {name}"), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(65)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(|x| fig_err(path, x))?;
-    chart
-        .configure_mesh()
-        .x_desc("dp (mm)")
-        .y_desc("|relative error| (%)")
-        .x_labels(12)
-        .y_labels(12)
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|x| fig_err(path, x))?;
-    for (i, (k, v)) in series.iter().enumerate() {
-        let c = COLOURS[i % COLOURS.len()];
-        let pts: Vec<(f64, f64)> = v.iter().map(|s| (1e3 * s.dp, s.error.abs())).collect();
-        let fit = gci::log_log_slope(&pts);
-        let label = match fit {
-            Some((s, _)) => format!("{k} (slope {s:.2})"),
-            None => k.clone(),
-        };
-        chart
-            .draw_series(
-                pts.iter()
-                    .filter(|p| p.1 > 0.0)
-                    .map(|p| Circle::new(*p, 4, c.filled())),
-            )
-            .map_err(|x| fig_err(path, x))?
-            .label(label)
-            .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
-        if let Some((s, b)) = fit {
-            let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
-            let (lo, hi) = xs
-                .iter()
-                .fold((f64::INFINITY, 0.0f64), |(a, z), x| (a.min(*x), z.max(*x)));
-            let line: Vec<(f64, f64)> = [lo, hi]
-                .iter()
-                .map(|x| (*x, (b + s * x.ln()).exp()))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(line, c.stroke_width(1)))
-                .map_err(|x| fig_err(path, x))?;
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 12))
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(|x| fig_err(path, x))?;
-    root.present().map_err(|x| fig_err(path, x))
+    let xs: Vec<f64> = series.values().flatten().map(|s| 1e3 * s.dp).collect();
+    let ys: Vec<f64> = series.values().flatten().map(|s| s.error.abs()).collect();
+    log_log_figure(
+        path,
+        &format!("error against dp: {name}"),
+        "dp (mm)",
+        &xs,
+        &ys,
+        SeriesLabelPosition::LowerRight,
+        |chart| {
+            for (i, (k, v)) in series.iter().enumerate() {
+                let c = COLOURS[i % COLOURS.len()];
+                let pts: Vec<(f64, f64)> = v.iter().map(|s| (1e3 * s.dp, s.error.abs())).collect();
+                let fit = gci::log_log_slope(&pts);
+                let label = match fit {
+                    Some((s, _)) => format!("{k} (slope {s:.2})"),
+                    None => k.clone(),
+                };
+                chart
+                    .draw_series(
+                        pts.iter()
+                            .filter(|p| p.1 > 0.0)
+                            .map(|p| Circle::new(*p, 4, c.filled())),
+                    )?
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
+                if let Some((s, b)) = fit {
+                    let (lo, hi) = pts.iter().fold((f64::INFINITY, 0.0f64), |(a, z), p| {
+                        (a.min(p.0), z.max(p.0))
+                    });
+                    let line: Vec<(f64, f64)> = [lo, hi]
+                        .iter()
+                        .map(|x| (*x, (b + s * x.ln()).exp()))
+                        .collect();
+                    chart.draw_series(LineSeries::new(line, c.stroke_width(1)))?;
+                }
+            }
+            Ok(())
+        },
+    )
 }

@@ -664,7 +664,15 @@ pub fn collect(dir: &Path) -> Result<Vec<Row>, SweepError> {
     let rows: Vec<Row> = m
         .points
         .iter()
-        .map(|p| finished(&dir.join("runs").join(&p.id)).unwrap_or_else(|| Row::pending(p)))
+        .map(|p| match finished(&dir.join("runs").join(&p.id)) {
+            // The same id is the same effective case; the axis values are the current sweep's
+            // (an axis added since the point ran may spell a value the case had already).
+            Some(row) => Row {
+                values: p.values.clone(),
+                ..row
+            },
+            None => Row::pending(p),
+        })
         .collect();
     write_json(&dir.join("results.json"), &rows)?;
     let csv = results_csv(&m, &rows);

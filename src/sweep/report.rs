@@ -8,6 +8,7 @@
 
 use super::gci::{self, Convergence};
 use super::{collect, describe, Combine, Manifest, Row, SweepError};
+use plotters::coord::combinators::WithKeyPoints;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -187,15 +188,16 @@ pub fn report(dir: &Path, out: &Path) -> Result<Report, SweepError> {
         // Every point.
         let _ = writeln!(
             md,
-            "| option set | dp (mm) | particles | wall time (s) | value ({unit}) | error (%) |\n|---|---:|---:|---:|---:|---:|"
+            "| option set | dp (mm) | particles | steps | wall time (s) | value ({unit}) | error (%) |\n|---|---:|---:|---:|---:|---:|---:|"
         );
         for (k, v) in &series {
             for s in v {
                 let _ = writeln!(
                     md,
-                    "| {k} | {:.3} | {} | {:.1} | {:.5} | {:+.2} |",
+                    "| {k} | {:.3} | {} | {} | {:.1} | {:.5} | {:+.2} |",
                     1e3 * s.dp,
                     s.row.particles.unwrap_or(0),
+                    s.row.steps.unwrap_or(0),
                     s.wall,
                     s.value,
                     s.error
@@ -308,7 +310,27 @@ fn file_name(p: &Path) -> String {
         .unwrap_or_default()
 }
 
-type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<WithKeyPoints<LogCoord<f64>>, WithKeyPoints<LogCoord<f64>>>,
+>;
+
+/// Tick values 1, 2, 5 × 10ⁿ inside [lo, hi].
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut decade = 10f64.powf(lo.log10().floor());
+    while decade <= hi {
+        for m in [1.0, 2.0, 5.0] {
+            let t = m * decade;
+            if t >= lo && t <= hi {
+                out.push(t);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
+}
 type Drawn = Result<(), Box<dyn std::error::Error>>;
 
 /// A PNG with logarithmic axes over the given x and y values (y: |relative error| in %);
@@ -320,6 +342,7 @@ fn log_log_figure(
     xs: &[f64],
     ys: &[f64],
     legend: SeriesLabelPosition,
+    x_ticks: impl FnOnce(f64, f64) -> Vec<f64>,
     draw: impl FnOnce(&mut Chart) -> Drawn,
 ) -> Result<(), SweepError> {
     let inner = || -> Drawn {
@@ -332,13 +355,16 @@ fn log_log_figure(
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(65)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+            .build_cartesian_2d(
+                (x0..x1).log_scale().with_key_points(x_ticks(x0, x1)),
+                (y0..y1).log_scale().with_key_points(ticks(y0, y1)),
+            )?;
         chart
             .configure_mesh()
             .x_desc(x_desc)
             .y_desc("|relative error| (%)")
-            .x_labels(12)
-            .y_labels(12)
+            .x_label_formatter(&|v| format!("{}", (v * 1e6).round() / 1e6))
+            .y_label_formatter(&|v| format!("{}", (v * 1e6).round() / 1e6))
             .label_style(("sans-serif", 13))
             .draw()?;
         draw(&mut chart)?;
@@ -375,6 +401,7 @@ fn work_precision(
         &xs,
         &ys,
         SeriesLabelPosition::UpperRight,
+        ticks,
         |chart| {
             chart
                 .draw_series(LineSeries::new(front.clone(), BLACK.stroke_width(1)))?
@@ -415,6 +442,13 @@ fn error_vs_dp(
         &xs,
         &ys,
         SeriesLabelPosition::LowerRight,
+        |_, _| {
+            // The spacings themselves.
+            let mut t = xs.clone();
+            t.sort_by(f64::total_cmp);
+            t.dedup();
+            t
+        },
         |chart| {
             for (i, (k, v)) in series.iter().enumerate() {
                 let c = COLOURS[i % COLOURS.len()];

@@ -33,6 +33,7 @@ pub mod post;
 pub mod run;
 pub mod setup;
 pub mod sph;
+pub mod sweep;
 pub mod theory;
 
 pub use config::Case;

@@ -11,9 +11,9 @@ use splashdown::setup::SetupOptions;
 use splashdown::Simulation;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 use std::time::Instant;
+
+mod sweep_cli;
 
 #[derive(Parser)]
 #[command(name = "splashdown", version, about = "SPH water-entry simulator")]
@@ -44,6 +44,9 @@ enum Command {
         /// suffix: 512M, 8G); default the machine's available memory.
         #[arg(long, value_parser = size::parse_bytes)]
         max_memory: Option<u64>,
+        /// Change the case: a JSON pointer and a JSON value (repeatable).
+        #[arg(long = "set", value_name = "POINTER=VALUE")]
+        set: Vec<String>,
     },
     /// Validate a case and print what a run of it will cost.
     Check {
@@ -54,9 +57,25 @@ enum Command {
         /// suffix: 512M, 8G); default the machine's available memory.
         #[arg(long, value_parser = size::parse_bytes)]
         max_memory: Option<u64>,
+        /// Change the case: a JSON pointer and a JSON value (repeatable).
+        #[arg(long = "set", value_name = "POINTER=VALUE")]
+        set: Vec<String>,
     },
-    /// Print the JSON Schema of the case format.
-    Schema,
+    /// Print the JSON Schema of the case format (of the sweep file format with --sweep).
+    Schema {
+        #[arg(long)]
+        sweep: bool,
+    },
+    /// Run a case at every point of a sweep file (or `sweep collect DIR`).
+    Sweep(SweepArgs),
+    /// Speed against error from a sweep's results: figures and tables.
+    Report {
+        /// The sweep's output directory.
+        dir: PathBuf,
+        /// Where to write report.md and the figures (default DIR/report).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Write every history topic of a recording as CSV (also from a run that was killed).
     Export {
         recording: PathBuf,
@@ -95,6 +114,44 @@ struct Against {
     body: Option<String>,
 }
 
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    action: Option<SweepAction>,
+    /// Sweep file (JSON; `splashdown schema --sweep` prints its schema).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// Output directory (default: the sweep's name, in the current directory).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Points run at the same time.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Worker threads of each point (default: the cores shared among the jobs).
+    #[arg(long)]
+    threads_per_job: Option<usize>,
+    /// List the points with check's cost estimate; run nothing.
+    #[arg(long)]
+    dry_run: bool,
+    /// `--emit slurm DIR`: write the points and an sbatch job-array script instead of running.
+    #[arg(long, num_args = 2, value_names = ["KIND", "DIR"])]
+    emit: Option<Vec<String>>,
+}
+
+#[derive(Subcommand)]
+enum SweepAction {
+    /// Build results.csv and results.json from whatever points have finished.
+    Collect { dir: PathBuf },
+    /// Run one point directory (what a Slurm array task does).
+    #[command(hide = true)]
+    Point {
+        dir: PathBuf,
+        #[arg(long)]
+        threads: usize,
+    },
+}
+
 fn main() {
     if let Err(e) = real_main() {
         eprintln!("error: {e:#}");
@@ -112,20 +169,16 @@ fn real_main() -> Result<()> {
             max_steps,
             end_time,
             max_memory,
+            set,
         } => {
             // Ctrl-C (or SIGTERM) asks the run to stop after the current step; it then writes
             // the summary and closes the recording. A second Ctrl-C exits at once.
-            let stop = Arc::new(AtomicBool::new(false));
-            let flag = stop.clone();
-            ctrlc::set_handler(move || {
-                if flag.swap(true, Ordering::SeqCst) {
-                    std::process::exit(130);
-                }
-                eprintln!("interrupt: finishing the step and closing the recording");
-            })
-            .context("installing the Ctrl-C handler")?;
+            let stop = sweep_cli::interrupt_flag(
+                "interrupt: finishing the step and closing the recording",
+            )?;
             run(
                 &case,
+                &set,
                 out,
                 RunOptions {
                     max_steps,
@@ -157,12 +210,26 @@ fn real_main() -> Result<()> {
             case,
             threads,
             max_memory,
+            set,
         } => {
             set_threads(threads)?;
-            check(&case, &SetupOptions { max_memory })
+            check(&case, &set, &SetupOptions { max_memory })
         }
-        Command::Schema => {
-            println!("{}", serde_json::to_string_pretty(&config::schema())?);
+        Command::Schema { sweep } => {
+            let s = if sweep {
+                splashdown::sweep::schema()
+            } else {
+                config::schema()
+            };
+            println!("{}", serde_json::to_string_pretty(&s)?);
+            Ok(())
+        }
+        Command::Sweep(args) => sweep_cli::sweep(args),
+        Command::Report { dir, out } => {
+            let out = out.unwrap_or_else(|| dir.join("report"));
+            let r = splashdown::sweep::report::report(&dir, &out)?;
+            print!("{}", r.markdown);
+            eprintln!("report written to {}", out.join("report.md").display());
             Ok(())
         }
     }
@@ -219,17 +286,33 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-fn load(path: &Path) -> Result<(Case, String)> {
-    let text = std::fs::read_to_string(path)
+fn load(path: &Path, sets: &[String]) -> Result<(Case, String)> {
+    let mut text = std::fs::read_to_string(path)
         .with_context(|| format!("reading case file {}", path.display()))?;
+    if !sets.is_empty() {
+        use splashdown::sweep::set;
+        let mut doc: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+        for s in sets {
+            let (p, v) = set::parse(s)?;
+            set::apply(&mut doc, &p, v)?;
+        }
+        text = serde_json::to_string_pretty(&doc)?;
+    }
     let dir = path.parent().unwrap_or(Path::new(""));
-    let case = Case::from_json_in(&text, dir)
-        .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
+    let case = Case::from_json_in(&text, dir).map_err(|e| {
+        let with = if sets.is_empty() {
+            String::new()
+        } else {
+            format!(" with --set {}", sets.join(" --set "))
+        };
+        anyhow::anyhow!("case file {}{with}: {e}", path.display())
+    })?;
     Ok((case, text))
 }
 
-fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
-    let (case, text) = load(path)?;
+fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
+    let (case, text) = load(path, sets)?;
     // Refused before the recording is created, as `check` would.
     case.check_size(opts.setup.memory_limit())
         .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
@@ -302,8 +385,8 @@ fn run(path: &Path, out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
     Ok(())
 }
 
-fn check(path: &Path, setup: &SetupOptions) -> Result<()> {
-    let (case, _) = load(path)?;
+fn check(path: &Path, sets: &[String], setup: &SetupOptions) -> Result<()> {
+    let (case, _) = load(path, sets)?;
     // Sized from the geometry before anything is built: a case too large for the machine is
     // refused here, naming the field that makes it large.
     let limit = setup.memory_limit();

@@ -15,6 +15,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("setup", &["bodies", "config", "sph", "error"]),
     ("io", &["config", "sph", "error"]),
     ("post", &["io", "config", "theory", "error"]),
+    ("sweep", &["post", "io", "config", "error", "sph"]),
     ("run", &["io", "setup", "config", "sph", "error"]),
 ];
 
@@ -68,7 +69,8 @@ fn module_arrows_point_one_way() {
     let mut violations = Vec::new();
     for f in &files {
         let module = module_of(&src, f);
-        if module == "lib" || module == "main" {
+        // The binary's modules (main and its helpers) may use everything.
+        if module == "lib" || module == "main" || module.ends_with("_cli") {
             continue;
         }
         let Some(may) = allowed.get(module.as_str()) else {

@@ -39,9 +39,18 @@ pub fn check<const D: usize>(
     rho: &[Real],
     press: &[Real],
 ) -> Result<(), Error> {
-    let found = (0..kind.len()).into_par_iter().find_map_first(|i| {
-        particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]).map(|w| (i, w))
-    });
+    // A cheap test of every particle first; the fault is described only where one is found.
+    let found = (0..kind.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .find_first(|&i| !particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]))
+        .map(|i| {
+            let fault = particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]);
+            (
+                i,
+                fault.expect("a particle that fails the test has a fault"),
+            )
+        });
     let found = found.or_else(|| {
         (at.dt < limits.dt_floor || !at.dt.is_finite()).then_some((
             usize::MAX,
@@ -68,6 +77,26 @@ pub fn check<const D: usize>(
             })
         }
     }
+}
+
+/// Whether one particle passes every check ([`particle_fault`] says which it fails).
+#[inline(always)]
+fn particle_ok<const D: usize>(
+    limits: &GuardLimits<D>,
+    kind: Kind,
+    x: &Vect<D>,
+    v: &Vect<D>,
+    rho: Real,
+    press: Real,
+) -> bool {
+    if !kind.is_fluid() {
+        return press.is_finite() && rho.is_finite();
+    }
+    let (lo, hi) = &limits.domain;
+    let [rlo, rhi] = limits.density_band;
+    // Written so that NaN fails every comparison.
+    let inside = (0..D).all(|k| x[k] >= lo[k] && x[k] <= hi[k]);
+    inside && v.iter().all(|c| c.is_finite()) && rho >= rlo && rho <= rhi
 }
 
 /// What is wrong with one particle, if anything. Boundary particles are only checked for a

@@ -309,12 +309,13 @@ impl<const D: usize> Simulation<D> {
     fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
         let eos = self.params.eos;
         let p = &mut self.particles;
-        // 1. Equation of state.
+        // 1. Equation of state (for boundary particles too, when the wall model says so).
+        let boundary_eos = self.params.wall_model.boundary_pressure_from_eos();
         (&mut self.press[..], &p.rho[..], &p.kind[..])
             .into_par_iter()
             .with_min_len(1024)
             .for_each(|(pr, &rho, k)| {
-                if k.is_fluid() {
+                if k.is_fluid() || boundary_eos {
                     *pr = eos.pressure(rho);
                 }
             });

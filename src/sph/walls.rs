@@ -45,9 +45,20 @@ impl WallModel {
         }
     }
 
-    /// Sets the density and pressure of every boundary particle for this evaluation; the fluid's
-    /// pressures in `press` are already set from the EOS. `scratch` holds one (ρ, P) per
-    /// particle.
+    /// Whether boundary particles take their pressure from the EOS of their own density, like
+    /// the fluid (the step then computes it in the fluid's EOS pass):
+    /// P_b = B((ρ_b/ρ₀)^γ − 1) [Crespo et al. 2007].
+    #[inline]
+    pub fn boundary_pressure_from_eos(self) -> bool {
+        match self {
+            WallModel::Dynamic => true,
+            WallModel::Extrapolated => false,
+        }
+    }
+
+    /// Sets the density and pressure of every boundary particle for this evaluation, after the
+    /// EOS pass (which has set the fluid's pressures, and the boundary's where
+    /// [`WallModel::boundary_pressure_from_eos`]). `scratch` holds one (ρ, P) per particle.
     pub fn boundary_state<const D: usize, K: KernelShape>(
         self,
         kernel: &KernelFn<K>,
@@ -61,7 +72,8 @@ impl WallModel {
         scratch: &mut [(Real, Real)],
     ) {
         match self {
-            WallModel::Dynamic => dynamic_pressure(inputs.eos, rho, press, kind),
+            // Density by continuity (the pair loop), pressure from the EOS pass.
+            WallModel::Dynamic => {}
             WallModel::Extrapolated => {
                 let view = View {
                     pos,
@@ -82,19 +94,6 @@ impl WallModel {
             }
         }
     }
-}
-
-/// Dynamic boundary particles take their pressure from the EOS of their own density, like the
-/// fluid: P_b = B((ρ_b/ρ₀)^γ − 1) [Crespo et al. 2007].
-fn dynamic_pressure(eos: &Tait, rho: &[Real], press: &mut [Real], kind: &[Kind]) {
-    (press, rho, kind)
-        .into_par_iter()
-        .with_min_len(1024)
-        .for_each(|(pr, &rho, k)| {
-            if !k.is_fluid() {
-                *pr = eos.pressure(rho);
-            }
-        });
 }
 
 /// Adami, Hu & Adams (2012), eq. 27:

@@ -413,13 +413,21 @@ fn shipped_cases() -> Vec<(PathBuf, Value)> {
         }
     }
     files.sort();
-    files
+    // Case files only: `cases/` also holds sweep files and their results (other formats).
+    let cases: Vec<(PathBuf, Value)> = files
         .into_iter()
+        .filter(|p| splashdown::Case::load(p).is_ok())
         .map(|p| {
             let v = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
             (p, v)
         })
-        .collect()
+        .collect();
+    assert!(
+        cases.len() >= 10,
+        "only {} shipped case files found under cases/",
+        cases.len()
+    );
+    cases
 }
 
 /// What became of a mutated case.

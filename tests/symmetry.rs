@@ -113,6 +113,10 @@ fn a_half_scene_must_be_symmetric() {
     assert!(e.starts_with("bodies[0].motion"), "{e}");
     let e = err(&|v| v["bodies"][0]["rotation_deg"] = serde_json::json!([5.0]));
     assert!(e.starts_with("bodies[0].rotation_deg"), "{e}");
-    let e = err(&|v| v["bodies"][0]["motion"] = serde_json::json!({"type": "free"}));
+    // A free body (with its mass, so that only its freedom is wrong) may not move across.
+    let e = err(&|v| {
+        v["bodies"][0]["motion"] = serde_json::json!({"type": "free"});
+        v["bodies"][0]["mass"] = 10.0.into();
+    });
     assert!(e.starts_with("bodies[0].motion"), "{e}");
 }

@@ -8,6 +8,12 @@ use std::path::Path;
 
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
+/// Makes the shipped DejaVu Sans plotters' "sans-serif" (every figure of the crate uses it).
+/// Registering twice is harmless (the first registration stays).
+pub(crate) fn register_font() {
+    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+}
+
 const COLOURS: [RGBColor; 5] = [
     RGBColor(0, 90, 181),
     RGBColor(220, 50, 32),
@@ -34,8 +40,7 @@ pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
             ));
         }
     }
-    // Registering twice is harmless (the first registration stays).
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    register_font();
     let panels = 1 + c.velocity.is_some() as u32;
     let root = BitMapBackend::new(out, (1000, 480 * panels)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(out, e))?;

@@ -310,7 +310,7 @@ impl<const D: usize> Simulation<D> {
         let eos = self.params.eos;
         let p = &mut self.particles;
         // 1. Equation of state (for boundary particles too, when the wall model says so).
-        let boundary_eos = self.params.wall_model.boundary_pressure_from_eos();
+        let boundary_eos = self.params.wall_model.evolves_density();
         (&mut self.press[..], &p.rho[..], &p.kind[..])
             .into_par_iter()
             .with_min_len(1024)

@@ -35,8 +35,9 @@ pub struct WallInputs<'a, const D: usize> {
 }
 
 impl WallModel {
-    /// Whether boundary particles evolve ρ by continuity with the fluid (and the integrator
-    /// advances their density).
+    /// Whether boundary particles evolve ρ by continuity with the fluid (the integrator advances
+    /// their density) and so take their pressure from the EOS of it, like the fluid, in the
+    /// step's EOS pass: P_b = B((ρ_b/ρ₀)^γ − 1) [Crespo et al. 2007].
     #[inline]
     pub fn evolves_density(self) -> bool {
         match self {
@@ -45,20 +46,9 @@ impl WallModel {
         }
     }
 
-    /// Whether boundary particles take their pressure from the EOS of their own density, like
-    /// the fluid (the step then computes it in the fluid's EOS pass):
-    /// P_b = B((ρ_b/ρ₀)^γ − 1) [Crespo et al. 2007].
-    #[inline]
-    pub fn boundary_pressure_from_eos(self) -> bool {
-        match self {
-            WallModel::Dynamic => true,
-            WallModel::Extrapolated => false,
-        }
-    }
-
     /// Sets the density and pressure of every boundary particle for this evaluation, after the
     /// EOS pass (which has set the fluid's pressures, and the boundary's where
-    /// [`WallModel::boundary_pressure_from_eos`]). `scratch` holds one (ρ, P) per particle.
+    /// [`WallModel::evolves_density`]). `scratch` holds one (ρ, P) per particle.
     pub fn boundary_state<const D: usize, K: KernelShape>(
         self,
         kernel: &KernelFn<K>,

@@ -14,8 +14,6 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-
 const COLOURS: [RGBColor; 12] = [
     RGBColor(0, 90, 181),
     RGBColor(220, 50, 32),
@@ -111,7 +109,7 @@ pub fn report(dir: &Path, out: &Path) -> Result<Report, SweepError> {
     let m = Manifest::read(dir)?;
     let rows = collect(dir)?;
     std::fs::create_dir_all(out).map_err(super::io(format!("creating {}", out.display())))?;
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    crate::post::plot::register_font();
     let mut md = String::new();
     let ok: Vec<&Row> = rows.iter().filter(|r| r.status == "ok").collect();
     let _ = writeln!(md, "## Sweep `{}`\n", m.name);

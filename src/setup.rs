@@ -11,6 +11,7 @@ use crate::sph::guards::GuardLimits;
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::particles::{Kind, Particles};
 use crate::sph::probes::Probe;
+use crate::sph::refinement::{self, LevelBox, Place, Refinement, Region};
 use crate::sph::rigid::BodyDynamics;
 use crate::sph::simulation::{Params, Simulation, CELL_SKIN};
 
@@ -58,6 +59,10 @@ impl<const D: usize> Simulation<D> {
         let gravity = case.gravity::<D>();
         let g = gravity.norm();
         let mass = rho0 * dp.powi(D as i32);
+        let refinement = refinement_of::<D>(case);
+        let h_min = refinement
+            .as_ref()
+            .map_or(h, |r| h / (1u32 << r.max_level) as Real);
 
         let mut particles = Particles::<D>::default();
         for (b, blk) in case.fluid.blocks.iter().enumerate() {
@@ -69,7 +74,7 @@ impl<const D: usize> Simulation<D> {
             for_each_lattice_point(counts, |idx| {
                 let p = Vect::<D>::from_fn(|k, _| lo[k] + (idx[k] as Real + 0.5) * dp);
                 let (rho, _) = eos.hydrostatic(g, top - p[UP]);
-                particles.push(Kind::Fluid, p, rho, mass);
+                particles.push(Kind::Fluid, p, rho, mass, h, 0);
             });
         }
         // Tank walls: lattice points of the box grown by `layers` spacings that lie outside the
@@ -108,9 +113,50 @@ impl<const D: usize> Simulation<D> {
                 .map(|b| eos.hydrostatic(g, b.max[UP] - p[UP]).0)
                 .unwrap_or(rho0)
                 .max(rho0);
-            particles.push(Kind::Wall, p, rho, mass);
+            particles.push(Kind::Wall, p, rho, mass, h, 0);
         });
-        let (dynamics, bodies) = coupling::add_bodies::<D>(case, &eos, &mut particles, limit)?;
+        // Bodies are loaded first (a region around a body needs its shape), the fluid and the
+        // walls refined, then the bodies seeded at their regions' spacing into the fine fluid.
+        let prepared = coupling::prepare_bodies::<D>(case)?;
+        let mut body_levels = vec![0u8; case.bodies.len()];
+        if let Some(r) = &refinement {
+            let mut boxes = Vec::new();
+            let states = prepared.as_ref().map(|p| p.states()).unwrap_or(&[]);
+            r.boxes(states, &mut boxes);
+            for (k, b) in states.iter().enumerate() {
+                let (lo, hi) =
+                    refinement::body_box(&b.surface.bounds, &b.pose.origin, &b.pose.rotation);
+                body_levels[k] = finest_touching(&boxes, &lo, &hi);
+            }
+            // Still water: a daughter takes the hydrostatic pressure at her own depth.
+            r.split(
+                &boxes,
+                &mut particles,
+                |p, m, offset| {
+                    if p.kind[m].is_fluid() {
+                        let pm = eos.pressure(p.rho[m]);
+                        eos.density((pm - rho0 * g * offset[UP]).max(0.0))
+                    } else {
+                        p.rho[m]
+                    }
+                },
+                |_, _| {},
+            );
+        }
+        let (dynamics, bodies) = match prepared {
+            Some(prep) => {
+                let (d, b) = coupling::seed_bodies::<D>(
+                    case,
+                    &eos,
+                    prep,
+                    &body_levels,
+                    &mut particles,
+                    limit,
+                )?;
+                (Some(d), b)
+            }
+            None => (None, Vec::new()),
+        };
         if case.sph.thermal_energy {
             particles.energy = vec![0.0; particles.len()];
         }
@@ -148,10 +194,12 @@ impl<const D: usize> Simulation<D> {
         let dt0 = case
             .time_step
             .fixed
-            .unwrap_or_else(|| cfl * (h / g.max(1e-9)).sqrt().min(h / eos.c0));
+            .unwrap_or_else(|| cfl * (h_min / g.max(1e-9)).sqrt().min(h_min / eos.c0));
         let params = Params {
             dp,
             h,
+            h_min,
+            refinement,
             kernel: case.sph.kernel,
             eos,
             sound_speed,
@@ -187,6 +235,56 @@ impl<const D: usize> Simulation<D> {
             dt0,
         ))
     }
+}
+
+/// The case's refinement regions for the fluid core, None when it has none.
+fn refinement_of<const D: usize>(case: &Case) -> Option<Refinement<D>> {
+    if case.refinement.is_empty() {
+        return None;
+    }
+    let regions: Vec<Region<D>> = case
+        .refinement
+        .iter()
+        .map(|r| Region {
+            place: match (&r.around_body, &r.region) {
+                (Some(name), _) => Place::AroundBody {
+                    body: case
+                        .bodies
+                        .iter()
+                        .position(|b| &b.name == name)
+                        .expect("validated"),
+                    margin: r.margin,
+                },
+                (None, Some(b)) => Place::Fixed {
+                    min: Vect::<D>::from_fn(|k, _| b.min[k]),
+                    max: Vect::<D>::from_fn(|k, _| b.max[k]),
+                },
+                (None, None) => unreachable!("validated"),
+            },
+            levels: r.levels,
+        })
+        .collect();
+    let max_level = regions.iter().map(|r| r.levels).max().unwrap_or(0);
+    Some(Refinement {
+        regions,
+        dp0: case.particle_spacing,
+        h0: case.smoothing_length(),
+        max_level,
+    })
+}
+
+/// The finest level of the boxes that a body's bounding box [lo, hi] touches.
+fn finest_touching<const D: usize>(
+    boxes: &[LevelBox<D>],
+    lo: &nalgebra::Vector3<Real>,
+    hi: &nalgebra::Vector3<Real>,
+) -> u8 {
+    boxes
+        .iter()
+        .filter(|b| (0..D).all(|k| lo[k] <= b.max[k] && b.min[k] <= hi[k]))
+        .map(|b| b.level)
+        .max()
+        .unwrap_or(0)
 }
 
 /// Lattice counts per axis from `n(k)`, refused (naming `path`) unless each is a finite count

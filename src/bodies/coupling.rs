@@ -40,67 +40,38 @@ fn cut<const D: usize>(v: &Vector3<Real>) -> Vect<D> {
     Vect::<D>::from_fn(|k, _| v[k])
 }
 
-/// Seeds the case's bodies into `particles` (removing fluid particles closer than dp/2 to a
-/// body), and builds their rapier world. Each body is sized from its loaded shape before it is
-/// seeded and refused beyond `max_memory` bytes (a mesh's size is only known here).
-pub fn add_bodies<const D: usize>(
-    case: &Case,
-    eos: &Tait,
-    particles: &mut Particles<D>,
-    max_memory: u64,
-) -> Result<(Option<RapierBodies>, Vec<BodyState>), Error> {
-    if case.bodies.is_empty() {
-        return Ok((None, Vec::new()));
+/// The case's bodies loaded and placed in a rapier world at their start poses, not yet seeded
+/// with particles: the refinement regions around them are known only once their shapes are.
+pub struct PreparedBodies {
+    world: World,
+    shapes: Vec<BodyShape>,
+    states: Vec<BodyState>,
+}
+
+impl PreparedBodies {
+    /// The bodies at their start poses (no particles yet).
+    pub fn states(&self) -> &[BodyState] {
+        &self.states
     }
-    let dp = case.particle_spacing;
+}
+
+/// Loads each body's shape (once) and puts it in a rapier world at its start pose.
+pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodies>, Error> {
+    if case.bodies.is_empty() {
+        return Ok(None);
+    }
+    let d = D;
     let g = pad3(&case.gravity::<D>());
     let mut world = World::new(g);
+    let mut shapes = Vec::new();
     let mut states = Vec::new();
-    let mass = eos.rho0 * dp.powi(D as i32);
     for (k, spec) in case.bodies.iter().enumerate() {
-        let shape = BodyShape::new(&spec.shape, D, &case.base_dir)
+        let shape = BodyShape::new(&spec.shape, d, &case.base_dir)
             .map_err(|e| Error::CaseValue(e.at(&format!("bodies[{k}].shape"))))?;
-        let (lo, hi) = shape.bounds();
-        let extent: Vec<Real> = (0..D).map(|i| hi[i] - lo[i]).collect();
-        size::check_body(
-            &format!("bodies[{k}].shape"),
-            &extent,
-            D,
-            dp,
-            spec.layers,
-            max_memory,
-        )?;
-        let origin = Vector3::from_fn(|i, _| if i < D { spec.position[i] } else { 0.0 });
-        let rotvec = rotation_vector(spec, D);
-        let idx = world.add(spec, D, &shape, origin, rotvec);
+        let origin = Vector3::from_fn(|i, _| if i < d { spec.position[i] } else { 0.0 });
+        let rotvec = rotation_vector(spec, d);
+        let idx = world.add(spec, d, &shape, origin, rotvec);
         let pose = world.pose(idx);
-        // Fluid that overlaps the body (closer than dp/2 outside its surface) makes way. A
-        // lattice row exactly dp/2 from a face stays: the tolerance absorbs the rounding of
-        // its coordinates, which would otherwise remove it or not by chance and leave a gap
-        // of 1.5 dp under the face (a body placed on the lattice then starts in free fall of
-        // its fluid).
-        let inv = pose.rotation.inverse();
-        let keep: Vec<bool> = (0..particles.len())
-            .map(|i| {
-                !particles.kind[i].is_fluid() || {
-                    let local = inv * (pad3(&particles.pos[i]) - pose.origin);
-                    shape.outside_distance(&local) >= 0.5 * dp * (1.0 - 1e-6)
-                }
-            })
-            .collect();
-        particles.retain(|i| keep[i]);
-        let mut seeds = seeding::seed(&shape, D, dp, spec.layers);
-        if case.symmetry.is_some() {
-            // The mirror half is the plane's business.
-            seeds.retain(|s| s.local.x >= -1e-9 * dp);
-        }
-        for s in &seeds {
-            let p = pose.origin + pose.rotation * s.local;
-            particles.push(Kind::Body(k as u16), cut(&p), eos.rho0, mass);
-            let last = particles.len() - 1;
-            particles.local[last] = cut(&s.local);
-            particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
-        }
         let (vertices, triangles) = shape.surface_mesh(SUBDIVISIONS);
         let surface = Surface {
             vertices,
@@ -120,16 +91,90 @@ pub fn add_bodies<const D: usize>(
             surface: Arc::new(surface),
             force: Vector3::zeros(),
             torque: Vector3::zeros(),
-            particles: seeds.len(),
+            particles: 0,
             volume: shape.volume(),
             commanded: None,
         });
+        shapes.push(shape);
+    }
+    Ok(Some(PreparedBodies {
+        world,
+        shapes,
+        states,
+    }))
+}
+
+/// Seeds the prepared bodies into `particles`, body k at spacing `spacing[k]` = dp/2^level
+/// (with h/2^level and the mass of that spacing), removing fluid particles closer than half
+/// their own spacing to a body. Each body is sized before it is seeded and refused beyond
+/// `max_memory` bytes (a mesh's size is only known here).
+pub fn seed_bodies<const D: usize>(
+    case: &Case,
+    eos: &Tait,
+    prepared: PreparedBodies,
+    levels: &[u8],
+    particles: &mut Particles<D>,
+    max_memory: u64,
+) -> Result<(RapierBodies, Vec<BodyState>), Error> {
+    let PreparedBodies {
+        world,
+        shapes,
+        mut states,
+    } = prepared;
+    let dp0 = case.particle_spacing;
+    let h0 = case.smoothing_length();
+    let spacing = |level: u8| dp0 / (1u32 << level) as Real;
+    for (k, (spec, shape)) in case.bodies.iter().zip(&shapes).enumerate() {
+        let level = levels[k];
+        let dp = spacing(level);
+        let (lo, hi) = shape.bounds();
+        let extent: Vec<Real> = (0..D).map(|i| hi[i] - lo[i]).collect();
+        size::check_body(
+            &format!("bodies[{k}].shape"),
+            &extent,
+            D,
+            dp,
+            spec.layers,
+            max_memory,
+        )?;
+        let pose = states[k].pose;
+        // Fluid that overlaps the body (closer than half its spacing outside the surface)
+        // makes way. A lattice row exactly dp/2 from a face stays: the tolerance absorbs the
+        // rounding of its coordinates, which would otherwise remove it or not by chance and
+        // leave a gap of 1.5 dp under the face (a body placed on the lattice then starts in
+        // free fall of its fluid).
+        let inv = pose.rotation.inverse();
+        let keep: Vec<bool> = (0..particles.len())
+            .map(|i| {
+                !particles.kind[i].is_fluid() || {
+                    let local = inv * (pad3(&particles.pos[i]) - pose.origin);
+                    let own = spacing(particles.level[i]);
+                    shape.outside_distance(&local) >= 0.5 * own * (1.0 - 1e-6)
+                }
+            })
+            .collect();
+        particles.retain(|i| keep[i]);
+        let mut seeds = seeding::seed(shape, D, dp, spec.layers);
+        if case.symmetry.is_some() {
+            // The mirror half is the plane's business.
+            seeds.retain(|s| s.local.x >= -1e-9 * dp);
+        }
+        let mass = eos.rho0 * dp.powi(D as i32);
+        let h = h0 / (1u32 << level) as Real;
+        for s in &seeds {
+            let p = pose.origin + pose.rotation * s.local;
+            particles.push(Kind::Body(k as u16), cut(&p), eos.rho0, mass, h, level);
+            let last = particles.len() - 1;
+            particles.local[last] = cut(&s.local);
+            particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
+        }
+        states[k].particles = seeds.len();
     }
     Ok((
-        Some(RapierBodies {
+        RapierBodies {
             world,
             specs: case.bodies.clone(),
-        }),
+        },
         states,
     ))
 }

@@ -59,6 +59,9 @@ pub struct Case {
     /// Run half of a scene that is symmetric about a plane x = const (see [`SymmetrySpec`]).
     #[serde(default)]
     pub symmetry: Option<SymmetrySpec>,
+    /// Regions of finer particles (see [`RefinementSpec`]); none: uniform spacing.
+    #[serde(default)]
+    pub refinement: Vec<RefinementSpec>,
     /// Directory that relative file names in the case (mesh files) are taken from: the case
     /// file's directory for [`Case::load`], the current directory for [`Case::from_json`].
     #[serde(skip)]
@@ -78,6 +81,29 @@ pub struct Case {
 pub struct SymmetrySpec {
     /// Position of the symmetry plane on x (m); must equal `tank.min[0]`.
     pub plane_x: Real,
+}
+
+/// A region where particles are finer than `particle_spacing`: each level halves the spacing
+/// (and h, and the particle mass by 2^D). Fluid and tank-wall particles that enter the region
+/// split into 2^D daughters (`sph::refinement`, which gives the method and its sources); the
+/// region is surrounded by a band of each coarser level, so the spacing never jumps by more
+/// than a factor 2. A body inside a region is seeded at the spacing of the finest region that
+/// holds it. Exactly one of `around_body` and `region`.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementSpec {
+    /// Name of the body whose bounding box, grown by `margin`, is the region; the region
+    /// follows the body as it moves and turns.
+    #[serde(default)]
+    pub around_body: Option<String>,
+    /// A fixed box instead (m).
+    #[serde(default)]
+    pub region: Option<BlockSpec>,
+    /// Margin around the body's bounding box (m); `around_body` only.
+    #[serde(default)]
+    pub margin: Real,
+    /// Levels of refinement in the region, 1 to 3: its spacing is particle_spacing / 2^levels.
+    pub levels: u8,
 }
 
 /// The water.

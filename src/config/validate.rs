@@ -70,6 +70,101 @@ impl Case {
         Ok(())
     }
 
+    /// Refinement regions: one place each, 1 to 3 levels, fixed boxes inside the tank, bodies
+    /// that exist, and no two overlapping regions that ask for different levels.
+    fn validate_refinement(&self, d: usize) -> Result<(), CaseError> {
+        use crate::sph::refinement::MAX_LEVELS;
+        let mut boxes: Vec<(usize, Vec<Real>, Vec<Real>, u8)> = Vec::new();
+        for (i, r) in self.refinement.iter().enumerate() {
+            let p = format!("refinement[{i}]");
+            if r.levels == 0 || r.levels > MAX_LEVELS {
+                return Err(CaseError::new(
+                    format!("{p}.levels"),
+                    format!(
+                        "must be 1 to {MAX_LEVELS} (each level halves the spacing), got {}",
+                        r.levels
+                    ),
+                ));
+            }
+            if !(r.margin >= 0.0 && r.margin.is_finite()) {
+                return Err(CaseError::new(
+                    format!("{p}.margin"),
+                    format!("must be zero or positive and finite, got {}", r.margin),
+                ));
+            }
+            let (lo, hi) = match (&r.around_body, &r.region) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return Err(CaseError::new(
+                        &p,
+                        "give exactly one of `around_body` (a body's name) and `region` (a box)",
+                    ))
+                }
+                (Some(name), None) => {
+                    let Some(b) = self.bodies.iter().find(|b| &b.name == name) else {
+                        return Err(CaseError::new(
+                            format!("{p}.around_body"),
+                            format!("no body is named {name:?}"),
+                        ));
+                    };
+                    // The body's reach from its origin is not known before its shape is
+                    // loaded; its origin grown by the margin stands for it in the overlap test.
+                    let lo: Vec<Real> = (0..d).map(|k| b.position[k] - r.margin).collect();
+                    let hi: Vec<Real> = (0..d).map(|k| b.position[k] + r.margin).collect();
+                    (lo, hi)
+                }
+                (None, Some(region)) => {
+                    if r.margin != 0.0 {
+                        return Err(CaseError::new(
+                            format!("{p}.margin"),
+                            "only a region `around_body` has a margin",
+                        ));
+                    }
+                    check_len(&format!("{p}.region.min"), &region.min, d)?;
+                    check_len(&format!("{p}.region.max"), &region.max, d)?;
+                    for k in 0..d {
+                        if region.min[k] >= region.max[k] {
+                            return Err(CaseError::new(
+                                format!("{p}.region"),
+                                format!("min must be below max along {}", axis(k)),
+                            ));
+                        }
+                        let tol = 1e-9 * self.particle_spacing;
+                        if region.min[k] < self.tank.min[k] - tol
+                            || region.max[k] > self.tank.max[k] + tol
+                        {
+                            return Err(CaseError::new(
+                                format!("{p}.region"),
+                                format!(
+                                    "reaches outside the tank along {} (tank {} to {}, region {} to {})",
+                                    axis(k),
+                                    self.tank.min[k],
+                                    self.tank.max[k],
+                                    region.min[k],
+                                    region.max[k]
+                                ),
+                            ));
+                        }
+                    }
+                    (region.min.clone(), region.max.clone())
+                }
+            };
+            for (j, blo, bhi, levels) in &boxes {
+                let overlap = (0..d).all(|k| lo[k] < bhi[k] && blo[k] < hi[k]);
+                if overlap && *levels != r.levels {
+                    return Err(CaseError::new(
+                        &p,
+                        format!(
+                            "overlaps refinement[{j}] but asks for {} levels where it asks for {levels}",
+                            r.levels
+                        ),
+                    ));
+                }
+            }
+            boxes.push((i, lo, hi, r.levels));
+        }
+        Ok(())
+    }
+
     pub fn validate(&self) -> Result<(), CaseError> {
         if self.dimension != 2 && self.dimension != 3 {
             return Err(CaseError::new(
@@ -323,6 +418,7 @@ impl Case {
         if let Some(sym) = &self.symmetry {
             self.validate_symmetry(sym, d)?;
         }
+        self.validate_refinement(d)?;
         let [lo, hi] = self.guards.density_band;
         if !(lo > 0.0 && lo < 1.0 && hi > 1.0) {
             return Err(CaseError::new(

@@ -155,6 +155,9 @@ pub struct KernelFn<K: KernelShape> {
     grad_scale: Real,
     /// (κh)², pairs at or beyond it do not interact.
     pub support2: Real,
+    /// α_D h^D, the normalisation without h, for pairs at another smoothing length.
+    alpha_hd: Real,
+    dim: usize,
     _k: std::marker::PhantomData<K>,
 }
 
@@ -167,7 +170,52 @@ impl<K: KernelShape> KernelFn<K> {
             alpha,
             grad_scale: alpha / (h * h),
             support2: (K::KAPPA * h).powi(2),
+            alpha_hd: K::alpha_hd(dim),
+            dim,
             _k: std::marker::PhantomData,
+        }
+    }
+    /// (1/h)^D for a pair's own smoothing length (variable resolution).
+    #[inline(always)]
+    fn inv_h_pow_d<T: Num>(&self, inv_h: T) -> T {
+        let s = inv_h * inv_h;
+        if self.dim == 3 {
+            s * inv_h
+        } else {
+            s
+        }
+    }
+    /// W(r, h) at a smoothing length of the pair's own, given as 1/h, without the support test
+    /// (variable resolution: h = h_ij of [`pair_h`]).
+    #[inline(always)]
+    pub fn w_at<T: Num>(&self, r: T, inv_h: T) -> T {
+        T::splat(self.alpha_hd) * self.inv_h_pow_d(inv_h) * K::f(r * inv_h)
+    }
+    /// F(r, h) = α_D (f'(q)/q) / h² at a pair's own smoothing length, given as 1/h, without the
+    /// support test.
+    #[inline(always)]
+    pub fn grad_factor_at<T: Num>(&self, r: T, inv_h: T) -> T {
+        T::splat(self.alpha_hd) * self.inv_h_pow_d(inv_h) * inv_h * inv_h * K::df_over_q(r * inv_h)
+    }
+    /// W of a pair at squared distance `r2` whose particles have smoothing lengths `hi` and
+    /// `hj`, zero beyond the pair's support κh_ij, h_ij = [`pair_h`]. A pair at this kernel's own
+    /// h takes the precomputed constants, so a uniform run computes exactly what it did before
+    /// smoothing lengths were per particle.
+    #[inline(always)]
+    pub fn w_pair(&self, r2: Real, hi: Real, hj: Real) -> Real {
+        if hi == self.h && hj == self.h {
+            if r2 < self.support2 {
+                self.w(r2.sqrt())
+            } else {
+                0.0
+            }
+        } else {
+            let h = pair_h(hi, hj);
+            if r2 < (K::KAPPA * h).powi(2) {
+                self.w_at(r2.sqrt(), 1.0 / h)
+            } else {
+                0.0
+            }
         }
     }
     /// Support radius κh (m).
@@ -204,6 +252,16 @@ impl<K: KernelShape> KernelFn<K> {
             self.grad_scale * K::df_over_q(q)
         }
     }
+}
+
+/// The smoothing length of a pair of particles with smoothing lengths h_i and h_j,
+/// h_ij = (h_i + h_j)/2, with which W_ij = W(r_ij, h_ij) is symmetric in i and j, so that the
+/// pair terms stay antisymmetric and momentum is conserved across a change of resolution
+/// [Vacondio et al. 2013, Comput. Methods Appl. Mech. Engrg. 256:132, eq. 17; the same
+/// average in Vacondio et al. 2016, CMAME 300:442].
+#[inline(always)]
+pub fn pair_h<T: Num>(hi: T, hj: T) -> T {
+    T::splat(0.5) * (hi + hj)
 }
 
 impl KernelKind {

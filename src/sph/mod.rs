@@ -15,6 +15,7 @@ pub mod pairs;
 pub mod particles;
 pub mod physics;
 pub mod probes;
+pub mod refinement;
 pub mod rigid;
 pub mod simulation;
 pub mod walls;

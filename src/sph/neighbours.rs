@@ -4,6 +4,13 @@
 //! its own: (2·reach + 1)^(D−1) rows, each a run of 2·reach + 1 cells adjacent in x, which are
 //! contiguous in the sorted order. Half-support cells (reach 2) test fewer candidates than
 //! full-support ones: 25 (κh/2)² against 9 (κh)² of area in 2D, 125/8 against 27 (κh)³ in 3D.
+//!
+//! With variable resolution ([`CellList::with_levels`]) the cells are sized by the finest
+//! particles and every particle gets its own reach, enough for the widest pair it can be in:
+//! a pair interacts within κh_ij, h_ij = (h_i + h_j)/2, so particle i searches
+//! ⌈reach·(h_i + H_i)/(2h_min)⌉ cells, H_i the largest h in the cells that could hold a
+//! partner (a running maximum over the grid, [`max_filter_line`]). Fine particles away from
+//! coarser ones keep the uniform reach, so the fine region costs what a uniform fine run costs.
 
 use crate::sph::math::{Real, Vect};
 use rayon::prelude::*;
@@ -16,10 +23,21 @@ pub struct CellList<const D: usize> {
     /// Cells per axis, including one ghost layer on each side that never holds particles.
     dims: [usize; D],
     strides: [usize; D],
-    /// Linear offsets of the middle cell of every neighbouring row ((2·reach + 1)^(D−1)).
-    row_offsets: Vec<isize>,
-    /// Cells searched on each side of a particle's own cell.
+    /// For each reach r (index r), the linear offsets of the middle cell of every neighbouring
+    /// row ((2r + 1)^(D−1) of them).
+    row_offsets: Vec<Vec<isize>>,
+    /// Cells searched on each side of a particle's own cell (at the finest h).
     reach: usize,
+    /// The largest reach any particle gets (= `reach` in a uniform run); the ghost layers.
+    max_reach: usize,
+    /// Smoothing length that `reach` is sized for (variable resolution only).
+    h_min: Real,
+    /// Reach of each particle in the sorted order; empty in a uniform run.
+    reach_of: Vec<u8>,
+    /// Largest h per cell, then its running maximum (variable resolution only).
+    cell_hmax: Vec<Real>,
+    /// Scratch lines for the running maximum.
+    line: [Vec<Real>; 4],
     /// `cell_start[c]..cell_start[c + 1]` are the particles in cell c.
     cell_start: Vec<u32>,
     /// Cell of each particle, in the current (sorted) order.
@@ -38,29 +56,64 @@ impl<const D: usize> CellList<D> {
     /// A grid covering the box `[lo, hi]` whose neighbour blocks reach at least `search`
     /// (m) from any point: cells of edge `search / reach`.
     pub fn new(lo: Vect<D>, hi: Vect<D>, search: Real, reach: usize) -> Self {
-        assert!(reach >= 1);
+        Self::build(lo, hi, search, reach, reach, 0.0)
+    }
+
+    /// A grid for particles of smoothing lengths from `h_min` to `h_max`, with `search` the
+    /// search radius of the finest pairs (κ h_min times the skin): cells of edge
+    /// `search / reach`, and reaches up to `reach · h_max / h_min` (see the module doc).
+    pub fn with_levels(
+        lo: Vect<D>,
+        hi: Vect<D>,
+        search: Real,
+        reach: usize,
+        h_min: Real,
+        h_max: Real,
+    ) -> Self {
+        let max_reach = ((reach as Real * h_max / h_min) - 1e-9)
+            .ceil()
+            .max(reach as Real);
+        Self::build(lo, hi, search, reach, max_reach as usize, h_min)
+    }
+
+    fn build(
+        lo: Vect<D>,
+        hi: Vect<D>,
+        search: Real,
+        reach: usize,
+        max_reach: usize,
+        h_min: Real,
+    ) -> Self {
+        assert!(reach >= 1 && max_reach >= reach && max_reach < 256);
         let min_cell = search / reach as Real;
-        // `reach` ghost layers below lo; interior cells until hi is covered, then `reach` ghost
-        // layers above, so that the block around any interior cell is in range.
-        let origin = lo - Vect::<D>::repeat(min_cell * reach as Real);
+        // `max_reach` ghost layers below lo; interior cells until hi is covered, then
+        // `max_reach` ghost layers above, so that the block around any interior cell is in range.
+        let origin = lo - Vect::<D>::repeat(min_cell * max_reach as Real);
         let mut dims = [0usize; D];
         let mut strides = [0usize; D];
         let mut stride = 1usize;
         for k in 0..D {
             let interior = (((hi[k] - lo[k]) / min_cell).floor() as usize) + 1;
-            dims[k] = interior + 2 * reach;
+            dims[k] = interior + 2 * max_reach;
             strides[k] = stride;
             stride *= dims[k];
         }
-        let mut row_offsets = vec![0isize];
-        for &s in strides.iter().skip(1) {
-            let s = s as isize;
-            let r = reach as isize;
-            row_offsets = row_offsets
-                .iter()
-                .flat_map(|&o| (-r..=r).map(move |d| o + d * s))
-                .collect();
-        }
+        let row_offsets = (0..=max_reach)
+            .map(|r| {
+                let mut offsets = vec![0isize];
+                for &s in strides.iter().skip(1) {
+                    let s = s as isize;
+                    let r = r as isize;
+                    offsets = offsets
+                        .iter()
+                        .flat_map(|&o| (-r..=r).map(move |d| o + d * s))
+                        .collect();
+                }
+                offsets
+            })
+            .collect();
+        let variable = max_reach > reach;
+        let longest = dims.iter().copied().max().unwrap_or(0);
         Self {
             origin,
             inv_cell: 1.0 / min_cell,
@@ -68,6 +121,15 @@ impl<const D: usize> CellList<D> {
             strides,
             row_offsets,
             reach,
+            max_reach,
+            h_min,
+            reach_of: Vec::new(),
+            cell_hmax: if variable {
+                vec![0.0; stride]
+            } else {
+                Vec::new()
+            },
+            line: std::array::from_fn(|_| vec![0.0; if variable { longest } else { 0 }]),
             cell_start: vec![0; stride + 1],
             cell_of: Vec::new(),
             fluid_before: vec![0; stride + 1],
@@ -89,7 +151,7 @@ impl<const D: usize> CellList<D> {
         let mut c = 0usize;
         for k in 0..D {
             let f = ((p[k] - self.origin[k]) * self.inv_cell).floor();
-            let r = self.reach;
+            let r = self.max_reach;
             let i = (f.max(r as Real) as usize).min(self.dims[k] - 1 - r);
             c += i * self.strides[k];
         }
@@ -98,8 +160,9 @@ impl<const D: usize> CellList<D> {
 
     /// Finds the cell of every position and the stable counting-sort permutation by cell, and
     /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
-    /// The caller then permutes its arrays with `self.perm`.
-    pub fn sort(&mut self, pos: &[Vect<D>], is_fluid: impl Fn(usize) -> bool + Sync) {
+    /// With variable resolution, `h` (smoothing lengths before sorting) sets each particle's
+    /// reach. The caller then permutes its arrays with `self.perm`.
+    pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
         let n = pos.len();
         // Cell of every particle (parallel), then the histograms of particles and of fluid.
         let mut tmp = std::mem::take(&mut self.cell_tmp);
@@ -141,6 +204,61 @@ impl<const D: usize> CellList<D> {
             .zip(&self.perm[..])
             .with_min_len(4096)
             .for_each(|(c, &p)| *c = tmp[p as usize]);
+        if self.max_reach > self.reach {
+            self.set_reaches(h);
+        }
+    }
+
+    /// Each particle's reach from the largest h within `max_reach` cells of its own:
+    /// ⌈reach·(h_i + H)/(2 h_min)⌉ (see the module doc).
+    fn set_reaches(&mut self, h: &[Real]) {
+        self.cell_hmax.fill(0.0);
+        for (i, &c) in self.cell_tmp.iter().enumerate() {
+            let m = &mut self.cell_hmax[c as usize];
+            *m = m.max(h[i]);
+        }
+        // Running maximum over (2·max_reach + 1) cells along each axis in turn.
+        for k in 0..D {
+            let (n, stride) = (self.dims[k], self.strides[k]);
+            let total = self.cell_hmax.len();
+            for start in 0..total {
+                if (start / stride) % n != 0 {
+                    continue;
+                }
+                let [a, pre, suf, out] = &mut self.line;
+                for x in 0..n {
+                    a[x] = self.cell_hmax[start + x * stride];
+                }
+                max_filter_line(&a[..n], self.max_reach, pre, suf, &mut out[..n]);
+                for x in 0..n {
+                    self.cell_hmax[start + x * stride] = out[x];
+                }
+            }
+        }
+        let n = self.perm.len();
+        self.reach_of.resize(n, 0);
+        let (reach, max_reach) = (self.reach as Real, self.max_reach as Real);
+        let scale = reach / (2.0 * self.h_min);
+        let (perm, cell_of, hmax) = (&self.perm, &self.cell_of, &self.cell_hmax);
+        self.reach_of
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(k, r)| {
+                let hi = h[perm[k] as usize];
+                let need = (scale * (hi + hmax[cell_of[k] as usize]) - 1e-9).ceil();
+                *r = need.clamp(reach, max_reach) as u8;
+            });
+    }
+
+    /// Cells searched on each side of particle `i` (sorted order).
+    #[inline(always)]
+    pub fn reach_of(&self, i: usize) -> usize {
+        if self.reach_of.is_empty() {
+            self.reach
+        } else {
+            self.reach_of[i] as usize
+        }
     }
 
     /// Cell of particle `i` in the sorted order.
@@ -153,37 +271,73 @@ impl<const D: usize> CellList<D> {
     /// neighbour search every pass uses (the vectorised pair loop walks the ranges four
     /// candidates at a time; the scalar passes take [`Ranges::candidates`]).
     #[inline(always)]
-    pub fn ranges(&self, c: usize) -> Ranges<'_, D> {
-        Ranges {
-            cells: self,
-            c,
-            row: 0,
-            fluid_only: false,
-        }
+    pub fn ranges(&self, i: usize) -> Ranges<'_, D> {
+        self.ranges_with(self.cell_of(i), self.reach_of(i), false)
     }
 
     /// Like [`CellList::ranges`], but only the ranges that hold fluid particles (boundary
     /// particles interact with fluid only). The ranges may still hold boundary particles.
     #[inline(always)]
-    pub fn fluid_ranges(&self, c: usize) -> Ranges<'_, D> {
-        Ranges {
-            cells: self,
-            c,
-            row: 0,
-            fluid_only: true,
-        }
+    pub fn fluid_ranges(&self, i: usize) -> Ranges<'_, D> {
+        self.ranges_with(self.cell_of(i), self.reach_of(i), true)
     }
 
-    /// [`CellList::ranges`] around a point that need not be a particle (a probe).
+    /// The ranges around a point that need not be a particle (a probe), wide enough for the
+    /// coarsest particle's support.
     #[inline]
     pub fn ranges_at(&self, p: &Vect<D>) -> Ranges<'_, D> {
-        self.ranges(self.cell_index(p))
+        self.ranges_with(self.cell_index(p), self.max_reach, false)
+    }
+
+    #[inline(always)]
+    fn ranges_with(&self, c: usize, r: usize, fluid_only: bool) -> Ranges<'_, D> {
+        Ranges {
+            cells: self,
+            offsets: &self.row_offsets[r],
+            r,
+            c,
+            row: 0,
+            fluid_only,
+        }
+    }
+}
+
+/// out[x] = max of `a` over [x − r, x + r] ∩ [0, n), in O(n) whatever r (van Herk 1992;
+/// Gil & Werman 1993): prefix and suffix maxima within blocks of 2r + 1 cells, so that any
+/// window is the suffix of one block and the prefix of the next. `pre` and `suf` are scratch.
+pub fn max_filter_line(a: &[Real], r: usize, pre: &mut [Real], suf: &mut [Real], out: &mut [Real]) {
+    let n = a.len();
+    let w = 2 * r + 1;
+    for x in 0..n {
+        pre[x] = if x % w == 0 {
+            a[x]
+        } else {
+            pre[x - 1].max(a[x])
+        };
+    }
+    for x in (0..n).rev() {
+        suf[x] = if x % w == w - 1 || x + 1 == n {
+            a[x]
+        } else {
+            suf[x + 1].max(a[x])
+        };
+    }
+    for x in 0..n {
+        let right = (x + r).min(n - 1);
+        out[x] = if x < r {
+            // [0, x + r] lies in the first block.
+            pre[right]
+        } else {
+            suf[x - r].max(pre[right])
+        };
     }
 }
 
 /// Iterator over the neighbour ranges of a cell ([`CellList::ranges`]).
 pub struct Ranges<'a, const D: usize> {
     cells: &'a CellList<D>,
+    offsets: &'a [isize],
+    r: usize,
     c: usize,
     row: usize,
     fluid_only: bool,
@@ -202,9 +356,9 @@ impl<const D: usize> Iterator for Ranges<'_, D> {
     #[inline(always)]
     fn next(&mut self) -> Option<(usize, usize)> {
         let cl = self.cells;
-        let r = cl.reach;
-        while self.row < cl.row_offsets.len() {
-            let mid = (self.c as isize + cl.row_offsets[self.row]) as usize;
+        let r = self.r;
+        while self.row < self.offsets.len() {
+            let mid = (self.c as isize + self.offsets[self.row]) as usize;
             self.row += 1;
             let (s, e) = (
                 cl.cell_start[mid - r] as usize,
@@ -241,17 +395,17 @@ mod tests {
         let cut = 0.13;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         let mut cl = CellList::<D>::new(lo, hi, cut, reach);
-        cl.sort(&pos, |_| true);
+        cl.sort(&pos, &[], |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
             // The fluid-only ranges hold every neighbour when every particle is fluid.
             let fluid: Vec<usize> = cl
-                .fluid_ranges(cl.cell_of(i))
+                .fluid_ranges(i)
                 .candidates()
                 .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
                 .collect();
             let mut found: Vec<usize> = cl
-                .ranges(cl.cell_of(i))
+                .ranges(i)
                 .candidates()
                 .filter(|&j| j != i && (pos[i] - pos[j]).norm() < cut)
                 .collect();
@@ -263,6 +417,78 @@ mod tests {
             let mut fluid = fluid;
             fluid.sort();
             assert_eq!(fluid, brute, "particle {i}, fluid ranges");
+        }
+    }
+
+    /// With mixed smoothing lengths every pair within κh_ij, h_ij = (h_i + h_j)/2, is found
+    /// from both sides, and fine particles far from coarse ones keep the uniform reach.
+    fn mixed_h_matches<const D: usize>(n: usize) {
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (kappa, h_min) = (2.0, 0.01);
+        let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
+        // Coarse (4 h_min) on the right, 2 h_min in the middle, fine on the left.
+        let mut h: Vec<Real> = pos
+            .iter()
+            .map(|p| {
+                if p[0] > 0.7 {
+                    4.0 * h_min
+                } else if p[0] > 0.45 {
+                    2.0 * h_min
+                } else {
+                    h_min
+                }
+            })
+            .collect();
+        let lo = Vect::<D>::zeros();
+        let hi = Vect::<D>::repeat(1.0);
+        let mut cl = CellList::<D>::with_levels(lo, hi, kappa * h_min, 2, h_min, 4.0 * h_min);
+        cl.sort(&pos, &h, |_| true);
+        pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
+        h = cl.perm.iter().map(|&p| h[p as usize]).collect();
+        let near = |i: usize, j: usize| {
+            let hij = 0.5 * (h[i] + h[j]);
+            j != i && (pos[i] - pos[j]).norm() < kappa * hij
+        };
+        let mut uniform_reach = 0;
+        for i in 0..n {
+            let mut found: Vec<usize> = cl.ranges(i).candidates().filter(|&j| near(i, j)).collect();
+            found.sort();
+            let brute: Vec<usize> = (0..n).filter(|&j| near(i, j)).collect();
+            assert_eq!(found, brute, "particle {i}, h {}", h[i]);
+            if pos[i][0] < 0.2 {
+                assert_eq!(cl.reach_of(i), 2, "a fine particle far from coarse ones");
+                uniform_reach += 1;
+            }
+        }
+        assert!(uniform_reach > 0);
+    }
+
+    #[test]
+    fn cell_list_with_levels_finds_all_pairs() {
+        mixed_h_matches::<2>(3000);
+        mixed_h_matches::<3>(4000);
+    }
+
+    /// The running maximum against brute force, for windows wider and narrower than the line.
+    #[test]
+    fn max_filter_matches_brute_force() {
+        let a: Vec<Real> = (0..37).map(|i| ((i * 7919) % 23) as Real).collect();
+        for r in [0, 1, 2, 5, 40] {
+            let n = a.len();
+            let (mut pre, mut suf, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            max_filter_line(&a, r, &mut pre, &mut suf, &mut out);
+            for x in 0..n {
+                let lo = x.saturating_sub(r);
+                let hi = (x + r).min(n - 1);
+                let m = a[lo..=hi].iter().cloned().fold(Real::MIN, Real::max);
+                assert_eq!(out[x], m, "r {r}, x {x}");
+            }
         }
     }
 

@@ -13,7 +13,7 @@
 // Per-axis loops index the lane arrays of r_ij, v_ij and the sums together.
 #![allow(clippy::needless_range_loop)]
 
-use crate::sph::kernel::{KernelFn, KernelShape};
+use crate::sph::kernel::{pair_h, KernelFn, KernelShape};
 use crate::sph::lanes::{F4, M4};
 use crate::sph::math::{Real, Vect};
 use crate::sph::neighbours::{CellList, Ranges};
@@ -71,6 +71,13 @@ pub struct PairTerms<const D: usize> {
     pub boundary_continuity: bool,
     /// Gravity (m/s²), added to fluid accelerations.
     pub gravity: Vect<D>,
+    /// Smoothing lengths differ between particles (variable resolution): every pair takes its
+    /// own h_ij ([`pair_h`]) for the kernel, η², Π_ij and the diffusion term.
+    pub variable_h: bool,
+    /// κ², the support in units of h_ij squared (variable resolution).
+    pub kappa2: Real,
+    /// 2δc₀, times h_ij for the diffusion coefficient (variable resolution; 0 when off).
+    pub two_delta_c0: Real,
 }
 
 impl<const D: usize> PairTerms<D> {
@@ -90,6 +97,12 @@ impl<const D: usize> PairTerms<D> {
             energy: p.thermal_energy,
             boundary_continuity: p.wall_model.evolves_density(),
             gravity: p.gravity,
+            variable_h: p.refinement.is_some(),
+            kappa2: p.kernel.kappa().powi(2),
+            two_delta_c0: p
+                .density_diffusion
+                .delta()
+                .map_or(0.0, |d| 2.0 * d * p.eos.c0),
         }
     }
 }
@@ -113,6 +126,8 @@ pub struct PairData<const D: usize> {
     pub rho_h: Vec<Real>,
     /// 1 for fluid, 0 for boundary particles.
     pub fluid: Vec<Real>,
+    /// Smoothing length h (m); filled only with variable resolution.
+    pub h: Vec<Real>,
 }
 
 impl<const D: usize> Default for PairData<D> {
@@ -127,6 +142,7 @@ impl<const D: usize> Default for PairData<D> {
             cs: Vec::new(),
             rho_h: Vec::new(),
             fluid: Vec::new(),
+            h: Vec::new(),
         }
     }
 }
@@ -150,6 +166,7 @@ impl<const D: usize> PairData<D> {
             &mut self.cs,
             &mut self.rho_h,
             &mut self.fluid,
+            &mut self.h,
         ] {
             v.resize(len, 0.0);
         }
@@ -166,11 +183,14 @@ impl<const D: usize> PairData<D> {
             self.cs[p] = 0.0;
             self.rho_h[p] = 0.0;
             self.fluid[p] = 0.0;
+            // Any positive h keeps 1/h_ij finite on padding lanes (they are masked).
+            self.h[p] = 1.0;
         }
     }
 
     /// Fills the arrays from the particle state and this evaluation's pressures; the sound
-    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term).
+    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term),
+    /// `h` too (uniform resolution).
     #[allow(clippy::too_many_arguments)]
     pub fn fill(
         &mut self,
@@ -179,6 +199,7 @@ impl<const D: usize> PairData<D> {
         vel: &[Vect<D>],
         rho: &[Real],
         mass: &[Real],
+        h: &[Real],
         kind: &[Kind],
         press: &[Real],
         rho_h: &[Real],
@@ -221,6 +242,9 @@ impl<const D: usize> PairData<D> {
         if !rho_h.is_empty() {
             self.rho_h[..n].copy_from_slice(rho_h);
         }
+        if !h.is_empty() {
+            self.h[..n].copy_from_slice(h);
+        }
     }
 
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
@@ -257,15 +281,32 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
 ) {
     // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
     // are off their accumulators do not occupy registers.
+    // Variable resolution is a third one, so that a uniform run evaluates exactly the
+    // operations it did before smoothing lengths were per particle.
+    macro_rules! go {
+        ($x:literal, $e:literal) => {
+            if terms.variable_h {
+                rates_with::<D, K, $x, $e, true>(kernel, cells, terms, kind, pd, rates)
+            } else {
+                rates_with::<D, K, $x, $e, false>(kernel, cells, terms, kind, pd, rates)
+            }
+        };
+    }
     match (terms.xsph, terms.energy) {
-        (false, false) => rates_with::<D, K, false, false>(kernel, cells, terms, kind, pd, rates),
-        (true, false) => rates_with::<D, K, true, false>(kernel, cells, terms, kind, pd, rates),
-        (false, true) => rates_with::<D, K, false, true>(kernel, cells, terms, kind, pd, rates),
-        (true, true) => rates_with::<D, K, true, true>(kernel, cells, terms, kind, pd, rates),
+        (false, false) => go!(false, false),
+        (true, false) => go!(true, false),
+        (false, true) => go!(false, true),
+        (true, true) => go!(true, true),
     }
 }
 
-fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+fn rates_with<
+    const D: usize,
+    K: KernelShape,
+    const XSPH: bool,
+    const ENERGY: bool,
+    const VAR: bool,
+>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     terms: &PairTerms<D>,
@@ -279,20 +320,24 @@ fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bo
         .enumerate()
         .for_each(|(i, out)| {
             *out = match kind[i] {
-                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY>(i, kernel, cells, terms, pd),
+                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, pd),
                 Kind::Wall if !terms.boundary_continuity => Rates::default(),
-                Kind::Wall => boundary_rates(i, false, kernel, cells, terms, pd),
-                Kind::Body(_) => boundary_rates(i, true, kernel, cells, terms, pd),
+                Kind::Wall => boundary_rates::<D, K, VAR>(i, false, kernel, cells, terms, pd),
+                Kind::Body(_) => boundary_rates::<D, K, VAR>(i, true, kernel, cells, terms, pd),
             };
         });
 }
 
 /// Four candidates j..j+4 of particle i, with what every term needs: the mask of lanes that are
 /// neighbours, r_ij, |r_ij|, the kernel gradient factor F (∇_i W_ij = F r_ij, zero on masked
-/// lanes), v_ij and v_ij·r_ij.
+/// lanes), v_ij and v_ij·r_ij, and the pair's smoothing length h_ij with 1/h_ij and
+/// η² = 0.01 h_ij² (the run's h in a uniform run).
 struct Lanes<const D: usize> {
     j: usize,
     m: M4,
+    h: F4,
+    inv_h: F4,
+    eta2: F4,
     dx: [F4; D],
     r2: F4,
     r: F4,
@@ -304,43 +349,63 @@ struct Lanes<const D: usize> {
 /// Lanes j..j+4 that are neighbours of a particle at squared distance `r2`: inside the support,
 /// not the particle itself (r2 = 0; coincident particles have no direction), before `end`.
 #[inline(always)]
-fn neighbour_mask(r2: F4, support2: Real, j: usize, end: usize) -> M4 {
-    let inside = r2.lt(F4::splat(support2)).and(r2.gt(F4::splat(0.0)));
+fn neighbour_mask(r2: F4, support2: F4, j: usize, end: usize) -> M4 {
+    let inside = r2.lt(support2).and(r2.gt(F4::splat(0.0)));
     inside.and(F4::iota(j).lt(F4::splat(end as Real)))
 }
 
 /// The one walk over a particle's neighbours that both sides of the pair loop use: candidates
 /// four at a time from `ranges`, `f` called for every batch with at least one neighbour.
-/// `fluid_only` also masks out boundary candidates.
+/// `fluid_only` also masks out boundary candidates. `VAR`: every pair at its own h_ij.
 #[inline(always)]
-fn for_each_neighbour_batch<const D: usize, K: KernelShape>(
+fn for_each_neighbour_batch<const D: usize, K: KernelShape, const VAR: bool>(
     i: usize,
     ranges: Ranges<'_, D>,
     fluid_only: bool,
     kernel: &KernelFn<K>,
+    t: &PairTerms<D>,
     pd: &PairData<D>,
     mut f: impl FnMut(&Lanes<D>),
 ) {
     let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
     let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
     let zero = F4::splat(0.0);
+    let (h_run, inv_h_run, eta2_run) = (F4::splat(t.h), F4::splat(1.0 / t.h), F4::splat(t.eta2));
+    let support2_run = F4::splat(kernel.support2);
+    let hi = if VAR { F4::splat(pd.h[i]) } else { h_run };
     for (s, e) in ranges {
         let mut j = s;
         while j < e {
             let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
             let r2 = dot(&dx, &dx);
-            let mut m = neighbour_mask(r2, kernel.support2, j, e);
+            let (h, support2) = if VAR {
+                let h = pair_h(hi, F4::load(&pd.h, j));
+                (h, F4::splat(t.kappa2) * h * h)
+            } else {
+                (h_run, support2_run)
+            };
+            let mut m = neighbour_mask(r2, support2, j, e);
             if fluid_only {
                 m = m.and(F4::load(&pd.fluid, j).gt(zero));
             }
             if m.any() {
                 let r = r2.sqrt();
-                let fac = F4::select(m, kernel.grad_factor_unmasked(r), zero);
+                let (inv_h, eta2, fac) = if VAR {
+                    let inv_h = F4::splat(1.0) / h;
+                    let fac = kernel.grad_factor_at(r, inv_h);
+                    (inv_h, F4::splat(0.01) * h * h, fac)
+                } else {
+                    (inv_h_run, eta2_run, kernel.grad_factor_unmasked(r))
+                };
+                let fac = F4::select(m, fac, zero);
                 let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
                 let vdotr = dot(&dv, &dx);
                 f(&Lanes {
                     j,
                     m,
+                    h,
+                    inv_h,
+                    eta2,
                     dx,
                     r2,
                     r,
@@ -361,13 +426,12 @@ fn bracket_with_viscosity<const D: usize>(
     l: &Lanes<D>,
     pd: &PairData<D>,
     alpha_ij: F4,
-    t: &PairTerms<D>,
     (rhoi, prhoi, ci): (F4, F4, F4),
 ) -> (F4, F4) {
-    let inv_r2e = F4::splat(1.0) / (l.r2 + F4::splat(t.eta2));
+    let inv_r2e = F4::splat(1.0) / (l.r2 + l.eta2);
     let pi_ij = viscosity::artificial_viscosity(
         alpha_ij,
-        F4::splat(t.h),
+        l.h,
         l.vdotr,
         inv_r2e,
         ci + F4::load(&pd.cs, l.j),
@@ -380,7 +444,13 @@ fn bracket_with_viscosity<const D: usize>(
 }
 
 #[inline(always)]
-fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+fn fluid_rates<
+    const D: usize,
+    K: KernelShape,
+    const XSPH: bool,
+    const ENERGY: bool,
+    const VAR: bool,
+>(
     i: usize,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
@@ -390,16 +460,17 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
     let own = pd.own_lanes(i);
     let rhoi = own.0;
     let rhohi = F4::splat(pd.rho_h[i]);
-    let (h, alpha) = (F4::splat(t.h), F4::splat(t.alpha));
+    let alpha = F4::splat(t.alpha);
     let boundary_factor = F4::splat(t.boundary_viscosity);
-    let tdhc = F4::splat(t.two_delta_h_c0);
+    let tdhc_run = F4::splat(t.two_delta_h_c0);
+    let tdc = F4::splat(t.two_delta_c0);
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
     let mut acc = [zero; D];
     let mut xs = [zero; D];
     let (mut drho, mut du, mut vmax) = (zero, zero, zero);
-    let ranges = cells.ranges(cells.cell_of(i));
-    for_each_neighbour_batch(i, ranges, false, kernel, pd, |l| {
+    let ranges = cells.ranges(i);
+    for_each_neighbour_batch::<D, K, VAR>(i, ranges, false, kernel, t, pd, |l| {
         let j = l.j;
         let vdg = l.fac * l.vdotr;
         let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
@@ -407,7 +478,7 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
         // Fluid–boundary pairs use α·(boundary factor).
         let fl = F4::load(&pd.fluid, j);
         let alpha_ij = alpha * (fl + (one - fl) * boundary_factor);
-        let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, t, own);
+        let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
         let coef = mj * bracket * l.fac;
         for k in 0..D {
             acc[k] -= l.dx[k] * coef;
@@ -415,7 +486,7 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
         if ENERGY {
             du += energy::thermal_energy(mj, bracket, vdg);
         }
-        vmax = vmax.max(F4::select(l.m, (h * l.vdotr * inv_r2e).abs(), zero));
+        vmax = vmax.max(F4::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
         if t.two_delta_h_c0 != 0.0 {
             let psi = if t.fourtakas {
                 density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
@@ -423,10 +494,16 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
                 rhoj - rhoi
             };
             let vol = F4::load(&pd.vol, j) * fl;
+            let tdhc = if VAR { tdc * l.h } else { tdhc_run };
             drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
         }
         if XSPH {
-            let w = F4::select(l.m, kernel.w_unmasked(l.r), zero) * fl;
+            let w = if VAR {
+                kernel.w_at(l.r, l.inv_h)
+            } else {
+                kernel.w_unmasked(l.r)
+            };
+            let w = F4::select(l.m, w, zero) * fl;
             let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
             for k in 0..D {
                 xs[k] += l.dv[k] * wgt;
@@ -446,7 +523,7 @@ fn fluid_rates<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: b
 /// evolves boundary density, and for a body particle the momentum bracket, which is the exact
 /// reaction to the fluid-side force (the same operations on r_ji = −r_ij).
 #[inline(always)]
-fn boundary_rates<const D: usize, K: KernelShape>(
+fn boundary_rates<const D: usize, K: KernelShape, const VAR: bool>(
     i: usize,
     body: bool,
     kernel: &KernelFn<K>,
@@ -459,14 +536,14 @@ fn boundary_rates<const D: usize, K: KernelShape>(
     let zero = F4::splat(0.0);
     let mut acc = [zero; D];
     let mut drho = zero;
-    let ranges = cells.fluid_ranges(cells.cell_of(i));
-    for_each_neighbour_batch(i, ranges, true, kernel, pd, |l| {
+    let ranges = cells.fluid_ranges(i);
+    for_each_neighbour_batch::<D, K, VAR>(i, ranges, true, kernel, t, pd, |l| {
         let mj = F4::load(&pd.mass, l.j);
         if t.boundary_continuity {
             drho += continuity::continuity(mj, l.fac * l.vdotr);
         }
         if body {
-            let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, t, own);
+            let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, own);
             let coef = mj * bracket * l.fac;
             for k in 0..D {
                 acc[k] -= l.dx[k] * coef;

@@ -31,6 +31,10 @@ pub struct Particles<const D: usize> {
     pub rho: Vec<Real>,
     /// Mass m (kg; kg per metre of span in 2D).
     pub mass: Vec<Real>,
+    /// Smoothing length h (m): the case's h at level 0, halved at each refinement level.
+    pub h: Vec<Real>,
+    /// Refinement level: 0 at the case's spacing, ℓ at dp/2^ℓ (see `sph::refinement`).
+    pub level: Vec<u8>,
     /// Specific thermal energy u (J/kg); empty unless the case switches thermal energy on.
     pub energy: Vec<Real>,
     pub kind: Vec<Kind>,
@@ -46,6 +50,8 @@ pub struct View<'a, const D: usize> {
     pub pos: &'a [Vect<D>],
     pub rho: &'a [Real],
     pub mass: &'a [Real],
+    /// Smoothing lengths (m).
+    pub h: &'a [Real],
     pub kind: &'a [Kind],
 }
 
@@ -56,6 +62,7 @@ impl<const D: usize> Particles<D> {
             pos: &self.pos,
             rho: &self.rho,
             mass: &self.mass,
+            h: &self.h,
             kind: &self.kind,
         }
     }
@@ -66,14 +73,45 @@ impl<const D: usize> Particles<D> {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
-    pub fn push(&mut self, kind: Kind, pos: Vect<D>, rho: Real, mass: Real) {
+    /// Appends a particle at rest at refinement `level` with smoothing length `h`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(&mut self, kind: Kind, pos: Vect<D>, rho: Real, mass: Real, h: Real, level: u8) {
         self.id.push(self.pos.len() as u32);
         self.pos.push(pos);
         self.vel.push(Vect::<D>::zeros());
         self.rho.push(rho);
         self.mass.push(mass);
+        self.h.push(h);
+        self.level.push(level);
         self.kind.push(kind);
         self.local.push(Vect::<D>::zeros());
+    }
+
+    /// Appends a copy of particle `i` with a new id (the next creation index) and returns
+    /// its index.
+    pub fn duplicate(&mut self, i: usize) -> usize {
+        let n = self.len();
+        self.id.push(n as u32);
+        self.pos.push(self.pos[i]);
+        self.vel.push(self.vel[i]);
+        self.rho.push(self.rho[i]);
+        self.mass.push(self.mass[i]);
+        self.h.push(self.h[i]);
+        self.level.push(self.level[i]);
+        if !self.energy.is_empty() {
+            self.energy.push(self.energy[i]);
+        }
+        self.kind.push(self.kind[i]);
+        self.local.push(self.local[i]);
+        n
+    }
+
+    /// Total mass Σ m of the particles of one kind (fluid when `fluid`, else boundary).
+    pub fn total_mass(&self, fluid: bool) -> Real {
+        (0..self.len())
+            .filter(|&i| self.kind[i].is_fluid() == fluid)
+            .map(|i| self.mass[i])
+            .sum()
     }
 
     /// Removes the particles for which `drop` is true (before the run starts).
@@ -90,6 +128,8 @@ impl<const D: usize> Particles<D> {
         take!(self.vel);
         take!(self.rho);
         take!(self.mass);
+        take!(self.h);
+        take!(self.level);
         take!(self.energy);
         take!(self.kind);
         take!(self.local);
@@ -117,6 +157,8 @@ impl<const D: usize> Particles<D> {
         gather(&mut self.vel, perm, &mut scratch.vect);
         gather(&mut self.rho, perm, &mut scratch.real);
         gather(&mut self.mass, perm, &mut scratch.real);
+        gather(&mut self.h, perm, &mut scratch.real);
+        gather(&mut self.level, perm, &mut scratch.byte);
         if !self.energy.is_empty() {
             gather(&mut self.energy, perm, &mut scratch.real);
         }
@@ -133,6 +175,7 @@ pub struct PermuteScratch<const D: usize> {
     real: Vec<Real>,
     kind: Vec<Kind>,
     index: Vec<u32>,
+    byte: Vec<u8>,
 }
 
 fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {

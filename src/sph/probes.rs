@@ -17,7 +17,8 @@ pub struct Probe<const D: usize> {
 }
 
 /// Shepard-normalised kernel interpolation over fluid neighbours [Shepard 1968; seed eq. 6-17]:
-/// P(x) = Σ_f P_f V_f W(x − r_f) / Σ_f V_f W(x − r_f), V_f = m_f/ρ_f, P_f = P(ρ_f) from the EOS.
+/// P(x) = Σ_f P_f V_f W(x − r_f, h_f) / Σ_f V_f W(x − r_f, h_f), V_f = m_f/ρ_f, P_f = P(ρ_f) from
+/// the EOS, each particle's kernel at its own h (a point has none).
 /// Returns `None` where no fluid particle is within the kernel support (a dry probe).
 pub fn interpolate_pressure<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
@@ -32,8 +33,9 @@ pub fn interpolate_pressure<const D: usize, K: KernelShape>(
             continue;
         }
         let r2 = (x - p.pos[f]).norm_squared();
-        if r2 < kernel.support2 {
-            let vw = p.mass[f] / p.rho[f] * kernel.w(r2.sqrt());
+        let w = kernel.w_pair(r2, p.h[f], p.h[f]);
+        if w != 0.0 {
+            let vw = p.mass[f] / p.rho[f] * w;
             num += eos.pressure(p.rho[f]) * vw;
             den += vw;
         }

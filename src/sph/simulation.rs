@@ -12,6 +12,7 @@ use super::particles::{Kind, Particles, PermuteScratch};
 use super::physics::density_diffusion::{self, DensityDiffusion};
 use super::physics::shepard;
 use super::probes::{self, Probe};
+use super::refinement::{LevelBox, Refinement};
 use super::rigid::{self, BodyDynamics, BodyPose, BodyState, Drive};
 use super::walls::{WallInputs, WallModel};
 use crate::error::Error;
@@ -33,8 +34,13 @@ pub struct SoundSpeedChoice {
 pub struct Params<const D: usize> {
     /// Particle spacing dp (m).
     pub dp: Real,
-    /// Smoothing length h (m).
+    /// Smoothing length h (m) at the case's spacing (level 0).
     pub h: Real,
+    /// Smoothing length of the finest particles (m): h, or h/2^L with refinement to level L.
+    /// The time step and the cell list are sized by it.
+    pub h_min: Real,
+    /// Refinement regions; None for a uniform run, which then costs nothing of it.
+    pub refinement: Option<Refinement<D>>,
     pub kernel: KernelKind,
     pub eos: Tait,
     /// How c₀ was chosen.
@@ -96,6 +102,12 @@ pub struct Simulation<const D: usize> {
     /// The bodies as the fluid sees them, and what moves them.
     pub bodies: Vec<BodyState>,
     dynamics: Option<Box<dyn BodyDynamics>>,
+    /// The refinement boxes at the bodies' current poses (scratch).
+    level_boxes: Vec<LevelBox<D>>,
+    /// Particles created by splitting so far.
+    pub split_particles: usize,
+    /// (mother, daughter) of the last split (scratch).
+    births: Vec<(u32, u32)>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -111,9 +123,13 @@ impl<const D: usize> Simulation<D> {
     ) -> Self {
         let n = particles.len();
         let fourtakas = matches!(params.density_diffusion, DensityDiffusion::Fourtakas { .. });
-        let search = params.kernel.kappa() * params.h * CELL_SKIN;
+        let search = params.kernel.kappa() * params.h_min * CELL_SKIN;
         let (lo, hi) = params.grid;
-        let cells = CellList::new(lo, hi, search, 2);
+        let cells = if params.refinement.is_some() {
+            CellList::with_levels(lo, hi, search, 2, params.h_min, params.h)
+        } else {
+            CellList::new(lo, hi, search, 2)
+        };
         Self {
             particles,
             probes,
@@ -138,10 +154,16 @@ impl<const D: usize> Simulation<D> {
             bodies,
             dynamics,
             params,
+            level_boxes: Vec::new(),
+            split_particles: 0,
+            births: Vec::new(),
         }
     }
 
     /// Advances the state by one time step and returns the dt taken.
+    ///
+    /// 0. Refinement, when the case has it: particles that have entered a finer region (one
+    ///    around a body moves with it) split into 2^D daughters ([`Refinement::split`]).
     ///
     /// Symplectic integrator:
     /// 1. Sort particles by cell (memory locality) and rebuild the cell list, unless the last
@@ -166,6 +188,8 @@ impl<const D: usize> Simulation<D> {
 
     fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
         let kernel = KernelFn::<K>::new(self.params.h, D);
+        // 0. Refinement.
+        self.refine();
         let dt = self.dt;
         let opts = StepOptions {
             xsph_epsilon: self.params.xsph_epsilon.unwrap_or(0.0),
@@ -276,7 +300,7 @@ impl<const D: usize> Simulation<D> {
             let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
                 self.params.cfl,
-                self.params.h,
+                self.params.h_min,
                 c_max,
                 &self.particles.kind,
                 &self.rates,
@@ -342,6 +366,7 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &p.pos,
             &p.mass,
+            &p.h,
             &mut self.wall_state,
         );
         // 3. Pair loop.
@@ -351,6 +376,11 @@ impl<const D: usize> Simulation<D> {
             &p.vel,
             &p.rho,
             &p.mass,
+            if self.params.refinement.is_some() {
+                &p.h
+            } else {
+                &[]
+            },
             &p.kind,
             &self.press,
             &self.rho_h,
@@ -388,6 +418,54 @@ impl<const D: usize> Simulation<D> {
                 ));
             }
         });
+    }
+
+    /// Splits the particles that have entered a finer region (step stage 0) and extends the
+    /// per-particle arrays for the daughters: each takes her mother's rates (the leapfrog
+    /// reuses them) and the cell list is rebuilt before the next pair loop.
+    fn refine(&mut self) {
+        let Some(refinement) = self.params.refinement.as_ref() else {
+            return;
+        };
+        refinement.boxes(&self.bodies, &mut self.level_boxes);
+        let gravity = self.params.gravity;
+        let eos = self.params.eos;
+        let rates = &self.rates;
+        let have_rates = rates.len() == self.particles.len();
+        let press = &self.press;
+        let births = &mut self.births;
+        births.clear();
+        let added = refinement.split(
+            &self.level_boxes,
+            &mut self.particles,
+            |p, m, offset| {
+                // ∇P = ρ(g − a) at the mother, from the momentum equation.
+                if !p.kind[m].is_fluid() || !have_rates || m >= press.len() {
+                    return p.rho[m];
+                }
+                let grad_p = (gravity - rates[m].acc) * p.rho[m];
+                eos.density(press[m] + grad_p.dot(offset))
+            },
+            |m, d| births.push((m as u32, d as u32)),
+        );
+        if added == 0 {
+            return;
+        }
+        // Daughters were appended in order, each after her mother.
+        for &(m, d) in &self.births {
+            debug_assert_eq!(d as usize, self.rates.len());
+            let r = self.rates[m as usize];
+            self.rates.push(r);
+        }
+        self.split_particles += added;
+        let n = self.particles.len();
+        self.press.resize(n, 0.0);
+        if !self.rho_h.is_empty() {
+            self.rho_h.resize(n, 0.0);
+        }
+        self.wall_state.resize(n, (0.0, 0.0));
+        self.filtered.resize(n, 0.0);
+        self.pos_at_sort.clear();
     }
 
     /// Moves the bodies by dt and places their particles; keeps each body's acceleration over
@@ -433,7 +511,7 @@ impl<const D: usize> Simulation<D> {
     /// moved more than half the cells' skin since, |r − r_sort| + lookahead ≤ (CELL_SKIN − 1)κh/2
     /// (two particles then close by at most the whole skin). Otherwise sorts again.
     fn update_cells(&mut self, keep_rates: bool, lookahead: Real) {
-        let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h;
+        let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h_min;
         let moved = if self.pos_at_sort.len() == self.particles.len() {
             (&self.particles.pos[..], &self.pos_at_sort[..])
                 .into_par_iter()
@@ -466,8 +544,18 @@ impl<const D: usize> Simulation<D> {
     /// Sorts the particles by cell and rebuilds the cell list; `keep_rates` permutes the last
     /// rates along (the leapfrog reuses them), otherwise they are marked stale.
     fn sort_by_cell(&mut self, keep_rates: bool) {
+        // h follows the particles through the refinement ramps (sph::refinement); it changes
+        // only here, so the reach each particle gets below holds until the next sort.
+        if let Some(r) = &self.params.refinement {
+            r.boxes(&self.bodies, &mut self.level_boxes);
+            let p = &mut self.particles;
+            r.update_smoothing_lengths(&self.level_boxes, &p.kind, &p.level, &p.pos, &mut p.h);
+        }
         let kind = &self.particles.kind;
-        self.cells.sort(&self.particles.pos, |i| kind[i].is_fluid());
+        self.cells
+            .sort(&self.particles.pos, &self.particles.h, |i| {
+                kind[i].is_fluid()
+            });
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
         self.pos_at_sort.clear();
@@ -493,14 +581,17 @@ impl<const D: usize> Simulation<D> {
     /// for interaction-rate figures.
     pub fn count_pairs(&self) -> u64 {
         let p = &self.particles;
-        let support2 = (self.params.kernel.kappa() * self.params.h).powi(2);
+        let kappa2 = self.params.kernel.kappa().powi(2);
         (0..p.len())
             .into_par_iter()
             .map(|i| {
                 self.cells
-                    .ranges(self.cells.cell_of(i))
+                    .ranges(i)
                     .candidates()
-                    .filter(|&j| j != i && (p.pos[i] - p.pos[j]).norm_squared() < support2)
+                    .filter(|&j| {
+                        let h = super::kernel::pair_h(p.h[i], p.h[j]);
+                        j != i && (p.pos[i] - p.pos[j]).norm_squared() < kappa2 * h * h
+                    })
                     .count() as u64
             })
             .sum()

@@ -59,6 +59,7 @@ impl WallModel {
         kind: &[Kind],
         pos: &[Vect<D>],
         mass: &[Real],
+        h: &[Real],
         scratch: &mut [(Real, Real)],
     ) {
         match self {
@@ -69,6 +70,7 @@ impl WallModel {
                     pos,
                     rho,
                     mass,
+                    h,
                     kind,
                 };
                 extrapolate_wall_pressure(kernel, cells, inputs, view, press, scratch);
@@ -88,7 +90,7 @@ impl WallModel {
 
 /// Adami, Hu & Adams (2012), eq. 27:
 /// P_w = [Σ_f P_f W_wf + (g − a_w) · Σ_f ρ_f r_wf W_wf] / Σ_f W_wf, r_wf = r_w − r_f,
-/// ρ_w from the inverse Tait EOS. A wall particle with no fluid neighbour gets (ρ₀, 0), and the
+/// ρ_w from the inverse Tait EOS, W_wf at the pair's h_wf. A wall particle with no fluid neighbour gets (ρ₀, 0), and the
 /// extrapolated pressure is floored at 0 so that walls never pull on the fluid (no adhesion).
 ///
 /// Reads fluid positions, densities and `press`; writes (ρ_w, P_w) of every boundary particle
@@ -114,14 +116,14 @@ pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
             let pw = p.pos[w];
             let (mut sw, mut spw) = (0.0, 0.0);
             let mut srw = Vect::<D>::zeros();
-            for f in cells.fluid_ranges(cells.cell_of(w)).candidates() {
+            let hw = p.h[w];
+            for f in cells.fluid_ranges(w).candidates() {
                 if !p.kind[f].is_fluid() {
                     continue;
                 }
                 let rwf = pw - p.pos[f];
-                let r2 = rwf.norm_squared();
-                if r2 < kernel.support2 {
-                    let wgt = kernel.w(r2.sqrt());
+                let wgt = kernel.w_pair(rwf.norm_squared(), hw, p.h[f]);
+                if wgt != 0.0 {
                     sw += wgt;
                     spw += press[f] * wgt;
                     srw += rwf * (p.rho[f] * wgt);

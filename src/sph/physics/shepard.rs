@@ -7,7 +7,8 @@ use crate::sph::particles::View;
 use rayon::prelude::*;
 
 /// Shepard filter: ρ_i ← Σ_j m_j W̃_ij, W̃_ij = W_ij / Σ_j (m_j/ρ_j) W_ij, sums over all
-/// neighbours including j = i [Colagrossi & Landrini 2003; seed eqs. 6-16, 6-17].
+/// neighbours including j = i, W_ij at the pair's h_ij [Colagrossi & Landrini 2003; seed
+/// eqs. 6-16, 6-17].
 /// Applied to fluid particles; `out` receives the filtered densities (boundary entries are
 /// copied unchanged) and the caller swaps it in.
 pub fn shepard_filter<const D: usize, K: KernelShape>(
@@ -24,10 +25,10 @@ pub fn shepard_filter<const D: usize, K: KernelShape>(
         let pi = p.pos[i];
         let mut num = 0.0;
         let mut den = 0.0;
-        for j in cells.ranges(cells.cell_of(i)).candidates() {
+        for j in cells.ranges(i).candidates() {
             let r2 = (pi - p.pos[j]).norm_squared();
-            if r2 < kernel.support2 {
-                let w = kernel.w(r2.sqrt());
+            let w = kernel.w_pair(r2, p.h[i], p.h[j]);
+            if w != 0.0 {
                 num += p.mass[j] * w;
                 den += p.mass[j] / p.rho[j] * w;
             }

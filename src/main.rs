@@ -415,6 +415,25 @@ fn check_dim<const D: usize>(
         "particles       {fluid} fluid, {} boundary, {total} total",
         total - fluid
     );
+    if let Some(r) = &p.refinement {
+        let per_level: Vec<String> = (0..=r.max_level)
+            .map(|l| {
+                let n = sim.particles.level.iter().filter(|&&x| x == l).count();
+                format!("{n} at dp {:.3} mm", 1e3 * r.spacing(l))
+            })
+            .collect();
+        println!("per level       {}", per_level.join(", "));
+        if r.regions.iter().any(|g| {
+            matches!(
+                g.place,
+                splashdown::sph::refinement::Place::AroundBody { .. }
+            )
+        }) {
+            println!(
+                "                (at the start; a region around a moving body splits the fluid it reaches, so the count grows)"
+            );
+        }
+    }
     println!(
         "spacing         dp = {} m, h = {:.5} m (h/dp = {:.3}), kernel {:?}",
         p.dp,
@@ -431,8 +450,10 @@ fn check_dim<const D: usize>(
     );
     // Estimated dt: the fixed one, or the smaller of the acoustic criterion (with the
     // reference speed as the flow speed) and the gravity criterion.
+    // The finest particles set it.
+    let h = p.h_min;
     let dt_est = p.fixed_dt.unwrap_or_else(|| {
-        (p.cfl * p.h / (ss.c0 + ss.v_ref)).min(p.cfl * (p.h / p.gravity.norm().max(1e-9)).sqrt())
+        (p.cfl * h / (ss.c0 + ss.v_ref)).min(p.cfl * (h / p.gravity.norm().max(1e-9)).sqrt())
     });
     let steps = (case.end_time / dt_est).ceil();
     println!(

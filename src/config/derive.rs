@@ -26,6 +26,21 @@ impl Case {
             * self.particle_spacing
     }
 
+    /// Most refinement levels of any region (0 without refinement).
+    pub fn max_refinement_level(&self) -> u8 {
+        self.refinement.iter().map(|r| r.levels).max().unwrap_or(0)
+    }
+
+    /// Spacing of the finest particles (m): particle_spacing / 2^levels of the finest region.
+    pub fn finest_spacing(&self) -> Real {
+        self.particle_spacing / (1u32 << self.max_refinement_level()) as Real
+    }
+
+    /// Smoothing length of the finest particles (m), which sets the time step.
+    pub fn finest_smoothing_length(&self) -> Real {
+        self.smoothing_length() / (1u32 << self.max_refinement_level()) as Real
+    }
+
     /// Depth of the deepest fluid column: highest block top minus lowest block bottom (m).
     pub fn still_water_depth(&self) -> Real {
         let top = self

@@ -306,13 +306,16 @@ impl Case {
 
         // The cell grid as `setup` builds it: the tank, its wall layers and two supports on each
         // side, in cells of edge κh·CELL_SKIN/reach, plus `reach` ghost layers per side.
-        let search = self.sph.kernel.kappa() * self.smoothing_length() * CELL_SKIN;
+        // With refinement the cells are sized by the finest h and the ghost layers by the
+        // coarsest particles' reach.
+        let search = self.sph.kernel.kappa() * self.finest_smoothing_length() * CELL_SKIN;
         let edge = search / CELL_REACH;
-        let margin = layers * dp + 2.0 * search;
+        let ghosts = CELL_REACH * (1u32 << self.max_refinement_level()) as Real;
+        let margin = layers * dp + 2.0 * self.sph.kernel.kappa() * self.smoothing_length();
         let cell_counts: Vec<Real> = (0..d)
             .map(|k| {
                 let ext = self.tank.max[k] - self.tank.min[k] + 2.0 * margin;
-                count((ext / edge).floor()) + 1.0 + 2.0 * CELL_REACH
+                count((ext / edge).floor()) + 1.0 + 2.0 * ghosts
             })
             .collect();
         let cells = product(cell_counts.iter().copied());
@@ -324,6 +327,47 @@ impl Case {
                 extents(&cell_counts)
             ),
         });
+
+        // Refinement: a region at L levels holds 2^(DL) particles for each one of level 0; its
+        // box with the transition bands, clipped to the tank (a region around a body of a
+        // mesh whose extent is not known before loading counts its margin only).
+        for (i, r) in self.refinement.iter().enumerate() {
+            let levels = r.levels.min(crate::sph::refinement::MAX_LEVELS);
+            let bands: Real = (1..levels)
+                .map(|l| {
+                    crate::sph::refinement::TRANSITION_SPACINGS * dp / (1u32 << l) as Real
+                })
+                .sum();
+            let (lo, hi): (Vec<Real>, Vec<Real>) = match (&r.around_body, &r.region) {
+                (_, Some(b)) => (b.min.clone(), b.max.clone()),
+                (Some(name), None) => {
+                    let Some(b) = self.bodies.iter().find(|b| &b.name == name) else {
+                        continue;
+                    };
+                    let e = shape_extent(&b.shape, d).unwrap_or_else(|| vec![0.0; 3]);
+                    (
+                        (0..d).map(|k| b.position[k] - e[k] - r.margin).collect(),
+                        (0..d).map(|k| b.position[k] + e[k] + r.margin).collect(),
+                    )
+                }
+                (None, None) => continue,
+            };
+            let volume = product((0..d).map(|k| {
+                let a = (lo.get(k).copied().unwrap_or(0.0) - bands).max(self.tank.min[k]);
+                let b = (hi.get(k).copied().unwrap_or(0.0) + bands).min(self.tank.max[k]);
+                (b - a).max(0.0)
+            }));
+            let extra = volume / dp.powi(d as i32) * ((1u64 << (d as u32 * levels as u32)) as Real - 1.0);
+            let extra = if extra.is_finite() { extra } else { Real::INFINITY };
+            parts.push(Part {
+                bytes: extra * bpp,
+                field: format!("refinement[{i}]"),
+                what: format!(
+                    "refinement[{i}] splits the particles of {volume:.3e} m^{d} into {} each ({extra:.3e} more)",
+                    1u64 << (d as u32 * levels as u32)
+                ),
+            });
+        }
 
         let (mut body_particles, mut seeding_points) = (0.0, 0.0);
         for (i, b) in self.bodies.iter().enumerate() {

@@ -435,7 +435,7 @@ fn wedge_constant_speed(
     m.push(Metric::plain(
         "offset limit 0.5 dp/V",
         "ms",
-        1e3 * 0.5 * case.particle_spacing / v,
+        1e3 * 0.5 * case.finest_spacing() / v,
     ));
     for p in case
         .probes

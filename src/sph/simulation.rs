@@ -108,6 +108,10 @@ pub struct Simulation<const D: usize> {
     pub split_particles: usize,
     /// (mother, daughter) of the last split (scratch).
     births: Vec<(u32, u32)>,
+    /// Shifting displacements at level interfaces (scratch).
+    shifts: Vec<Vect<D>>,
+    /// Fluid particles at a level interface, marked at the last sort (refinement only).
+    at_interface: Vec<bool>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -157,6 +161,8 @@ impl<const D: usize> Simulation<D> {
             level_boxes: Vec::new(),
             split_particles: 0,
             births: Vec::new(),
+            shifts: Vec::new(),
+            at_interface: Vec::new(),
         }
     }
 
@@ -178,9 +184,11 @@ impl<const D: usize> Simulation<D> {
     /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
     ///
     /// Then, for both:
-    /// 4. Shepard density filter every N steps, if the case asks for it.
-    /// 5. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
-    /// 6. Guards: non-finite values, particles out of the domain, density out of its band,
+    /// 4. With refinement, particle shifting at level interfaces
+    ///    ([`crate::sph::physics::shifting`]).
+    /// 5. Shepard density filter every N steps, if the case asks for it.
+    /// 6. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
+    /// 7. Guards: non-finite values, particles out of the domain, density out of its band,
     ///    dt below its floor; the first violation stops the step with an error.
     pub fn step(&mut self) -> Result<Real, Error> {
         with_kernel!(self.params.kernel, K => self.step_with::<K>())
@@ -287,7 +295,9 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.last_dt = dt;
         self.step_count += 1;
-        // 4. Shepard filter.
+        // 4. Shifting at level interfaces.
+        self.shift_interfaces(&kernel);
+        // 5. Shepard filter.
         if let Some(n) = self.params.shepard_every {
             if self.step_count.is_multiple_of(n as u64) {
                 let p = &self.particles;
@@ -295,7 +305,7 @@ impl<const D: usize> Simulation<D> {
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
             }
         }
-        // 5. Next time step.
+        // 6. Next time step.
         if self.params.fixed_dt.is_none() {
             let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
@@ -306,7 +316,7 @@ impl<const D: usize> Simulation<D> {
                 &self.rates,
             );
         }
-        // 6. Guards.
+        // 7. Guards.
         let p = &self.particles;
         guards::check(
             &self.params.guards,
@@ -468,6 +478,26 @@ impl<const D: usize> Simulation<D> {
         self.pos_at_sort.clear();
     }
 
+    /// Step stage 4: shifts the fluid particles at level interfaces (none without refinement).
+    fn shift_interfaces<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
+        let Some(r) = &self.params.refinement else {
+            return;
+        };
+        let p = &self.particles;
+        self.shifts.resize(p.len(), Vect::<D>::zeros());
+        super::physics::shifting::fickian_shift(
+            kernel,
+            &self.cells,
+            p.view(),
+            &self.at_interface,
+            |i| r.spacing(p.level[i]),
+            &mut self.shifts,
+        );
+        for (x, d) in self.particles.pos.iter_mut().zip(&self.shifts) {
+            *x += d;
+        }
+    }
+
     /// Moves the bodies by dt and places their particles; keeps each body's acceleration over
     /// the step, (v_new − v_old)/dt, for the wall model.
     fn advance_bodies(&mut self, dt: Real) {
@@ -561,6 +591,18 @@ impl<const D: usize> Simulation<D> {
         self.pos_at_sort.clear();
         self.pos_at_sort.extend_from_slice(&self.particles.pos);
         self.sorts += 1;
+        if self.params.refinement.is_some() {
+            let p = &self.particles;
+            self.at_interface.resize(p.len(), false);
+            super::physics::shifting::mark_interfaces(
+                &self.cells,
+                p.view(),
+                &p.level,
+                self.params.kernel.kappa(),
+                CELL_SKIN,
+                &mut self.at_interface,
+            );
+        }
         if keep_rates {
             self.rates_scratch.clear();
             let rates = &self.rates[..];

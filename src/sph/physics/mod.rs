@@ -7,5 +7,6 @@ pub mod density_diffusion;
 pub mod energy;
 pub mod momentum;
 pub mod shepard;
+pub mod shifting;
 pub mod viscosity;
 pub mod xsph;

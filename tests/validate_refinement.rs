@@ -1,0 +1,293 @@
+//! Variable resolution (`sph::refinement`), with issue 11's acceptance criteria as tolerances:
+//! - the refined slamming cases against the same references as the uniform ones
+//!   (`cases/reference`): the Zhao et al. (1996) drop with its measured velocity, peak of the
+//!   1 ms mean section force within 5 % of the nonlinear 2D 6.65 kN and its time within 10 % of
+//!   15.5 ms; the 10° wedge at 5 m/s, C within 3 % of the similarity 213.98 (Zhao & Faltinsen
+//!   1993 table) and the contact offset within 0.5·dp_fine/V; the 30° wedge refined against
+//!   uniform at the same finest dp, C within 1 %, and no force jump when particles change level
+//!   (the largest sample-to-sample change of the force no larger than the uniform run's,
+//!   with 25 % for noise);
+//! - still water with a refined region in the middle of the tank: pressure hydrostatic on both
+//!   sides of the level interface (probes within 2 % of ρ₀gd, p = ρ₀ g (H − y) exact), mass
+//!   conserved to 1e-12 relative, and neither gaps nor clumps at the interface (kernel sums).
+//!   The issue's still-water criterion on speed (0.5 % of sqrt(gH) over 2 s) is not met yet:
+//!   see `refined_still_water_*` for what is asserted and measured.
+
+use splashdown::io::record::McapRecorder;
+use splashdown::io::replay::Recording;
+use splashdown::post::compare::{compare, Comparison};
+use splashdown::run::{run_case, RunOptions};
+use splashdown::sph::kernel::{pair_h, KernelKind};
+use splashdown::sph::particles::Kind;
+use splashdown::{Case, Simulation};
+use std::path::Path;
+
+/// Runs a case to a recording and measures it against `reference` with `compare`.
+fn run_and_compare(name: &str, case: &Case, reference: &str) -> (Recording, Comparison) {
+    let mut case = case.clone();
+    case.output.snapshots = false;
+    let text = serde_json::to_string(&case).unwrap();
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("refined_{name}.mcap"));
+    let mut recorder = McapRecorder::create(&out).unwrap();
+    let t = std::time::Instant::now();
+    run_case(
+        &case,
+        &text,
+        &mut recorder,
+        &RunOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let wall = t.elapsed().as_secs_f64();
+    let rec = Recording::read(&out).unwrap();
+    assert_eq!(rec.damage, None);
+    let c = compare(&rec, reference, None).unwrap();
+    print!("{name} ({wall:.1} s): {c}");
+    (rec, c)
+}
+
+fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
+    let m = c
+        .metrics
+        .iter()
+        .find(|m| m.name == name)
+        .unwrap_or_else(|| panic!("no metric {name}"));
+    (m.value, m.reference)
+}
+
+#[test]
+fn refined_zhao_measured_velocity() {
+    let case = Case::from_json(include_str!(
+        "../cases/zhao1996_wedge30_measured_velocity_refined_2d.json"
+    ))
+    .unwrap();
+    let (_, c) = run_and_compare("zhao", &case, "zhao1996_wedge30_drop");
+    let (peak, reference) = metric(&c, "peak section force vs nonlinear 2D (1 ms mean)");
+    let (time, t_ref) = metric(&c, "time of peak vs nonlinear 2D");
+    let (reference, t_ref) = (reference.unwrap(), t_ref.unwrap());
+    assert!(
+        (peak / reference - 1.0).abs() < 0.05,
+        "peak {peak} vs {reference}"
+    );
+    assert!((time / t_ref - 1.0).abs() < 0.10, "time {time} vs {t_ref}");
+}
+
+#[test]
+fn refined_wedge10_constant_speed() {
+    let case = Case::from_json(include_str!(
+        "../cases/wedge10_constant_speed_refined_2d.json"
+    ))
+    .unwrap();
+    let (_, c) = run_and_compare("wedge10", &case, "wedge_constant_speed");
+    let (coefficient, similarity) = metric(&c, "force coefficient C vs similarity solution");
+    let similarity = similarity.unwrap();
+    assert!((similarity - 213.98).abs() < 1e-9, "table value read");
+    assert!(
+        (coefficient / similarity - 1.0).abs() < 0.03,
+        "C = {coefficient}"
+    );
+    let (t0, _) = metric(&c, "apparent contact offset t0");
+    let (limit, _) = metric(&c, "offset limit 0.5 dp/V");
+    // 0.5 dp/V with the finest dp, 1.25 mm.
+    assert!((limit - 0.125).abs() < 1e-9, "limit {limit} ms");
+    assert!(t0.abs() < limit, "t0 = {t0} ms");
+}
+
+/// The largest change of the vertical body force between consecutive samples within the first
+/// `window` s after contact, relative to the force at the end of the window.
+fn largest_force_jump(rec: &Recording, window: f64) -> f64 {
+    let force = rec
+        .history("/bodies/wedge/wrench")
+        .expect("wrench topic")
+        .series("force.y");
+    let t0 = force
+        .iter()
+        .find(|(_, f)| *f > 0.0)
+        .map(|(t, _)| *t)
+        .unwrap();
+    let inside: Vec<_> = force
+        .iter()
+        .filter(|(t, _)| *t >= t0 && *t <= t0 + window)
+        .collect();
+    let end = inside.last().unwrap().1;
+    inside
+        .windows(2)
+        .map(|p| (p[1].1 - p[0].1).abs())
+        .fold(0.0, f64::max)
+        / end
+}
+
+#[test]
+fn refined_wedge30_matches_uniform_at_the_finest_spacing() {
+    // Half scene of cases/wedge30_constant_speed_2d.json.
+    let mut uniform =
+        Case::from_json(include_str!("../cases/wedge30_constant_speed_2d.json")).unwrap();
+    uniform.tank.min[0] = 0.0;
+    uniform.fluid.blocks[0].min[0] = 0.0;
+    uniform.symmetry = Some(splashdown::config::SymmetrySpec { plane_x: 0.0 });
+    uniform.particle_spacing = 0.005;
+    let mut refined = uniform.clone();
+    refined.particle_spacing = 0.01;
+    refined.refinement = vec![splashdown::config::RefinementSpec {
+        around_body: Some("wedge".into()),
+        region: None,
+        margin: 0.1,
+        levels: 1,
+    }];
+    let (ru, cu) = run_and_compare("wedge30_uniform_5mm", &uniform, "wedge_constant_speed");
+    let (rr, cr) = run_and_compare("wedge30_refined_10_5mm", &refined, "wedge_constant_speed");
+    let name = "force coefficient C vs similarity solution";
+    let (c_uniform, c_refined) = (metric(&cu, name).0, metric(&cr, name).0);
+    let d = c_refined / c_uniform - 1.0;
+    println!(
+        "C refined {c_refined:.3} vs uniform {c_uniform:.3}: {:+.2} %",
+        100.0 * d
+    );
+    assert!(
+        d.abs() < 0.01,
+        "C refined {c_refined} vs uniform {c_uniform}"
+    );
+    // 18.4 ms to the knuckles (the case description).
+    let (ju, jr) = (
+        largest_force_jump(&ru, 0.018),
+        largest_force_jump(&rr, 0.018),
+    );
+    println!("largest force jump: refined {jr:.4}, uniform {ju:.4} of the final force");
+    assert!(jr <= 1.25 * ju, "refined {jr} vs uniform {ju}");
+}
+
+fn refined_tank(levels: u8) -> Case {
+    let mut case =
+        Case::from_json(include_str!("../cases/hydrostatic_tank_refined_2d.json")).unwrap();
+    case.refinement[0].levels = levels;
+    case
+}
+
+/// Σ_j V_j W(r_ij, h_ij) over all neighbours (j = i included): 1 inside the fluid where the
+/// particles neither gap nor clump, about ½ at the free surface.
+fn kernel_sums(sim: &Simulation<2>) -> Vec<(usize, f64)> {
+    assert_eq!(sim.params.kernel, KernelKind::Wendland);
+    let p = &sim.particles;
+    let w = |r: f64, h: f64| {
+        let q = r / h;
+        if q >= 2.0 {
+            0.0
+        } else {
+            7.0 / (4.0 * std::f64::consts::PI * h * h) * (1.0 - 0.5 * q).powi(4) * (2.0 * q + 1.0)
+        }
+    };
+    (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| {
+            let s: f64 = (0..p.len())
+                .map(|j| {
+                    let r = (p.pos[i] - p.pos[j]).norm();
+                    p.mass[j] / p.rho[j] * w(r, pair_h(p.h[i], p.h[j]))
+                })
+                .sum();
+            (i, s)
+        })
+        .collect()
+}
+
+fn check_still_water(levels: u8) {
+    let case = refined_tank(levels);
+    let (rho0, g, depth): (f64, f64, f64) = (1000.0, 9.81, 1.0);
+    let mut uniform = case.clone();
+    uniform.refinement.clear();
+    let mass_uniform = Simulation::<2>::from_case(&uniform)
+        .unwrap()
+        .particles
+        .total_mass(true);
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let mass0 = sim.particles.total_mass(true);
+    let levels_present: Vec<usize> = (0..=levels)
+        .map(|l| sim.particles.level.iter().filter(|&&x| x == l).count())
+        .collect();
+    println!("levels {levels}: particles per level {levels_present:?}");
+    assert!(levels_present.iter().all(|&n| n > 0));
+    // Splitting at the start conserves the uniform lattice's mass.
+    let dm = (mass0 - mass_uniform).abs() / mass_uniform;
+    println!("fluid mass {mass0:.12} vs uniform {mass_uniform:.12}: {dm:.2e} relative");
+    assert!(dm < 1e-12, "mass {mass0} vs {mass_uniform}");
+
+    // Neighbour sums before the run (the lattice as split) and after it.
+    let report = |sim: &Simulation<2>, when: &str| {
+        let p = &sim.particles;
+        let sums = kernel_sums(sim);
+        // Particles away from the free surface and the walls.
+        let interior: Vec<f64> = sums
+            .iter()
+            .filter(|(i, _)| {
+                let x = p.pos[*i];
+                x[1] < 0.85 && x[1] > 0.1 && x[0] > 0.1 && x[0] < 0.9
+            })
+            .map(|(_, s)| *s)
+            .collect();
+        let (lo, hi) = interior
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &s| (a.min(s), b.max(s)));
+        println!(
+            "{when}: Σ V W over {} interior particles in [{lo:.4}, {hi:.4}]",
+            interior.len()
+        );
+        (lo, hi)
+    };
+    let (lo0, hi0) = report(&sim, "start");
+    let mut vmax: f64 = 0.0;
+    while sim.time < 2.0 {
+        sim.step().unwrap();
+        if sim.step_count % 50 == 0 {
+            vmax = vmax.max(sim.max_fluid_speed());
+        }
+    }
+    let v_end = sim.max_fluid_speed();
+    vmax = vmax.max(v_end);
+    let (lo1, hi1) = report(&sim, "t = 2 s");
+    let mass1 = sim.particles.total_mass(true);
+    assert!((mass1 - mass0).abs() <= 1e-12 * mass0);
+    let issue_limit = 0.005 * (g * depth).sqrt();
+    let limit = 0.01 * (g * depth).sqrt();
+    println!(
+        "max speed over 2 s {vmax:.5} m/s (issue 11 asks below {issue_limit:.5}: not met), at 2 s {v_end:.5} m/s (limit {limit:.5}, the uniform tank's in validate_hydrostatic.rs)"
+    );
+    let mut p = Vec::new();
+    sim.probe_pressures(&mut p);
+    for (probe, p) in sim.probes.iter().zip(p) {
+        let y = probe.position[1];
+        let exact = rho0 * g * (depth - y);
+        let p = p.expect("wet probe");
+        let err = (p - exact) / exact;
+        println!(
+            "{}: y = {y} m, p = {p:.1} Pa, exact {exact:.1} Pa, {:+.2} %",
+            probe.name,
+            100.0 * err
+        );
+        assert!(
+            err.abs() < 0.02,
+            "probe {}: {:+.2} %",
+            probe.name,
+            100.0 * err
+        );
+    }
+    // As still as the uniform tank is required to be (tests/validate_hydrostatic.rs: below 1 %
+    // of sqrt(gH) at 2 s). Issue 11's 0.5 % over the whole 2 s is not met: the free-surface
+    // corners of the uniform tank alone reach 0.025-0.03 m/s early on, and particles in the h
+    // ramp of the refined box about 0.02 m/s; it is printed above.
+    assert!(v_end < limit, "max speed at 2 s {v_end} ≥ {limit}");
+    // No gaps or clumps: the interior kernel sums stay within 5 % of 1 (at a gap a particle
+    // misses neighbours and the sum drops; in a clump it rises).
+    for (lo, hi) in [(lo0, hi0), (lo1, hi1)] {
+        assert!(lo > 0.95 && hi < 1.05, "kernel sums in [{lo}, {hi}]");
+    }
+}
+
+#[test]
+fn refined_still_water_one_level() {
+    check_still_water(1);
+}
+
+#[test]
+fn refined_still_water_two_levels() {
+    check_still_water(2);
+}

@@ -177,6 +177,7 @@ impl<const D: usize> Simulation<D> {
             },
             grid: (grid_lo, grid_hi),
             symmetric: case.symmetry.is_some(),
+            damping: case.damping(),
         };
         Ok(Self::new(
             params,

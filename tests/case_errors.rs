@@ -1,5 +1,6 @@
 //! Malformed case files fail with a message that names the JSON path and what is wrong.
 
+use serde_json::json;
 use splashdown::Case;
 
 const GOOD: &str = include_str!("../cases/hydrostatic_tank_2d.json");
@@ -88,4 +89,75 @@ fn file_errors_name_the_file() {
         msg.contains("bad.json") && msg.contains("end_time"),
         "{msg}"
     );
+}
+
+/// `tank.damping` (issue 11, item 3): each mistake is named by its JSON path.
+#[test]
+fn damping_errors_are_named() {
+    let damped = |d: serde_json::Value| edit(|v| v["tank"]["damping"] = d);
+
+    // Accepted: the side walls and the bottom of the open tank.
+    Case::from_json(&damped(
+        json!({"width": 0.3, "walls": ["x_max", "y_min", "x_min"]}),
+    ))
+    .unwrap();
+    let (path, msg) = error_of(&damped(json!({"widht": 0.3, "walls": ["x_max"]})));
+    assert_eq!(path, "tank.damping.widht");
+    assert!(msg.contains("unknown field"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": ["x_mid"]})));
+    assert_eq!(path, "tank.damping.walls[0]");
+    assert!(msg.contains("unknown variant"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": ["x_max", "z_min"]})));
+    assert_eq!(path, "tank.damping.walls[1]");
+    assert!(msg.contains("a 2D tank has no z_min wall"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": ["y_min", "y_min"]})));
+    assert_eq!(path, "tank.damping.walls[1]");
+    assert!(msg.contains("damped twice"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": ["x_min", "y_max"]})));
+    assert_eq!(path, "tank.damping.walls[1]");
+    assert!(msg.contains("open top"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.0, "walls": ["x_max"]})));
+    assert_eq!(path, "tank.damping.width");
+    assert!(msg.contains("positive"), "{msg}");
+    let (path, msg) = error_of(&damped(json!({"width": 0.01, "walls": ["x_max"]})));
+    assert_eq!(path, "tank.damping.width");
+    assert!(msg.contains("less than one particle spacing"), "{msg}");
+    // The tank is 1.0 m wide and 1.5 m high: 0.6 m fits the bottom, not a side.
+    Case::from_json(&damped(json!({"width": 0.6, "walls": ["y_min"]}))).unwrap();
+    let (path, msg) = error_of(&damped(json!({"width": 0.6, "walls": ["y_min", "x_max"]})));
+    assert_eq!(path, "tank.damping.width");
+    assert!(
+        msg.contains("more than half the tank's extent along x"),
+        "{msg}"
+    );
+    let (path, _) = error_of(&damped(
+        json!({"width": 0.3, "walls": ["x_max"], "strength": -1.0}),
+    ));
+    assert_eq!(path, "tank.damping.strength");
+    let (path, _) = error_of(&damped(
+        json!({"width": 0.3, "walls": ["x_max"], "velocity_rate": -1.0}),
+    ));
+    assert_eq!(path, "tank.damping.velocity_rate");
+    Case::from_json(&damped(
+        json!({"width": 0.3, "walls": ["x_max"], "velocity_rate": 0.0}),
+    ))
+    .unwrap();
+    let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": []})));
+    assert_eq!(path, "tank.damping.walls");
+    assert!(msg.contains("no walls"), "{msg}");
+    // A closed top can be damped.
+    let text = edit(|v| {
+        v["tank"]["open_top"] = false.into();
+        v["tank"]["damping"] = json!({"width": 0.3, "walls": ["y_max"]});
+    });
+    Case::from_json(&text).unwrap();
+    // The symmetry plane of a half scene cannot.
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/wedge10_constant_speed_2d.json")).unwrap();
+    v["tank"]["damping"] = json!({"width": 0.2, "walls": ["x_max"]});
+    Case::from_json(&v.to_string()).unwrap();
+    v["tank"]["damping"]["walls"] = json!(["x_max", "x_min"]);
+    let e = Case::from_json(&v.to_string()).unwrap_err();
+    assert_eq!(e.path, "tank.damping.walls[1]");
+    assert!(e.message.contains("symmetry plane"), "{e}");
 }

@@ -14,6 +14,7 @@
 //! outside any pool goes through rayon's global queue, which allocates a 1.5 KB block every 63
 //! such calls (rayon's, not ours).
 
+use splashdown::config::{DampingSpec, TankWall};
 use splashdown::sph::integrator::Integrator;
 use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
@@ -72,6 +73,12 @@ fn step_does_not_allocate_once_warm() {
         case.sph.xsph_epsilon = Some(0.5);
         case.sph.shepard_every = Some(7);
         case.sph.thermal_energy = true;
+        case.tank.damping = Some(DampingSpec {
+            width: 0.3,
+            walls: vec![TankWall::XMax, TankWall::YMin],
+            strength: 4.0,
+            velocity_rate: None,
+        });
         let (n, sizes) = allocations_in_warm_steps(&case);
         assert_eq!(
             n, 0,

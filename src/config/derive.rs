@@ -3,6 +3,7 @@
 
 use super::{Case, SoundSpeed, SoundSpeedChoice};
 use crate::sph::math::{Real, Vect, UP};
+use crate::sph::physics::damping::{Damping, DampingZone};
 
 impl Case {
     /// Gravity as a D-vector (default −9.81 m/s² along y).
@@ -148,6 +149,38 @@ impl Case {
             }
         }
         out
+    }
+
+    /// The absorbing layers of `tank.damping` as the fluid core takes them: one zone per damped
+    /// wall, from `width` inside the tank's inner face to the face, with β_ρ = strength·c₀/width
+    /// and β_v = [`DampingSpec::velocity_rate`](super::DampingSpec::velocity_rate) (1/s). No
+    /// zones without `tank.damping`.
+    pub fn damping(&self) -> Damping {
+        let Some(spec) = &self.tank.damping else {
+            return Damping::default();
+        };
+        let density_rate = spec.strength * self.sound_speed().c0 / spec.width;
+        let velocity_rate = spec.velocity_rate(self.gravity_magnitude());
+        let zones = spec
+            .walls
+            .iter()
+            .map(|w| {
+                let (axis, high) = w.axis_and_side();
+                let (wall, inner) = if high {
+                    (self.tank.max[axis], self.tank.max[axis] - spec.width)
+                } else {
+                    (self.tank.min[axis], self.tank.min[axis] + spec.width)
+                };
+                DampingZone {
+                    axis,
+                    inner,
+                    wall,
+                    density_rate,
+                    velocity_rate,
+                }
+            })
+            .collect();
+        Damping { zones }
     }
 
     /// The box outside which a particle counts as lost: the tank with its wall layers, plus

@@ -119,6 +119,99 @@ pub struct TankSpec {
     /// No wall on the top face.
     #[serde(default = "default_true")]
     pub open_top: bool,
+    /// Absorbing layers along chosen walls (see [`DampingSpec`]); none when absent.
+    #[serde(default)]
+    pub damping: Option<DampingSpec>,
+}
+
+/// An absorbing far field: layers of width `width` along `walls` in which the fluid relaxes
+/// towards hydrostatic density and rest at the rates σ = β s², s ∈ [0, 1] the depth into the
+/// layer (`sph::physics::damping`, whose doc gives the formulation and why the density carries
+/// the acoustic absorption). The density rate absorbs the impact's pressure waves, the velocity
+/// rate free-surface waves.
+#[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Width of each layer, measured from the tank's inner face into the fluid (m); at least
+    /// one particle spacing, at most half the tank's extent along the wall's axis.
+    pub width: Real,
+    /// The damped walls, each once: `x_min`, `x_max`, `y_min`, `y_max` (a closed top only),
+    /// `z_min`, `z_max` (3D). Not the symmetry plane of a half scene (`x_min` there).
+    pub walls: Vec<TankWall>,
+    /// Dimensionless strength k of the density relaxation, β_ρ = k·c₀/width (1/s). Default 4,
+    /// the best of 1, 2, 3, 4, 6, 12 and 30 on the 30° wedge at 5 m/s in a half-size tank
+    /// (the scene of tests/validate_damping.rs at dp = 10 mm, width 0.2 m; relative L2 of the
+    /// force 8.5, 4.6, 2.7, 1.7, 2.6, 5.4 and 8.1 %; at width 0.3 m and at dp = 5 mm 4 was
+    /// best too): weaker lets the wall behind reflect, stronger makes the layer a
+    /// pressure-release surface at its inner edge. The best k grows with c₀: with c₀ doubled
+    /// (272 m/s) it was 6 to 8 (1.9 %; 4 gave 4.0 %).
+    #[serde(default = "default_damping_strength")]
+    pub strength: Real,
+    /// Velocity damping rate β_v at the wall (1/s); default 2.25·sqrt(g/(π·width)), which takes
+    /// a deep-water wave of length 2·width (group speed ½·sqrt(g·width/π)) across the layer and
+    /// back to e⁻³ ≈ 5 % of its amplitude (about 9 /s for a 0.2 m layer, DualSPHysics' 10 /s).
+    /// 0 turns it off.
+    #[serde(default)]
+    pub velocity_rate: Option<Real>,
+}
+
+fn default_damping_strength() -> Real {
+    4.0
+}
+
+impl DampingSpec {
+    /// β_v (1/s): `velocity_rate`, or its default for gravity `g` (m/s²).
+    pub fn velocity_rate(&self, g: Real) -> Real {
+        self.velocity_rate
+            .unwrap_or_else(|| 2.25 * (g / (std::f64::consts::PI * self.width)).sqrt())
+    }
+}
+
+/// A face of the tank's inner box.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum TankWall {
+    XMin,
+    XMax,
+    YMin,
+    YMax,
+    ZMin,
+    ZMax,
+}
+
+impl TankWall {
+    /// The wall's axis (0 = x, 1 = y, 2 = z) and whether it is the high face.
+    pub fn axis_and_side(self) -> (usize, bool) {
+        match self {
+            TankWall::XMin => (0, false),
+            TankWall::XMax => (0, true),
+            TankWall::YMin => (1, false),
+            TankWall::YMax => (1, true),
+            TankWall::ZMin => (2, false),
+            TankWall::ZMax => (2, true),
+        }
+    }
+
+    /// The low and high walls of axis `k` (0 = x, 1 = y, 2 = z).
+    pub fn of_axis(k: usize) -> (TankWall, TankWall) {
+        match k {
+            0 => (TankWall::XMin, TankWall::XMax),
+            1 => (TankWall::YMin, TankWall::YMax),
+            _ => (TankWall::ZMin, TankWall::ZMax),
+        }
+    }
+
+    /// The name used in case files (`x_min`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            TankWall::XMin => "x_min",
+            TankWall::XMax => "x_max",
+            TankWall::YMin => "y_min",
+            TankWall::YMax => "y_max",
+            TankWall::ZMin => "z_min",
+            TankWall::ZMax => "z_max",
+        }
+    }
 }
 
 fn default_layers() -> usize {

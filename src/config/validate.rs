@@ -2,7 +2,7 @@
 //! its JSON path.
 
 use super::body::{Dof, MotionSpec};
-use super::{Case, SoundSpeed, SymmetrySpec};
+use super::{Case, DampingSpec, SoundSpeed, SymmetrySpec};
 use crate::error::CaseError;
 use crate::sph::math::{Real, UP};
 
@@ -70,6 +70,82 @@ impl Case {
         Ok(())
     }
 
+    /// The absorbing layers: real walls of the tank (not z in 2D, not an open top, not the
+    /// symmetry plane), each once, no wider than half the tank along their axis.
+    fn validate_damping(&self, damping: &DampingSpec, d: usize) -> Result<(), CaseError> {
+        positive("tank.damping.width", damping.width)?;
+        positive("tank.damping.strength", damping.strength)?;
+        if let Some(r) = damping.velocity_rate {
+            if !(r >= 0.0 && r.is_finite()) {
+                return Err(CaseError::new(
+                    "tank.damping.velocity_rate",
+                    format!("must be finite and not negative, got {r}"),
+                ));
+            }
+        }
+        if damping.width < self.particle_spacing {
+            return Err(CaseError::new(
+                "tank.damping.width",
+                format!(
+                    "{} m is less than one particle spacing ({} m): no particle would be damped",
+                    damping.width, self.particle_spacing
+                ),
+            ));
+        }
+        if damping.walls.is_empty() {
+            return Err(CaseError::new(
+                "tank.damping.walls",
+                "no walls: name at least one (x_min, x_max, y_min, ...)",
+            ));
+        }
+        for (i, wall) in damping.walls.iter().enumerate() {
+            let p = format!("tank.damping.walls[{i}]");
+            let (k, high) = wall.axis_and_side();
+            if k >= d {
+                return Err(CaseError::new(
+                    p,
+                    format!("a {d}D tank has no {} wall", wall.name()),
+                ));
+            }
+            if let Some(j) = damping.walls[..i].iter().position(|w| w == wall) {
+                return Err(CaseError::new(
+                    p,
+                    format!(
+                        "{} is damped twice (also tank.damping.walls[{j}])",
+                        wall.name()
+                    ),
+                ));
+            }
+            if k == UP && high && self.tank.open_top {
+                return Err(CaseError::new(
+                    p,
+                    "y_max is the open top (tank.open_top): there is no wall to damp",
+                ));
+            }
+            if k == 0 && !high && self.symmetry.is_some() {
+                return Err(CaseError::new(
+                    p,
+                    "x_min is the symmetry plane of this half scene: it stands for the mirror \
+                     half, which no layer may damp",
+                ));
+            }
+            let ext = self.tank.max[k] - self.tank.min[k];
+            if damping.width > 0.5 * ext {
+                return Err(CaseError::new(
+                    "tank.damping.width",
+                    format!(
+                        "{} m is more than half the tank's extent along {} ({ext} m): the layer \
+                         of {} would reach past the middle of the tank",
+                        damping.width,
+                        axis(k),
+                        wall.name()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     pub fn validate(&self) -> Result<(), CaseError> {
         if self.dimension != 2 && self.dimension != 3 {
             return Err(CaseError::new(
@@ -122,6 +198,9 @@ impl Case {
                 "tank.layers",
                 format!("at least 3 layers of boundary particles are needed to fill the kernel support, and more than {MAX_LAYERS} fill none (the support is at most 9 dp), got {}", self.tank.layers),
             ));
+        }
+        if let Some(damping) = &self.tank.damping {
+            self.validate_damping(damping, d)?;
         }
         if self.fluid.blocks.is_empty() {
             return Err(CaseError::new(

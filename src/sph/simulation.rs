@@ -9,6 +9,7 @@ use super::math::{Real, Vect};
 use super::neighbours::CellList;
 use super::pairs::{self, PairData, PairTerms, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};
+use super::physics::damping::{self, Damping};
 use super::physics::density_diffusion::{self, DensityDiffusion};
 use super::physics::shepard;
 use super::probes::{self, Probe};
@@ -60,6 +61,8 @@ pub struct Params<const D: usize> {
     /// Half a symmetric scene: body wrenches are the whole body's (see
     /// `config::SymmetrySpec`).
     pub symmetric: bool,
+    /// Absorbing layers along tank walls (none: no damping stage in the step).
+    pub damping: Damping,
 }
 
 /// The SPH state and its scratch buffers.
@@ -156,9 +159,11 @@ impl<const D: usize> Simulation<D> {
     /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
     ///
     /// Then, for both:
-    /// 4. Shepard density filter every N steps, if the case asks for it.
-    /// 5. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
-    /// 6. Guards: non-finite values, particles out of the domain, density out of its band,
+    /// 4. Absorbing layers along the tank walls, if the case has any: density relaxed towards
+    ///    hydrostatic and velocity damped ([`damping::apply_damping`]).
+    /// 5. Shepard density filter every N steps, if the case asks for it.
+    /// 6. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
+    /// 7. Guards: non-finite values, particles out of the domain, density out of its band,
     ///    dt below its floor; the first violation stops the step with an error.
     pub fn step(&mut self) -> Result<Real, Error> {
         with_kernel!(self.params.kernel, K => self.step_with::<K>())
@@ -263,7 +268,22 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.last_dt = dt;
         self.step_count += 1;
-        // 4. Shepard filter.
+        // 4. Absorbing layers.
+        if self.params.damping.is_active() {
+            let p = &mut self.particles;
+            damping::apply_damping(
+                &self.params.damping,
+                &self.params.eos,
+                &self.params.gravity,
+                self.params.still_water_level,
+                dt,
+                &p.kind,
+                &p.pos,
+                &mut p.vel,
+                &mut p.rho,
+            );
+        }
+        // 5. Shepard filter.
         if let Some(n) = self.params.shepard_every {
             if self.step_count.is_multiple_of(n as u64) {
                 let p = &self.particles;
@@ -271,7 +291,7 @@ impl<const D: usize> Simulation<D> {
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
             }
         }
-        // 5. Next time step.
+        // 6. Next time step.
         if self.params.fixed_dt.is_none() {
             let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
@@ -282,7 +302,7 @@ impl<const D: usize> Simulation<D> {
                 &self.rates,
             );
         }
-        // 6. Guards.
+        // 7. Guards.
         let p = &self.particles;
         guards::check(
             &self.params.guards,

@@ -3,6 +3,7 @@
 //! (see [`crate::sph::kernel`]), η² = 0.01 h².
 
 pub mod continuity;
+pub mod damping;
 pub mod density_diffusion;
 pub mod energy;
 pub mod momentum;

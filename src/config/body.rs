@@ -470,6 +470,27 @@ impl BodySpec {
         }
     }
 
+    /// Half-width wetted at the end of the impact (m), the length the near field of its
+    /// pressure scales with: a wedge's half-breadth, a cone's, sphere's or cylinder's radius, a
+    /// box's x half-extent, half a convex hull's x extent; None for a mesh (as in
+    /// [`BodySpec::impact_duration`]).
+    pub fn wetted_half_width(&self) -> Option<Real> {
+        match &self.shape {
+            ShapeSpec::Wedge { half_breadth, .. } => Some(*half_breadth),
+            ShapeSpec::Cone { radius, .. }
+            | ShapeSpec::Sphere { radius }
+            | ShapeSpec::Cylinder { radius, .. } => Some(*radius),
+            ShapeSpec::Box { half_extents } => Some(half_extents[0]),
+            ShapeSpec::ConvexHull { points } => {
+                let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
+                    (lo.min(p[0]), hi.max(p[0]))
+                });
+                Some(0.5 * (hi - lo))
+            }
+            ShapeSpec::Mesh { .. } => None,
+        }
+    }
+
     /// Velocity prescribed at time t (m/s; z = 0 in 2D), or None for a body that is not
     /// prescribed. Allocates nothing (it is called every step).
     pub fn prescribed_velocity(&self, t: Real) -> Option<[Real; 3]> {

@@ -1,7 +1,7 @@
 //! The numbers a run derives from a case (SI units): gravity, h, the still-water level and
 //! depth, c₀ and the rule that gave it, the domain, and the acoustic-clearance warnings.
 
-use super::{Case, SoundSpeed, SoundSpeedChoice};
+use super::{Case, SoundSpeed, SoundSpeedChoice, TankWall};
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::physics::damping::{Damping, DampingZone};
 
@@ -108,14 +108,30 @@ impl Case {
     /// Warnings for tank walls so close to a body that pressure waves from its impact reflect
     /// back within the impact: a wall nearer than c₀T/2, T the impact's duration (for a wedge,
     /// the time for Wagner's wetted half-width to reach the knuckles, b·tanβ/((π/2)V); for
-    /// other shapes, the time to immerse their half-width at the entry speed).
+    /// other shapes, the time to immerse their half-width at the entry speed). The bottom counts
+    /// from the still-water surface, the symmetry plane of a half scene and the top not at all.
+    ///
+    /// A wall with an absorbing layer (`tank.damping`) does not reflect, and is not warned
+    /// about, when the layer can absorb: the wall at least `DAMPED_WALL_HALF_WIDTHS`·b from
+    /// the body, the layer's inner edge at least `DAMPED_EDGE_HALF_WIDTHS`·b, and the layer
+    /// at least `DAMPING_MIN_SPACINGS` particle spacings wide, b the wetted half-width at the
+    /// end of the impact ([`BodySpec::wetted_half_width`]). Nearer than that the layer lies in
+    /// the impact's near field and changes the force itself (see the constants).
+    ///
+    /// Each warning proposes the smallest tank for the scene: walls c₀T/2 from the body on each
+    /// side and below the surface, or, damped, `DAMPED_WALL_HALF_WIDTHS`·b when that is less.
+    ///
+    /// [`BodySpec::wetted_half_width`]: super::body::BodySpec::wetted_half_width
     pub fn acoustic_clearance_warnings(&self) -> Vec<String> {
         let c0 = self.sound_speed().c0;
         let g = self.gravity_magnitude();
         let surface = self.still_water_level();
         let d = self.dim();
+        let dp = self.particle_spacing;
         let mut out = Vec::new();
         let free_fall = (2.0 * g * self.still_water_depth()).sqrt();
+        let damping = self.tank.damping.as_ref();
+        let damped = |w: TankWall| damping.is_some_and(|s| s.walls.contains(&w));
         for b in &self.bodies {
             let (v, _) = b.reference_speed(d, g, surface);
             // Only impacts: a body slower than the fluid's own free-fall speed (a floating or
@@ -128,27 +144,121 @@ impl Case {
             let entry = b.impact_duration(d, b.entry_speed(g, surface));
             let Some(t) = entry else { continue };
             let need = 0.5 * c0 * t;
-            let mut nearest = Real::INFINITY;
+            let half_width = b.wetted_half_width();
+            // The walls that reflect: (wall, distance from the body, or below the surface).
+            let mut walls = Vec::new();
             for k in 0..d {
+                let (low, high) = TankWall::of_axis(k);
                 if k == UP {
-                    nearest = nearest.min(surface - self.tank.min[k]);
+                    walls.push((low, surface - self.tank.min[k]));
                 } else {
                     // The symmetry plane is no wall: the mirror half lies beyond it.
                     if !(k == 0 && self.symmetry.is_some()) {
-                        nearest = nearest.min(b.position[k] - self.tank.min[k]);
+                        walls.push((low, b.position[k] - self.tank.min[k]));
                     }
-                    nearest = nearest.min(self.tank.max[k] - b.position[k]);
+                    walls.push((high, self.tank.max[k] - b.position[k]));
                 }
             }
-            if nearest < need {
-                out.push(format!(
-                    "body {}: a tank wall is {nearest:.3} m away, closer than c0·T/2 = {need:.3} m (c0 = {c0:.1} m/s, impact T ≈ {:.2} ms): pressure waves reflect back into the impact; make the tank reach at least {need:.3} m from the body (water depth and each side)",
-                    b.name,
-                    1e3 * t
+            let mut reflecting = Vec::new();
+            let mut layer_too_close = false;
+            for (wall, dist) in walls {
+                let layer = damping.filter(|_| damped(wall));
+                let absorbs = match (layer, half_width) {
+                    (Some(spec), Some(hw)) => {
+                        dist >= DAMPED_WALL_HALF_WIDTHS * hw
+                            && dist - spec.width >= DAMPED_EDGE_HALF_WIDTHS * hw
+                            && spec.width >= DAMPING_MIN_SPACINGS * dp
+                    }
+                    _ => false,
+                };
+                if absorbs || dist >= need {
+                    continue;
+                }
+                let whereabouts = if wall == TankWall::YMin {
+                    "below the surface"
+                } else {
+                    "away"
+                };
+                reflecting.push(match layer {
+                    Some(spec) => {
+                        layer_too_close = true;
+                        format!(
+                            "the damped {} wall, {dist:.3} m {whereabouts} with a layer {:.3} m wide",
+                            wall.name(),
+                            spec.width
+                        )
+                    }
+                    None => format!("the {} wall, {dist:.3} m {whereabouts}", wall.name()),
+                });
+            }
+            if reflecting.is_empty() {
+                continue;
+            }
+            let mut msg = format!(
+                "body {}: pressure waves reflect back into the impact (c0 = {c0:.1} m/s, impact \
+                 T ≈ {:.2} ms, c0·T/2 = {need:.3} m) from {}",
+                b.name,
+                1e3 * t,
+                match reflecting.split_last() {
+                    Some((last, [])) => last.clone(),
+                    Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
+                    None => unreachable!("not empty"),
+                }
+            );
+            if let (true, Some(hw)) = (layer_too_close, half_width) {
+                msg += &format!(
+                    " (a layer absorbs with the wall at least {:.3} m = {DAMPED_WALL_HALF_WIDTHS} b \
+                     away, its inner edge at least {:.3} m = {DAMPED_EDGE_HALF_WIDTHS} b, and a \
+                     width of at least {:.3} m = {DAMPING_MIN_SPACINGS} dp)",
+                    DAMPED_WALL_HALF_WIDTHS * hw,
+                    DAMPED_EDGE_HALF_WIDTHS * hw,
+                    DAMPING_MIN_SPACINGS * dp
+                );
+            }
+            msg += &format!(
+                ". Smallest tank for this scene: undamped, walls c0·T/2 = {need:.3} m from the \
+                 body ({})",
+                self.smallest_tank(b.position.as_slice(), need)
+            );
+            if let Some(hw) = half_width {
+                let reach = DAMPED_WALL_HALF_WIDTHS * hw;
+                if reach < need {
+                    msg += &format!(
+                        "; or damped on those walls (tank.damping, a layer {:.3} to {:.3} m wide), \
+                         {reach:.3} m = {DAMPED_WALL_HALF_WIDTHS} × the wetted half-width \
+                         b = {hw:.3} m ({})",
+                        DAMPING_MIN_SPACINGS * dp,
+                        reach - DAMPED_EDGE_HALF_WIDTHS * hw,
+                        self.smallest_tank(b.position.as_slice(), reach)
+                    );
+                }
+            }
+            out.push(msg);
+        }
+        out
+    }
+
+    /// The tank whose walls are `reach` (m) from a body at `position` on each side (not across
+    /// the symmetry plane) and below the still-water surface, in words.
+    fn smallest_tank(&self, position: &[Real], reach: Real) -> String {
+        let mut parts = Vec::new();
+        for k in 0..self.dim() {
+            let name = ["x", "y", "z"][k];
+            if k == UP {
+                parts.push(format!("water depth {reach:.3} m"));
+            } else {
+                let lo = if k == 0 && self.symmetry.is_some() {
+                    self.tank.min[0]
+                } else {
+                    position[k] - reach
+                };
+                parts.push(format!(
+                    "{name} from {lo:.3} to {:.3} m",
+                    position[k] + reach
                 ));
             }
         }
-        out
+        parts.join(", ")
     }
 
     /// The absorbing layers of `tank.damping` as the fluid core takes them: one zone per damped
@@ -197,3 +307,18 @@ impl Case {
         (lo, hi)
     }
 }
+
+/// A damped wall absorbs (`check` does not warn about it) from this many wetted half-widths b
+/// away from the body. Measured on the 30° wedge at 5 m/s (b = 0.25 m, dp = 10 mm, layers of
+/// the default strength on the side and bottom, tests/validate_damping.rs): relative L2 of the
+/// force over the impact against a tank beyond c₀T/2, walls at 2.2 b: 3.0–3.1 %; 2.4 b:
+/// 1.9–2.5 %; 2.6 b: 1.7–2.1 %; 3.2 b: 1.1 %; undamped at 2.6 b: 16.5 %.
+pub const DAMPED_WALL_HALF_WIDTHS: Real = 2.5;
+
+/// ... and with the layer's inner edge at least this many wetted half-widths b from the body
+/// (measured down to 1.28 b: 2.5 %; 1.0 b with the wall at 1.8 b: 5.3 %).
+pub const DAMPED_EDGE_HALF_WIDTHS: Real = 1.25;
+
+/// ... and the layer at least this many particle spacings wide (the narrowest measured, 0.1 m
+/// at dp = 10 mm, absorbed as well as the wider ones).
+pub const DAMPING_MIN_SPACINGS: Real = 10.0;

@@ -653,6 +653,10 @@ fn absurd_values_are_refused_naming_their_field() {
     let mut v = load("floating_box_2d.json");
     v["bodies"][0]["layers"] = Value::from(1u64 << 40);
     assert_eq!(refused(&v), "bodies[0].layers");
+    // A layer thinner than a particle (β = k·c₀/width would overflow) is refused.
+    let mut v = load("wedge30_constant_speed_damped_2d.json");
+    v["tank"]["damping"]["width"] = Value::from(1e-300);
+    assert_eq!(refused(&v), "tank.damping.width");
     // A half scene reads its bodies' positions: a body without one is an error, not a panic.
     let mut v = load("wedge10_constant_speed_2d.json");
     v["bodies"][0]["position"] = Value::Array(vec![]);

@@ -142,6 +142,16 @@ fn damping_errors_are_named() {
         json!({"width": 0.3, "walls": ["x_max"], "velocity_rate": 0.0}),
     ))
     .unwrap();
+    // Density relaxation needs still water filling the tank to one level: not a dam break,
+    // unless it damps the velocity only.
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/dam_break_2d.json")).unwrap();
+    v["tank"]["damping"] = json!({"width": 0.5, "walls": ["x_max"]});
+    let e = Case::from_json(&v.to_string()).unwrap_err();
+    assert_eq!(e.path, "tank.damping.strength");
+    assert!(e.message.contains("fill the tank"), "{e}");
+    v["tank"]["damping"]["strength"] = 0.0.into();
+    Case::from_json(&v.to_string()).unwrap();
     let (path, msg) = error_of(&damped(json!({"width": 0.3, "walls": []})));
     assert_eq!(path, "tank.damping.walls");
     assert!(msg.contains("no walls"), "{msg}");

@@ -189,4 +189,12 @@ fn check_accounts_for_damping_in_its_tank_size_warning() {
         "{}",
         w[0]
     );
+    // Far enough, but too weak to absorb (strength 1 gave 8.5 %).
+    let mut v: serde_json::Value = serde_json::from_str(DAMPED).unwrap();
+    v["tank"]["damping"]["strength"] = 1.0.into();
+    let w = Case::from_json(&v.to_string())
+        .unwrap()
+        .acoustic_clearance_warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("a strength from 3 to 8"), "{}", w[0]);
 }

@@ -113,10 +113,13 @@ impl Case {
     ///
     /// A wall with an absorbing layer (`tank.damping`) does not reflect, and is not warned
     /// about, when the layer can absorb: the wall at least `DAMPED_WALL_HALF_WIDTHS`·b from
-    /// the body, the layer's inner edge at least `DAMPED_EDGE_HALF_WIDTHS`·b, and the layer
-    /// at least `DAMPING_MIN_SPACINGS` particle spacings wide, b the wetted half-width at the
-    /// end of the impact ([`BodySpec::wetted_half_width`]). Nearer than that the layer lies in
-    /// the impact's near field and changes the force itself (see the constants).
+    /// the body, the layer's inner edge at least `DAMPED_EDGE_HALF_WIDTHS`·b, the layer at
+    /// least `DAMPING_MIN_SPACINGS` particle spacings wide and its strength in
+    /// `DAMPING_STRENGTHS`, b the wetted half-width at the end of the impact
+    /// ([`BodySpec::wetted_half_width`]). Nearer than that the layer lies in the impact's near
+    /// field and changes the force itself; weaker or stronger, it reflects (see the constants,
+    /// measured on a 2D wedge; in 3D the near field decays faster, so they err on the safe
+    /// side).
     ///
     /// Each warning proposes the smallest tank for the scene: walls c₀T/2 from the body on each
     /// side and below the surface, or, damped, `DAMPED_WALL_HALF_WIDTHS`·b when that is less.
@@ -168,6 +171,7 @@ impl Case {
                         dist >= DAMPED_WALL_HALF_WIDTHS * hw
                             && dist - spec.width >= DAMPED_EDGE_HALF_WIDTHS * hw
                             && spec.width >= DAMPING_MIN_SPACINGS * dp
+                            && DAMPING_STRENGTHS.contains(&spec.strength)
                     }
                     _ => false,
                 };
@@ -208,11 +212,14 @@ impl Case {
             if let (true, Some(hw)) = (layer_too_close, half_width) {
                 msg += &format!(
                     " (a layer absorbs with the wall at least {:.3} m = {DAMPED_WALL_HALF_WIDTHS} b \
-                     away, its inner edge at least {:.3} m = {DAMPED_EDGE_HALF_WIDTHS} b, and a \
-                     width of at least {:.3} m = {DAMPING_MIN_SPACINGS} dp)",
+                     away, its inner edge at least {:.3} m = {DAMPED_EDGE_HALF_WIDTHS} b, a \
+                     width of at least {:.3} m = {DAMPING_MIN_SPACINGS} dp and a strength from \
+                     {} to {})",
                     DAMPED_WALL_HALF_WIDTHS * hw,
                     DAMPED_EDGE_HALF_WIDTHS * hw,
-                    DAMPING_MIN_SPACINGS * dp
+                    DAMPING_MIN_SPACINGS * dp,
+                    DAMPING_STRENGTHS.start(),
+                    DAMPING_STRENGTHS.end()
                 );
             }
             msg += &format!(
@@ -322,3 +329,8 @@ pub const DAMPED_EDGE_HALF_WIDTHS: Real = 1.25;
 /// ... and the layer at least this many particle spacings wide (the narrowest measured, 0.1 m
 /// at dp = 10 mm, absorbed as well as the wider ones).
 pub const DAMPING_MIN_SPACINGS: Real = 10.0;
+
+/// ... and with a strength (`tank.damping.strength`) in this range: at c₀ = 136 m/s, 1 gave
+/// 8.5 %, 2: 4.6 %, 3: 2.7 %, 4: 1.7 %, 6: 2.6 %, 12: 5.4 %; at c₀ = 272 m/s, 4: 4.0 %, 6 and 8:
+/// 1.9 %.
+pub const DAMPING_STRENGTHS: std::ops::RangeInclusive<Real> = 3.0..=8.0;

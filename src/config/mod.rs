@@ -144,7 +144,9 @@ pub struct DampingSpec {
     /// force 8.5, 4.6, 2.7, 1.7, 2.6, 5.4 and 8.1 %; at width 0.3 m and at dp = 5 mm 4 was
     /// best too): weaker lets the wall behind reflect, stronger makes the layer a
     /// pressure-release surface at its inner edge. The best k grows with c₀: with c₀ doubled
-    /// (272 m/s) it was 6 to 8 (1.9 %; 4 gave 4.0 %).
+    /// (272 m/s) it was 6 to 8 (1.9 %; 4 gave 4.0 %). 0 turns the density relaxation off (for
+    /// a scene not filled with still water to one level, a dam break, which validation
+    /// requires).
     #[serde(default = "default_damping_strength")]
     pub strength: Real,
     /// Velocity damping rate β_v at the wall (1/s); default 2.25·sqrt(g/(π·width)), which takes

@@ -74,7 +74,43 @@ impl Case {
     /// symmetry plane), each once, no wider than half the tank along their axis.
     fn validate_damping(&self, damping: &DampingSpec, d: usize) -> Result<(), CaseError> {
         positive("tank.damping.width", damping.width)?;
-        positive("tank.damping.strength", damping.strength)?;
+        if !(damping.strength >= 0.0 && damping.strength.is_finite()) {
+            return Err(CaseError::new(
+                "tank.damping.strength",
+                format!("must be finite and not negative, got {}", damping.strength),
+            ));
+        }
+        if damping.strength > 0.0 {
+            // The layers relax towards hydrostatic below the still-water level, which is the
+            // fluid's state at rest only if still water fills the tank up to that level (not a
+            // dam break, whose column would be pulled towards a head it does not have).
+            // Blocks lie inside the tank, below the level and apart, so equal volumes mean the
+            // blocks fill it.
+            let level = self.still_water_level();
+            let base: Real = (0..d)
+                .filter(|&k| k != UP)
+                .map(|k| self.tank.max[k] - self.tank.min[k])
+                .product();
+            let still = base * (level - self.tank.min[UP]);
+            let water: Real = self
+                .fluid
+                .blocks
+                .iter()
+                .map(|b| (0..d).map(|k| b.max[k] - b.min[k]).product::<Real>())
+                .sum();
+            if (water - still).abs() > 1e-6 * still {
+                return Err(CaseError::new(
+                    "tank.damping.strength",
+                    format!(
+                        "the layers relax the density towards hydrostatic below the still-water \
+                         level y = {level} m, which needs the fluid blocks to fill the tank up to \
+                         it (they hold {water:.4} of {still:.4} m{}); set strength to 0 to damp \
+                         the velocity only",
+                        if d == 2 { "²" } else { "³" }
+                    ),
+                ));
+            }
+        }
         if let Some(r) = damping.velocity_rate {
             if !(r >= 0.0 && r.is_finite()) {
                 return Err(CaseError::new(
@@ -199,9 +235,6 @@ impl Case {
                 format!("at least 3 layers of boundary particles are needed to fill the kernel support, and more than {MAX_LAYERS} fill none (the support is at most 9 dp), got {}", self.tank.layers),
             ));
         }
-        if let Some(damping) = &self.tank.damping {
-            self.validate_damping(damping, d)?;
-        }
         if self.fluid.blocks.is_empty() {
             return Err(CaseError::new(
                 "fluid.blocks",
@@ -249,6 +282,10 @@ impl Case {
                     ));
                 }
             }
+        }
+        // After the blocks: density relaxation reads them.
+        if let Some(damping) = &self.tank.damping {
+            self.validate_damping(damping, d)?;
         }
         let sph = &self.sph;
         if let Some(r) = sph.h_over_dp {

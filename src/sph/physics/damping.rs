@@ -33,7 +33,14 @@
 //! relaxed alone 2.6 %, undamped 16.7 %. Hence density relaxation with β_ρ from the case's
 //! `strength` (default 4 c₀/W, the best measured) and a velocity rate β_v sized for gravity
 //! waves (default ≈ 9 /s for W = 0.2 m), which leaves the impact alone (it moved that L2 by
-//! 0.01 %).
+//! 0.01 %). That rate does absorb a free surface: on the dam break of `cases/dam_break_2d.json`
+//! at dp = 20 mm with a 1 m layer on the far wall (velocity only, 4 /s), the surge ran up that
+//! wall to 2.5 m instead of 8.3 m (undamped it spilled over the 3 m wall at 2.2 s); measured
+//! once, not a test.
+//!
+//! ρ^H is taken below the case's one still-water level, so density relaxation is only for
+//! still water filling the tank to that level (validation refuses it otherwise, a dam break
+//! among them).
 
 use crate::sph::eos::Tait;
 use crate::sph::math::{Real, Vect};

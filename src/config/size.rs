@@ -334,9 +334,7 @@ impl Case {
         for (i, r) in self.refinement.iter().enumerate() {
             let levels = r.levels.min(crate::sph::refinement::MAX_LEVELS);
             let bands: Real = (1..levels)
-                .map(|l| {
-                    crate::sph::refinement::TRANSITION_SPACINGS * dp / (1u32 << l) as Real
-                })
+                .map(|l| crate::sph::refinement::TRANSITION_SPACINGS * dp / (1u32 << l) as Real)
                 .sum();
             let (lo, hi): (Vec<Real>, Vec<Real>) = match (&r.around_body, &r.region) {
                 (_, Some(b)) => (b.min.clone(), b.max.clone()),
@@ -357,8 +355,13 @@ impl Case {
                 let b = (hi.get(k).copied().unwrap_or(0.0) + bands).min(self.tank.max[k]);
                 (b - a).max(0.0)
             }));
-            let extra = volume / dp.powi(d as i32) * ((1u64 << (d as u32 * levels as u32)) as Real - 1.0);
-            let extra = if extra.is_finite() { extra } else { Real::INFINITY };
+            let extra =
+                volume / dp.powi(d as i32) * ((1u64 << (d as u32 * levels as u32)) as Real - 1.0);
+            let extra = if extra.is_finite() {
+                extra
+            } else {
+                Real::INFINITY
+            };
             parts.push(Part {
                 bytes: extra * bpp,
                 field: format!("refinement[{i}]"),

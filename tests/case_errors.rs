@@ -171,3 +171,54 @@ fn damping_errors_are_named() {
     assert_eq!(e.path, "tank.damping.walls[1]");
     assert!(e.message.contains("symmetry plane"), "{e}");
 }
+
+#[test]
+fn refinement_errors_name_the_field() {
+    let refined = |r: serde_json::Value| edit(|v| v["refinement"] = r);
+    // Up to three levels, at least one.
+    let (path, msg) = error_of(&refined(
+        json!([{"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "levels": 4}]),
+    ));
+    assert_eq!(path, "refinement[0].levels");
+    assert!(msg.contains("1 to 3"), "{msg}");
+    let (path, _) = error_of(&refined(
+        json!([{"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "levels": 0}]),
+    ));
+    assert_eq!(path, "refinement[0].levels");
+    // A box outside the tank (0..1 × 0..1.5).
+    let (path, msg) = error_of(&refined(
+        json!([{"region": {"min": [0.2, 0.2], "max": [1.2, 0.6]}, "levels": 1}]),
+    ));
+    assert_eq!(path, "refinement[0].region");
+    assert!(msg.contains("outside the tank along x"), "{msg}");
+    // Overlapping regions that disagree.
+    let (path, msg) = error_of(&refined(json!([
+        {"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "levels": 1},
+        {"region": {"min": [0.5, 0.5], "max": [0.8, 0.8]}, "levels": 2}
+    ])));
+    assert_eq!(path, "refinement[1]");
+    assert!(msg.contains("overlaps refinement[0]"), "{msg}");
+    // Overlapping regions that agree are fine, and so are apart ones that differ.
+    Case::from_json(&refined(json!([
+        {"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "levels": 1},
+        {"region": {"min": [0.5, 0.5], "max": [0.8, 0.8]}, "levels": 1},
+        {"region": {"min": [0.05, 0.05], "max": [0.1, 0.1]}, "levels": 2}
+    ])))
+    .unwrap();
+    // A body that does not exist, both places or neither, a typo.
+    let (path, msg) = error_of(&refined(
+        json!([{"around_body": "wedge", "margin": 0.1, "levels": 1}]),
+    ));
+    assert_eq!(path, "refinement[0].around_body");
+    assert!(msg.contains("no body is named \"wedge\""), "{msg}");
+    let (path, _) = error_of(&refined(json!([{"levels": 1}])));
+    assert_eq!(path, "refinement[0]");
+    let (path, _) = error_of(&refined(
+        json!([{"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "level": 1}]),
+    ));
+    assert!(path.starts_with("refinement[0]"), "{path}");
+    let (path, _) = error_of(&refined(
+        json!([{"region": {"min": [0.2, 0.2], "max": [0.6, 0.6]}, "margin": 0.1, "levels": 1}]),
+    ));
+    assert_eq!(path, "refinement[0].margin");
+}

@@ -311,7 +311,8 @@ impl Case {
         let search = self.sph.kernel.kappa() * self.finest_smoothing_length() * CELL_SKIN;
         let edge = search / CELL_REACH;
         let ghosts = CELL_REACH * (1u32 << self.max_refinement_level()) as Real;
-        let margin = layers * dp + 2.0 * self.sph.kernel.kappa() * self.smoothing_length();
+        let margin =
+            layers * dp + 2.0 * self.sph.kernel.kappa() * self.smoothing_length() * CELL_SKIN;
         let cell_counts: Vec<Real> = (0..d)
             .map(|k| {
                 let ext = self.tank.max[k] - self.tank.min[k] + 2.0 * margin;

@@ -8,9 +8,10 @@
 //! With variable resolution ([`CellList::with_levels`]) the cells are sized by the finest
 //! particles and every particle gets its own reach, enough for the widest pair it can be in:
 //! a pair interacts within κh_ij, h_ij = (h_i + h_j)/2, so particle i searches
-//! ⌈reach·(h_i + H_i)/(2h_min)⌉ cells, H_i the largest h in the cells that could hold a
-//! partner (a running maximum over the grid, [`max_filter_line`]). Fine particles away from
-//! coarser ones keep the uniform reach, so the fine region costs what a uniform fine run costs.
+//! ⌈reach·(h_i + H_i)/(2h_min)⌉ cells, H_i the largest h in the blocks (of the largest reach in
+//! cells per axis) around its own, which hold every cell a partner could be in. Fine particles
+//! away from coarser ones keep the uniform reach, so the fine region costs what a uniform fine
+//! run costs.
 
 use crate::sph::math::{Real, Vect};
 use rayon::prelude::*;
@@ -34,10 +35,12 @@ pub struct CellList<const D: usize> {
     h_min: Real,
     /// Reach of each particle in the sorted order; empty in a uniform run.
     reach_of: Vec<u8>,
-    /// Largest h per cell, then its running maximum (variable resolution only).
-    cell_hmax: Vec<Real>,
-    /// Scratch lines for the running maximum.
-    line: [Vec<Real>; 4],
+    /// Blocks of max_reach cells per axis with the largest h and key in each (variable
+    /// resolution only): a particle's partners lie in the 3^D blocks around its own.
+    blocks: Blocks<D>,
+    /// Per particle, whether all keys in the blocks around it are its own (variable
+    /// resolution, when the caller gives keys).
+    same_key: Vec<bool>,
     /// `cell_start[c]..cell_start[c + 1]` are the particles in cell c.
     cell_start: Vec<u32>,
     /// Cell of each particle, in the current (sorted) order.
@@ -113,7 +116,6 @@ impl<const D: usize> CellList<D> {
             })
             .collect();
         let variable = max_reach > reach;
-        let longest = dims.iter().copied().max().unwrap_or(0);
         Self {
             origin,
             inv_cell: 1.0 / min_cell,
@@ -124,12 +126,12 @@ impl<const D: usize> CellList<D> {
             max_reach,
             h_min,
             reach_of: Vec::new(),
-            cell_hmax: if variable {
-                vec![0.0; stride]
+            blocks: if variable {
+                Blocks::new(&dims, max_reach)
             } else {
-                Vec::new()
+                Blocks::default()
             },
-            line: std::array::from_fn(|_| vec![0.0; if variable { longest } else { 0 }]),
+            same_key: Vec::new(),
             cell_start: vec![0; stride + 1],
             cell_of: Vec::new(),
             fluid_before: vec![0; stride + 1],
@@ -161,8 +163,15 @@ impl<const D: usize> CellList<D> {
     /// Finds the cell of every position and the stable counting-sort permutation by cell, and
     /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
     /// With variable resolution, `h` (smoothing lengths before sorting) sets each particle's
-    /// reach. The caller then permutes its arrays with `self.perm`.
-    pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
+    /// reach, and `key` (if not empty) what [`CellList::same_key_around`] compares. The caller
+    /// then permutes its arrays with `self.perm`.
+    pub fn sort(
+        &mut self,
+        pos: &[Vect<D>],
+        h: &[Real],
+        key: &[Real],
+        is_fluid: impl Fn(usize) -> bool + Sync,
+    ) {
         let n = pos.len();
         // Cell of every particle (parallel), then the histograms of particles and of fluid.
         let mut tmp = std::mem::take(&mut self.cell_tmp);
@@ -205,50 +214,71 @@ impl<const D: usize> CellList<D> {
             .with_min_len(4096)
             .for_each(|(c, &p)| *c = tmp[p as usize]);
         if self.max_reach > self.reach {
-            self.set_reaches(h);
+            self.set_reaches(h, key);
         }
     }
 
     /// Each particle's reach from the largest h within `max_reach` cells of its own:
     /// ⌈reach·(h_i + H)/(2 h_min)⌉ (see the module doc).
-    fn set_reaches(&mut self, h: &[Real]) {
-        self.cell_hmax.fill(0.0);
+    fn set_reaches(&mut self, h: &[Real], key: &[Real]) {
+        // Per block of max_reach³ cells: the largest h, key and −key of its particles.
+        let b = &mut self.blocks;
+        b.hmax.fill(0.0);
+        b.kmax.fill(Real::NEG_INFINITY);
+        b.kneg.fill(Real::NEG_INFINITY);
         for (i, &c) in self.cell_tmp.iter().enumerate() {
-            let m = &mut self.cell_hmax[c as usize];
-            *m = m.max(h[i]);
-        }
-        // Running maximum over (2·max_reach + 1) cells along each axis in turn.
-        for k in 0..D {
-            let (n, stride) = (self.dims[k], self.strides[k]);
-            let total = self.cell_hmax.len();
-            for start in 0..total {
-                if (start / stride) % n != 0 {
-                    continue;
-                }
-                let [a, pre, suf, out] = &mut self.line;
-                for x in 0..n {
-                    a[x] = self.cell_hmax[start + x * stride];
-                }
-                max_filter_line(&a[..n], self.max_reach, pre, suf, &mut out[..n]);
-                for x in 0..n {
-                    self.cell_hmax[start + x * stride] = out[x];
-                }
+            let k = b.block_of(c as usize, &self.strides, self.max_reach);
+            b.hmax[k] = b.hmax[k].max(h[i]);
+            if !key.is_empty() {
+                b.kmax[k] = b.kmax[k].max(key[i]);
+                b.kneg[k] = b.kneg[k].max(-key[i]);
             }
         }
         let n = self.perm.len();
         self.reach_of.resize(n, 0);
+        self.same_key
+            .resize(if key.is_empty() { 0 } else { n }, false);
         let (reach, max_reach) = (self.reach as Real, self.max_reach as Real);
         let scale = reach / (2.0 * self.h_min);
-        let (perm, cell_of, hmax) = (&self.perm, &self.cell_of, &self.cell_hmax);
-        self.reach_of
-            .par_iter_mut()
+        let (perm, cell_of, blocks, strides) =
+            (&self.perm, &self.cell_of, &self.blocks, &self.strides);
+        let mr = self.max_reach;
+        let with_key = !key.is_empty();
+        (&mut self.reach_of[..], &mut self.same_key[..])
+            .into_par_iter()
             .enumerate()
             .with_min_len(4096)
-            .for_each(|(k, r)| {
+            .for_each(|(k, (r, same))| {
+                let (hmax, kmax, kneg) = blocks.around(cell_of[k] as usize, strides, mr);
                 let hi = h[perm[k] as usize];
-                let need = (scale * (hi + hmax[cell_of[k] as usize]) - 1e-9).ceil();
+                let need = (scale * (hi + hmax) - 1e-9).ceil();
                 *r = need.clamp(reach, max_reach) as u8;
+                if with_key {
+                    let own = key[perm[k] as usize];
+                    *same = kmax == own && -kneg == own;
+                }
             });
+        if !with_key {
+            // The zip above stops at the shorter array.
+            let (perm, cell_of) = (&self.perm, &self.cell_of);
+            let blocks = &self.blocks;
+            self.reach_of
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(|(k, r)| {
+                    let (hmax, _, _) = blocks.around(cell_of[k] as usize, strides, mr);
+                    let need = (scale * (h[perm[k] as usize] + hmax) - 1e-9).ceil();
+                    *r = need.clamp(reach, max_reach) as u8;
+                });
+        }
+    }
+
+    /// Whether every particle within the widest search of particle `i` (sorted order) has its
+    /// key (the `key` given to [`CellList::sort`]); false when no key was given.
+    #[inline]
+    pub fn same_key_around(&self, i: usize) -> bool {
+        self.same_key.get(i).copied().unwrap_or(false)
     }
 
     /// Cells searched on each side of particle `i` (sorted order).
@@ -302,34 +332,92 @@ impl<const D: usize> CellList<D> {
     }
 }
 
-/// out[x] = max of `a` over [x − r, x + r] ∩ [0, n), in O(n) whatever r (van Herk 1992;
-/// Gil & Werman 1993): prefix and suffix maxima within blocks of 2r + 1 cells, so that any
-/// window is the suffix of one block and the prefix of the next. `pre` and `suf` are scratch.
-pub fn max_filter_line(a: &[Real], r: usize, pre: &mut [Real], suf: &mut [Real], out: &mut [Real]) {
-    let n = a.len();
-    let w = 2 * r + 1;
-    for x in 0..n {
-        pre[x] = if x % w == 0 {
-            a[x]
-        } else {
-            pre[x - 1].max(a[x])
-        };
+/// Blocks of `b` cells per axis and the largest h, key and −key of the particles in each.
+#[derive(Debug, Clone)]
+struct Blocks<const D: usize> {
+    dims: [usize; D],
+    strides: [usize; D],
+    hmax: Vec<Real>,
+    kmax: Vec<Real>,
+    kneg: Vec<Real>,
+}
+
+impl<const D: usize> Default for Blocks<D> {
+    fn default() -> Self {
+        Self {
+            dims: [0; D],
+            strides: [0; D],
+            hmax: Vec::new(),
+            kmax: Vec::new(),
+            kneg: Vec::new(),
+        }
     }
-    for x in (0..n).rev() {
-        suf[x] = if x % w == w - 1 || x + 1 == n {
-            a[x]
-        } else {
-            suf[x + 1].max(a[x])
-        };
+}
+
+impl<const D: usize> Blocks<D> {
+    fn new(cell_dims: &[usize; D], b: usize) -> Self {
+        let mut dims = [0usize; D];
+        let mut strides = [0usize; D];
+        let mut stride = 1;
+        for k in 0..D {
+            dims[k] = cell_dims[k].div_ceil(b);
+            strides[k] = stride;
+            stride *= dims[k];
+        }
+        Self {
+            dims,
+            strides,
+            hmax: vec![0.0; stride],
+            kmax: vec![0.0; stride],
+            kneg: vec![0.0; stride],
+        }
     }
-    for x in 0..n {
-        let right = (x + r).min(n - 1);
-        out[x] = if x < r {
-            // [0, x + r] lies in the first block.
-            pre[right]
-        } else {
-            suf[x - r].max(pre[right])
-        };
+
+    /// Block coordinates of cell `c` (cell strides `cs`, `b` cells a block).
+    #[inline]
+    fn coords(c: usize, cs: &[usize; D], b: usize) -> [usize; D] {
+        let mut rest = c;
+        let mut out = [0usize; D];
+        for k in (0..D).rev() {
+            out[k] = rest / cs[k] / b;
+            rest %= cs[k];
+        }
+        out
+    }
+
+    #[inline]
+    fn block_of(&self, c: usize, cs: &[usize; D], b: usize) -> usize {
+        let x = Self::coords(c, cs, b);
+        (0..D).map(|k| x[k] * self.strides[k]).sum()
+    }
+
+    /// The largest h, key and −key over the 3^D blocks around the block of cell `c`: they hold
+    /// every cell within b of c.
+    #[inline]
+    fn around(&self, c: usize, cs: &[usize; D], b: usize) -> (Real, Real, Real) {
+        let x = Self::coords(c, cs, b);
+        let (mut h, mut k, mut n) = (0.0 as Real, Real::NEG_INFINITY, Real::NEG_INFINITY);
+        for m in 0..3usize.pow(D as u32) {
+            let mut idx = 0;
+            let mut rest = m;
+            let mut inside = true;
+            for (a, &xa) in x.iter().enumerate() {
+                let d = (rest % 3) as isize - 1;
+                rest /= 3;
+                let y = xa as isize + d;
+                if y < 0 || y >= self.dims[a] as isize {
+                    inside = false;
+                    break;
+                }
+                idx += y as usize * self.strides[a];
+            }
+            if inside {
+                h = h.max(self.hmax[idx]);
+                k = k.max(self.kmax[idx]);
+                n = n.max(self.kneg[idx]);
+            }
+        }
+        (h, k, n)
     }
 }
 
@@ -395,7 +483,7 @@ mod tests {
         let cut = 0.13;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         let mut cl = CellList::<D>::new(lo, hi, cut, reach);
-        cl.sort(&pos, &[], |_| true);
+        cl.sort(&pos, &[], &[], |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
             // The fluid-only ranges hold every neighbour when every particle is fluid.
@@ -448,7 +536,7 @@ mod tests {
         let lo = Vect::<D>::zeros();
         let hi = Vect::<D>::repeat(1.0);
         let mut cl = CellList::<D>::with_levels(lo, hi, kappa * h_min, 2, h_min, 4.0 * h_min);
-        cl.sort(&pos, &h, |_| true);
+        cl.sort(&pos, &h, &[], |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         h = cl.perm.iter().map(|&p| h[p as usize]).collect();
         let near = |i: usize, j: usize| {
@@ -473,23 +561,6 @@ mod tests {
     fn cell_list_with_levels_finds_all_pairs() {
         mixed_h_matches::<2>(3000);
         mixed_h_matches::<3>(4000);
-    }
-
-    /// The running maximum against brute force, for windows wider and narrower than the line.
-    #[test]
-    fn max_filter_matches_brute_force() {
-        let a: Vec<Real> = (0..37).map(|i| ((i * 7919) % 23) as Real).collect();
-        for r in [0, 1, 2, 5, 40] {
-            let n = a.len();
-            let (mut pre, mut suf, mut out) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-            max_filter_line(&a, r, &mut pre, &mut suf, &mut out);
-            for x in 0..n {
-                let lo = x.saturating_sub(r);
-                let hi = (x + r).min(n - 1);
-                let m = a[lo..=hi].iter().cloned().fold(Real::MIN, Real::max);
-                assert_eq!(out[x], m, "r {r}, x {x}");
-            }
-        }
     }
 
     #[test]

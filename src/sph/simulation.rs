@@ -115,6 +115,8 @@ pub struct Simulation<const D: usize> {
     shifts: Vec<Vect<D>>,
     /// Fluid particles at a level interface, marked at the last sort (refinement only).
     at_interface: Vec<bool>,
+    /// (level, h) keys for the cell list (refinement only).
+    sort_key: Vec<Real>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -166,6 +168,7 @@ impl<const D: usize> Simulation<D> {
             births: Vec::new(),
             shifts: Vec::new(),
             at_interface: Vec::new(),
+            sort_key: Vec::new(),
         }
     }
 
@@ -601,11 +604,22 @@ impl<const D: usize> Simulation<D> {
             let p = &mut self.particles;
             r.update_smoothing_lengths(&self.level_boxes, &p.kind, &p.level, &p.pos, &mut p.h);
         }
+        // Key of (level, h), so that the cell list can tell which particles have only
+        // neighbours like themselves (no level interface near: no shifting to look for).
+        if self.params.refinement.is_some() {
+            let p = &self.particles;
+            let big = 1e3 * self.params.h;
+            self.sort_key.clear();
+            self.sort_key
+                .extend((0..p.len()).map(|i| p.h[i] + big * p.level[i] as Real));
+        }
         let kind = &self.particles.kind;
-        self.cells
-            .sort(&self.particles.pos, &self.particles.h, |i| {
-                kind[i].is_fluid()
-            });
+        self.cells.sort(
+            &self.particles.pos,
+            &self.particles.h,
+            &self.sort_key,
+            |i| kind[i].is_fluid(),
+        );
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
         self.pos_at_sort.clear();

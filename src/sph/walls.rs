@@ -49,6 +49,9 @@ impl WallModel {
     /// Sets the density and pressure of every boundary particle for this evaluation, after the
     /// EOS pass (which has set the fluid's pressures, and the boundary's where
     /// [`WallModel::evolves_density`]). `scratch` holds one (ρ, P) per particle.
+    // Eleven: the arrays it reads and writes are named one by one (ρ and P are written while
+    // positions, masses and smoothing lengths are read, so they cannot share one view).
+    #[allow(clippy::too_many_arguments)]
     pub fn boundary_state<const D: usize, K: KernelShape>(
         self,
         kernel: &KernelFn<K>,

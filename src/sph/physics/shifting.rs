@@ -84,6 +84,7 @@ pub fn mark_interfaces<const D: usize>(
         .with_min_len(512)
         .for_each(|(i, o)| {
             *o = p.kind[i].is_fluid()
+                && !cells.same_key_around(i)
                 && cells.ranges(i).candidates().any(|j| {
                     let h = pair_h(p.h[i], p.h[j]);
                     (level[j] != level[i] || p.h[j] != p.h[i])

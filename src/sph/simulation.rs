@@ -113,7 +113,8 @@ pub struct Simulation<const D: usize> {
     births: Vec<(u32, u32)>,
     /// Shifting displacements at level interfaces (scratch).
     shifts: Vec<Vect<D>>,
-    /// Fluid particles at a level interface, marked at the last sort (refinement only).
+    /// Fluid particles at a level interface, marked every step before shifting (marks kept
+    /// from the last sort moved the 30° wedge's C by 2.2 %; refinement only).
     at_interface: Vec<bool>,
     /// (level, h) keys for the cell list (refinement only).
     sort_key: Vec<Real>,
@@ -507,6 +508,15 @@ impl<const D: usize> Simulation<D> {
             return;
         };
         let p = &self.particles;
+        self.at_interface.resize(p.len(), false);
+        super::physics::shifting::mark_interfaces(
+            &self.cells,
+            p.view(),
+            &p.level,
+            self.params.kernel.kappa(),
+            1.0,
+            &mut self.at_interface,
+        );
         self.shifts.resize(p.len(), Vect::<D>::zeros());
         super::physics::shifting::fickian_shift(
             kernel,
@@ -625,18 +635,6 @@ impl<const D: usize> Simulation<D> {
         self.pos_at_sort.clear();
         self.pos_at_sort.extend_from_slice(&self.particles.pos);
         self.sorts += 1;
-        if self.params.refinement.is_some() {
-            let p = &self.particles;
-            self.at_interface.resize(p.len(), false);
-            super::physics::shifting::mark_interfaces(
-                &self.cells,
-                p.view(),
-                &p.level,
-                self.params.kernel.kappa(),
-                CELL_SKIN,
-                &mut self.at_interface,
-            );
-        }
         if keep_rates {
             self.rates_scratch.clear();
             let rates = &self.rates[..];

@@ -113,9 +113,6 @@ pub struct Simulation<const D: usize> {
     births: Vec<(u32, u32)>,
     /// Shifting displacements at level interfaces (scratch).
     shifts: Vec<Vect<D>>,
-    /// Fluid particles at a level interface, marked every step before shifting (marks kept
-    /// from the last sort moved the 30° wedge's C by 2.2 %; refinement only).
-    at_interface: Vec<bool>,
     /// (level, h) keys for the cell list (refinement only).
     sort_key: Vec<Real>,
 }
@@ -168,7 +165,6 @@ impl<const D: usize> Simulation<D> {
             split_particles: 0,
             births: Vec::new(),
             shifts: Vec::new(),
-            at_interface: Vec::new(),
             sort_key: Vec::new(),
         }
     }
@@ -503,26 +499,19 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Step stage 4: shifts the fluid particles at level interfaces (none without refinement).
+    /// Which particles those are is found in the same neighbour pass, every step: marks kept
+    /// from the last cell sort moved the refined 30° wedge's C from +0.24 % to +2.48 %.
     fn shift_interfaces<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
         let Some(r) = &self.params.refinement else {
             return;
         };
         let p = &self.particles;
-        self.at_interface.resize(p.len(), false);
-        super::physics::shifting::mark_interfaces(
-            &self.cells,
-            p.view(),
-            &p.level,
-            self.params.kernel.kappa(),
-            1.0,
-            &mut self.at_interface,
-        );
         self.shifts.resize(p.len(), Vect::<D>::zeros());
         super::physics::shifting::fickian_shift(
             kernel,
             &self.cells,
             p.view(),
-            &self.at_interface,
+            &p.level,
             |i| r.spacing(p.level[i]),
             &mut self.shifts,
         );

@@ -20,14 +20,15 @@ pub const FULL_SUPPORT: Real = 0.9;
 /// each particle by about (2P/ρ)∇C_i (its kernel sums do not cancel on the junction of two
 /// lattices); shifting takes ∇C_i to zero kinematically instead, so still water stays still.
 ///
-/// Applied to the fluid particles marked by [`mark_interfaces`] that have a full support
-/// (C_i ≥ [`FULL_SUPPORT`]); writes the displacement of every particle into `out` (zero for the
-/// others).
+/// Applied to the fluid particles at a level interface (a neighbour of another `level` or h
+/// within the support; the cell list's [`CellList::same_key_around`] rules out most of the
+/// others without a search) that have a full support (C_i ≥ [`FULL_SUPPORT`]); writes the
+/// displacement of every particle into `out` (zero for the others).
 pub fn fickian_shift<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     p: View<'_, D>,
-    marked: &[bool],
+    level: &[u8],
     spacing: impl Fn(usize) -> Real + Sync,
     out: &mut [Vect<D>],
 ) {
@@ -37,9 +38,10 @@ pub fn fickian_shift<const D: usize, K: KernelShape>(
         .with_min_len(256)
         .for_each(|(i, o)| {
             *o = Vect::<D>::zeros();
-            if !marked[i] {
+            if !p.kind[i].is_fluid() || cells.same_key_around(i) {
                 return;
             }
+            let mut mixed = false;
             let (xi, hi) = (p.pos[i], p.h[i]);
             let mut c = p.mass[i] / p.rho[i] * kernel.w_at(0.0, 1.0 / hi);
             let mut grad = Vect::<D>::zeros();
@@ -53,42 +55,17 @@ pub fn fickian_shift<const D: usize, K: KernelShape>(
                 if r2 >= kappa2 * h * h {
                     continue;
                 }
+                mixed |= level[j] != level[i] || p.h[j] != hi;
                 let (r, inv_h, vol) = (r2.sqrt(), 1.0 / h, p.mass[j] / p.rho[j]);
                 c += vol * kernel.w_at(r, inv_h);
                 grad += dx * (vol * kernel.grad_factor_at(r, inv_h));
             }
-            if c < FULL_SUPPORT {
+            if !mixed || c < FULL_SUPPORT {
                 return;
             }
             let d = grad * (-SHIFT_COEFFICIENT * hi * hi);
             let limit = 0.1 * spacing(i);
             let n = d.norm();
             *o = if n > limit { d * (limit / n) } else { d };
-        });
-}
-
-/// Marks the fluid particles at a level interface: a neighbour of another level or another h
-/// within the pair's support grown by `skin` (so that the marks hold while the cell list does).
-/// `out[i]` for every particle.
-pub fn mark_interfaces<const D: usize>(
-    cells: &CellList<D>,
-    p: View<'_, D>,
-    level: &[u8],
-    kappa: Real,
-    skin: Real,
-    out: &mut [bool],
-) {
-    let reach2 = (kappa * skin).powi(2);
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(512)
-        .for_each(|(i, o)| {
-            *o = p.kind[i].is_fluid()
-                && !cells.same_key_around(i)
-                && cells.ranges(i).candidates().any(|j| {
-                    let h = pair_h(p.h[i], p.h[j]);
-                    (level[j] != level[i] || p.h[j] != p.h[i])
-                        && (p.pos[i] - p.pos[j]).norm_squared() < reach2 * h * h
-                });
         });
 }

@@ -1,8 +1,8 @@
 //! Variable resolution (`sph::refinement`), with issue 11's acceptance criteria as tolerances:
 //! - the refined slamming cases against the same references as the uniform ones
 //!   (`cases/reference`): the Zhao et al. (1996) drop with its measured velocity, peak of the
-//!   1 ms mean section force within 5 % of the nonlinear 2D 6.65 kN and its time within 10 % of
-//!   15.5 ms; the 10° wedge at 5 m/s, C within 3 % of the similarity 213.98 (Zhao & Faltinsen
+//!   1 ms mean section force within 5 % of the nonlinear 2D 6.65 kN and its time (the centre of
+//!   the peak plateau) within 10 % of 15.5 ms; the 10° wedge at 5 m/s, C within 3 % of the similarity 213.98 (Zhao & Faltinsen
 //!   1993 table) and the contact offset within 0.5·dp_fine/V; the 30° wedge refined against
 //!   uniform at the same finest dp, C within 1 %, and no force jump when particles change level
 //!   (the largest sample-to-sample change of the force no larger than the uniform run's,
@@ -63,13 +63,18 @@ fn refined_zhao_measured_velocity() {
     .unwrap();
     let (_, c) = run_and_compare("zhao", &case, "zhao1996_wedge30_drop");
     let (peak, reference) = metric(&c, "peak section force vs nonlinear 2D (1 ms mean)");
-    let (time, t_ref) = metric(&c, "time of peak vs nonlinear 2D");
+    // The time of the peak as the centre of the force's peak plateau, not of its highest
+    // crest (`post::compare::PLATEAU_FRACTION` says why; the maximum is printed beside it):
+    // within 10 % of the same measure on the reference curve (14.84 ms) and of the issue's
+    // 15.5 ms, the reference's maximum.
+    let (time, t_ref) = metric(&c, "time of peak plateau vs nonlinear 2D");
     let (reference, t_ref) = (reference.unwrap(), t_ref.unwrap());
     assert!(
         (peak / reference - 1.0).abs() < 0.05,
         "peak {peak} vs {reference}"
     );
     assert!((time / t_ref - 1.0).abs() < 0.10, "time {time} vs {t_ref}");
+    assert!((time / 15.5 - 1.0).abs() < 0.10, "time {time} vs 15.5 ms");
 }
 
 #[test]

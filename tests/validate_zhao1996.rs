@@ -97,6 +97,12 @@ fn zhao1996_measured_velocity_peak_force() {
     let t_peak = metric(c, "time of peak vs nonlinear 2D");
     assert!((f_peak / 6650.0 - 1.0).abs() < 0.10, "peak {f_peak} N");
     assert!((t_peak / 15.5 - 1.0).abs() < 0.10, "peak at {t_peak} ms");
+    // The centre of the peak plateau (`post::compare::PLATEAU_FRACTION`): 14.96 ms.
+    let t_plateau = metric(c, "time of peak plateau vs nonlinear 2D");
+    assert!(
+        (t_plateau / 15.5 - 1.0).abs() < 0.10,
+        "plateau at {t_plateau} ms"
+    );
 }
 
 /// Free fall: over every recorded step the body's velocity change is (F − m g)/m · dt with F the

@@ -27,6 +27,51 @@ pub fn peak(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
         .reduce(|a, b| if b.1 > a.1 { b } else { a })
 }
 
+/// The centre of the peak plateau: the time-weighted mean of the times at which the history is
+/// at `fraction` of its largest value or above (each sample weighted by half the interval to
+/// either neighbour, so that an uneven time step does not bias it); None for an empty history.
+///
+/// A flat-topped history with a small oscillation on its top (an SPH force, whose 1 ms mean
+/// still carries a ±2–3 % ripple of about 2 ms period on the Zhao 1996 drop) has its maximum on
+/// whichever crest is highest, so the time of the maximum jumps by a ripple period when the
+/// force changes by a fraction of a percent; the centre of the plateau does not.
+pub fn plateau_centre(samples: &[(f64, f64)], fraction: f64) -> Option<f64> {
+    let (_, top) = peak(samples)?;
+    let level = fraction * top;
+    let n = samples.len();
+    let (mut sum_t, mut sum_w) = (0.0, 0.0);
+    for (k, &(t, v)) in samples.iter().enumerate() {
+        if v < level {
+            continue;
+        }
+        let before = if k > 0 { t - samples[k - 1].0 } else { 0.0 };
+        let after = if k + 1 < n { samples[k + 1].0 - t } else { 0.0 };
+        let w = 0.5 * (before + after);
+        sum_t += w * t;
+        sum_w += w;
+    }
+    Some(if sum_w > 0.0 {
+        sum_t / sum_w
+    } else {
+        peak(samples)?.0
+    })
+}
+
+/// A piecewise-linear curve resampled every `step` over its own time range (a sparse digitised
+/// reference made comparable with a run's history).
+pub fn resample(samples: &[(f64, f64)], step: f64) -> Vec<(f64, f64)> {
+    let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
+        return Vec::new();
+    };
+    let n = ((last.0 - first.0) / step).floor() as usize;
+    (0..=n)
+        .filter_map(|k| {
+            let t = first.0 + k as f64 * step;
+            interp(samples, t).map(|v| (t, v))
+        })
+        .collect()
+}
+
 /// Linear interpolation at `t` (samples sorted by time); None outside their range.
 pub fn interp(samples: &[(f64, f64)], t: f64) -> Option<f64> {
     let k = samples.partition_point(|s| s.0 < t);
@@ -113,5 +158,32 @@ mod tests {
         let m = smooth(&[(0.0, 0.0), (1.0, 3.0), (2.0, 0.0)], 2.0);
         assert_eq!(m[1].1, 1.0);
         assert_eq!(relative_l2(&s, &s, 0.0, 2.0), Some(0.0));
+    }
+
+    #[test]
+    fn plateau_centre_ignores_which_crest_is_highest() {
+        // A top from 1 to 3 with a ripple whose highest crest is near its start.
+        let s: Vec<(f64, f64)> = (0..=400)
+            .map(|k| {
+                let t = k as f64 * 0.01;
+                let top = if (1.0..=3.0).contains(&t) { 1.0 } else { 0.5 };
+                let ripple = 0.01 * (6.0 * t).cos() * (-0.2 * t).exp();
+                (t, top + ripple)
+            })
+            .collect();
+        assert!(peak(&s).unwrap().0 < 1.1);
+        let c = plateau_centre(&s, 0.97).unwrap();
+        assert!((c - 2.0).abs() < 0.01, "centre {c}");
+        // Uneven sampling does not move it.
+        let uneven: Vec<_> = s
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % 3 != 0 || *k < 200)
+            .map(|(_, p)| *p)
+            .collect();
+        assert!((plateau_centre(&uneven, 0.97).unwrap() - 2.0).abs() < 0.01);
+        let r = resample(&[(0.0, 0.0), (1.0, 2.0)], 0.25);
+        assert_eq!(r.len(), 5);
+        assert_eq!(r[2], (0.5, 1.0));
     }
 }

@@ -13,7 +13,8 @@ use crate::config::body::ShapeSpec;
 use crate::config::Case;
 use crate::io::replay::Recording;
 use crate::post::analysis::{
-    first_fall_to, first_rise_above, interp, linear_fit, peak, relative_l2, smooth,
+    first_fall_to, first_rise_above, interp, linear_fit, peak, plateau_centre, relative_l2,
+    resample, smooth,
 };
 use crate::post::reference::{self, ZHAO1996_SECTION};
 use serde::Serialize;
@@ -237,6 +238,18 @@ fn base(run: &RunData, file: &str) -> Comparison {
     }
 }
 
+/// The level, as a fraction of the peak of the 1 ms mean force, above which the force is on its
+/// peak plateau ("time of peak plateau": the plateau's time-weighted centre,
+/// `analysis::plateau_centre`). Why a plateau and not the maximum: the SPH force's 1 ms mean
+/// carries a ripple of ±2–3 % with a period of about 2 ms at dp = 2.5 mm (±6 %, 3.5 ms at
+/// 5 mm) on a top that stays within 5 % of its peak from about 12 to 16.5 ms, so the time of
+/// its maximum is the time of the highest crest: the uniform dp sweep gave −10.6, −13.1 and
+/// −6.1 % at 5, 3.54 and 2.5 mm, and a change of the refined run that moved its force by 0.2 %
+/// moved it from +2.6 to −10.1 %. 97 % lies below the ripple's troughs at 2.5 mm; the
+/// centres at 95 and 98 % differ from it by less than 0.6 ms on the 2.5 mm runs. On the
+/// digitised nonlinear 2D curve the same measure gives 14.84 ms (its maximum: 15.5 ms).
+pub const PLATEAU_FRACTION: f64 = 0.97;
+
 /// Zhao 1996 drop metrics; the run's per-metre force is scaled to the 0.2 m section.
 fn zhao1996(run: &RunData) -> Comparison {
     let mut c = base(
@@ -267,6 +280,19 @@ fn zhao1996(run: &RunData) -> Comparison {
             1e3 * tp,
             1e3 * tb,
         ));
+        // The same measure of the peak's time on both curves (the reference resampled every
+        // 10 µs): see `PLATEAU_FRACTION`.
+        if let (Some(tc), Some(tcb)) = (
+            plateau_centre(&smoothed, PLATEAU_FRACTION),
+            plateau_centre(&resample(&bem, 1e-5), PLATEAU_FRACTION),
+        ) {
+            m.push(Metric::against(
+                "time of peak plateau vs nonlinear 2D",
+                "ms",
+                1e3 * tc,
+                1e3 * tcb,
+            ));
+        }
         m.push(Metric::against(
             "peak section force vs measured",
             "N",

@@ -35,12 +35,9 @@ pub struct CellList<const D: usize> {
     h_min: Real,
     /// Reach of each particle in the sorted order; empty in a uniform run.
     reach_of: Vec<u8>,
-    /// Blocks of max_reach cells per axis with the largest h and key in each (variable
-    /// resolution only): a particle's partners lie in the 3^D blocks around its own.
+    /// Blocks of max_reach cells per axis with the largest h in each (variable resolution
+    /// only): a particle's partners lie in the 3^D blocks around its own.
     blocks: Blocks<D>,
-    /// Per particle, whether all keys in the blocks around it are its own (variable
-    /// resolution, when the caller gives keys).
-    same_key: Vec<bool>,
     /// `cell_start[c]..cell_start[c + 1]` are the particles in cell c.
     cell_start: Vec<u32>,
     /// Cell of each particle, in the current (sorted) order.
@@ -131,7 +128,6 @@ impl<const D: usize> CellList<D> {
             } else {
                 Blocks::default()
             },
-            same_key: Vec::new(),
             cell_start: vec![0; stride + 1],
             cell_of: Vec::new(),
             fluid_before: vec![0; stride + 1],
@@ -163,15 +159,8 @@ impl<const D: usize> CellList<D> {
     /// Finds the cell of every position and the stable counting-sort permutation by cell, and
     /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
     /// With variable resolution, `h` (smoothing lengths before sorting) sets each particle's
-    /// reach, and `key` (if not empty) what [`CellList::same_key_around`] compares. The caller
-    /// then permutes its arrays with `self.perm`.
-    pub fn sort(
-        &mut self,
-        pos: &[Vect<D>],
-        h: &[Real],
-        key: &[Real],
-        is_fluid: impl Fn(usize) -> bool + Sync,
-    ) {
+    /// reach. The caller then permutes its arrays with `self.perm`.
+    pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
         let n = pos.len();
         // Cell of every particle (parallel), then the histograms of particles and of fluid.
         let mut tmp = std::mem::take(&mut self.cell_tmp);
@@ -214,71 +203,35 @@ impl<const D: usize> CellList<D> {
             .with_min_len(4096)
             .for_each(|(c, &p)| *c = tmp[p as usize]);
         if self.max_reach > self.reach {
-            self.set_reaches(h, key);
+            self.set_reaches(h);
         }
     }
 
     /// Each particle's reach from the largest h within `max_reach` cells of its own:
     /// ⌈reach·(h_i + H)/(2 h_min)⌉ (see the module doc).
-    fn set_reaches(&mut self, h: &[Real], key: &[Real]) {
-        // Per block of max_reach³ cells: the largest h, key and −key of its particles.
+    fn set_reaches(&mut self, h: &[Real]) {
+        // Per block of max_reach³ cells: the largest h of its particles.
         let b = &mut self.blocks;
         b.hmax.fill(0.0);
-        b.kmax.fill(Real::NEG_INFINITY);
-        b.kneg.fill(Real::NEG_INFINITY);
         for (i, &c) in self.cell_tmp.iter().enumerate() {
             let k = b.block_of(c as usize, &self.strides, self.max_reach);
             b.hmax[k] = b.hmax[k].max(h[i]);
-            if !key.is_empty() {
-                b.kmax[k] = b.kmax[k].max(key[i]);
-                b.kneg[k] = b.kneg[k].max(-key[i]);
-            }
         }
-        let n = self.perm.len();
-        self.reach_of.resize(n, 0);
-        self.same_key
-            .resize(if key.is_empty() { 0 } else { n }, false);
+        self.reach_of.resize(self.perm.len(), 0);
         let (reach, max_reach) = (self.reach as Real, self.max_reach as Real);
         let scale = reach / (2.0 * self.h_min);
         let (perm, cell_of, blocks, strides) =
             (&self.perm, &self.cell_of, &self.blocks, &self.strides);
         let mr = self.max_reach;
-        let with_key = !key.is_empty();
-        (&mut self.reach_of[..], &mut self.same_key[..])
-            .into_par_iter()
+        self.reach_of
+            .par_iter_mut()
             .enumerate()
             .with_min_len(4096)
-            .for_each(|(k, (r, same))| {
-                let (hmax, kmax, kneg) = blocks.around(cell_of[k] as usize, strides, mr);
-                let hi = h[perm[k] as usize];
-                let need = (scale * (hi + hmax) - 1e-9).ceil();
+            .for_each(|(k, r)| {
+                let hmax = blocks.around(cell_of[k] as usize, strides, mr);
+                let need = (scale * (h[perm[k] as usize] + hmax) - 1e-9).ceil();
                 *r = need.clamp(reach, max_reach) as u8;
-                if with_key {
-                    let own = key[perm[k] as usize];
-                    *same = kmax == own && -kneg == own;
-                }
             });
-        if !with_key {
-            // The zip above stops at the shorter array.
-            let (perm, cell_of) = (&self.perm, &self.cell_of);
-            let blocks = &self.blocks;
-            self.reach_of
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(4096)
-                .for_each(|(k, r)| {
-                    let (hmax, _, _) = blocks.around(cell_of[k] as usize, strides, mr);
-                    let need = (scale * (h[perm[k] as usize] + hmax) - 1e-9).ceil();
-                    *r = need.clamp(reach, max_reach) as u8;
-                });
-        }
-    }
-
-    /// Whether every particle within the widest search of particle `i` (sorted order) has its
-    /// key (the `key` given to [`CellList::sort`]); false when no key was given.
-    #[inline]
-    pub fn same_key_around(&self, i: usize) -> bool {
-        self.same_key.get(i).copied().unwrap_or(false)
     }
 
     /// Cells searched on each side of particle `i` (sorted order).
@@ -332,14 +285,12 @@ impl<const D: usize> CellList<D> {
     }
 }
 
-/// Blocks of `b` cells per axis and the largest h, key and −key of the particles in each.
+/// Blocks of `b` cells per axis and the largest h of the particles in each.
 #[derive(Debug, Clone)]
 struct Blocks<const D: usize> {
     dims: [usize; D],
     strides: [usize; D],
     hmax: Vec<Real>,
-    kmax: Vec<Real>,
-    kneg: Vec<Real>,
 }
 
 impl<const D: usize> Default for Blocks<D> {
@@ -348,8 +299,6 @@ impl<const D: usize> Default for Blocks<D> {
             dims: [0; D],
             strides: [0; D],
             hmax: Vec::new(),
-            kmax: Vec::new(),
-            kneg: Vec::new(),
         }
     }
 }
@@ -368,8 +317,6 @@ impl<const D: usize> Blocks<D> {
             dims,
             strides,
             hmax: vec![0.0; stride],
-            kmax: vec![0.0; stride],
-            kneg: vec![0.0; stride],
         }
     }
 
@@ -391,12 +338,12 @@ impl<const D: usize> Blocks<D> {
         (0..D).map(|k| x[k] * self.strides[k]).sum()
     }
 
-    /// The largest h, key and −key over the 3^D blocks around the block of cell `c`: they hold
-    /// every cell within b of c.
+    /// The largest h over the 3^D blocks around the block of cell `c`: they hold every cell
+    /// within b of c.
     #[inline]
-    fn around(&self, c: usize, cs: &[usize; D], b: usize) -> (Real, Real, Real) {
+    fn around(&self, c: usize, cs: &[usize; D], b: usize) -> Real {
         let x = Self::coords(c, cs, b);
-        let (mut h, mut k, mut n) = (0.0 as Real, Real::NEG_INFINITY, Real::NEG_INFINITY);
+        let mut h = 0.0 as Real;
         for m in 0..3usize.pow(D as u32) {
             let mut idx = 0;
             let mut rest = m;
@@ -413,11 +360,9 @@ impl<const D: usize> Blocks<D> {
             }
             if inside {
                 h = h.max(self.hmax[idx]);
-                k = k.max(self.kmax[idx]);
-                n = n.max(self.kneg[idx]);
             }
         }
-        (h, k, n)
+        h
     }
 }
 
@@ -483,7 +428,7 @@ mod tests {
         let cut = 0.13;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         let mut cl = CellList::<D>::new(lo, hi, cut, reach);
-        cl.sort(&pos, &[], &[], |_| true);
+        cl.sort(&pos, &[], |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
             // The fluid-only ranges hold every neighbour when every particle is fluid.
@@ -536,7 +481,7 @@ mod tests {
         let lo = Vect::<D>::zeros();
         let hi = Vect::<D>::repeat(1.0);
         let mut cl = CellList::<D>::with_levels(lo, hi, kappa * h_min, 2, h_min, 4.0 * h_min);
-        cl.sort(&pos, &h, &[], |_| true);
+        cl.sort(&pos, &h, |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         h = cl.perm.iter().map(|&p| h[p as usize]).collect();
         let near = |i: usize, j: usize| {

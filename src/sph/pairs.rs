@@ -50,6 +50,30 @@ impl<const D: usize> Default for Rates<D> {
     }
 }
 
+/// What the pair loop gathers for particle shifting at level interfaces (variable resolution
+/// only; [`crate::sph::physics::shifting`]): the kernel sum C_i = Σ_j V_j W_ij (j = i included),
+/// its gradient ∇C_i = Σ_j V_j ∇_i W_ij, both at the pair's h_ij over all neighbours, and whether
+/// any neighbour has another level or smoothing length.
+#[derive(Debug, Clone, Copy)]
+pub struct InterfaceSum<const D: usize> {
+    /// ∇C_i (1/m).
+    pub grad_c: Vect<D>,
+    /// C_i (dimensionless; about 1 in the bulk, ½ at a free surface).
+    pub kernel_sum: Real,
+    /// A neighbour of another level or h within the support.
+    pub mixed: bool,
+}
+
+impl<const D: usize> Default for InterfaceSum<D> {
+    fn default() -> Self {
+        Self {
+            grad_c: Vect::<D>::zeros(),
+            kernel_sum: 0.0,
+            mixed: false,
+        }
+    }
+}
+
 /// Which terms the pair loop evaluates; a term that is off is skipped by a loop-invariant branch.
 #[derive(Debug, Clone, Copy)]
 pub struct PairTerms<const D: usize> {
@@ -128,6 +152,8 @@ pub struct PairData<const D: usize> {
     pub fluid: Vec<Real>,
     /// Smoothing length h (m); filled only with variable resolution.
     pub h: Vec<Real>,
+    /// Refinement level as a number; filled only with variable resolution.
+    pub level: Vec<Real>,
 }
 
 impl<const D: usize> Default for PairData<D> {
@@ -143,6 +169,7 @@ impl<const D: usize> Default for PairData<D> {
             rho_h: Vec::new(),
             fluid: Vec::new(),
             h: Vec::new(),
+            level: Vec::new(),
         }
     }
 }
@@ -167,6 +194,7 @@ impl<const D: usize> PairData<D> {
             &mut self.rho_h,
             &mut self.fluid,
             &mut self.h,
+            &mut self.level,
         ] {
             v.resize(len, 0.0);
         }
@@ -185,12 +213,13 @@ impl<const D: usize> PairData<D> {
             self.fluid[p] = 0.0;
             // Any positive h keeps 1/h_ij finite on padding lanes (they are masked).
             self.h[p] = 1.0;
+            self.level[p] = 0.0;
         }
     }
 
     /// Fills the arrays from the particle state and this evaluation's pressures; the sound
     /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term),
-    /// `h` too (uniform resolution).
+    /// `h` and `level` too (uniform resolution).
     #[allow(clippy::too_many_arguments)]
     pub fn fill(
         &mut self,
@@ -200,6 +229,7 @@ impl<const D: usize> PairData<D> {
         rho: &[Real],
         mass: &[Real],
         h: &[Real],
+        level: &[u8],
         kind: &[Kind],
         press: &[Real],
         rho_h: &[Real],
@@ -245,6 +275,9 @@ impl<const D: usize> PairData<D> {
         if !h.is_empty() {
             self.h[..n].copy_from_slice(h);
         }
+        for (o, &l) in self.level[..level.len()].iter_mut().zip(level) {
+            *o = Real::from(l);
+        }
     }
 
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
@@ -271,6 +304,9 @@ impl<const D: usize> PairData<D> {
 /// Boundary particles gather from fluid neighbours only: continuity when `boundary_continuity`
 /// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
 /// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
+///
+/// With variable resolution (`terms.variable_h`) the fluid loop also writes every particle's
+/// [`InterfaceSum`] into `interface` (as long as `rates`); otherwise `interface` is not touched.
 pub fn compute_rates<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
@@ -278,6 +314,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     kind: &[Kind],
     pd: &PairData<D>,
     rates: &mut [Rates<D>],
+    interface: &mut [InterfaceSum<D>],
 ) {
     // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
     // are off their accumulators do not occupy registers.
@@ -286,9 +323,16 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     macro_rules! go {
         ($x:literal, $e:literal) => {
             if terms.variable_h {
-                rates_with::<D, K, $x, $e, true>(kernel, cells, terms, kind, pd, rates)
+                assert_eq!(
+                    interface.len(),
+                    rates.len(),
+                    "one interface sum per particle"
+                );
+                variable_rates_with::<D, K, $x, $e>(
+                    kernel, cells, terms, kind, pd, rates, interface,
+                )
             } else {
-                rates_with::<D, K, $x, $e, false>(kernel, cells, terms, kind, pd, rates)
+                rates_with::<D, K, $x, $e>(kernel, cells, terms, kind, pd, rates)
             }
         };
     }
@@ -300,13 +344,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     }
 }
 
-fn rates_with<
-    const D: usize,
-    K: KernelShape,
-    const XSPH: bool,
-    const ENERGY: bool,
-    const VAR: bool,
->(
+fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     terms: &PairTerms<D>,
@@ -320,10 +358,43 @@ fn rates_with<
         .enumerate()
         .for_each(|(i, out)| {
             *out = match kind[i] {
-                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, pd),
+                Kind::Fluid => {
+                    fluid_rates::<D, K, XSPH, ENERGY, false>(i, kernel, cells, terms, pd).0
+                }
                 Kind::Wall if !terms.boundary_continuity => Rates::default(),
-                Kind::Wall => boundary_rates::<D, K, VAR>(i, false, kernel, cells, terms, pd),
-                Kind::Body(_) => boundary_rates::<D, K, VAR>(i, true, kernel, cells, terms, pd),
+                Kind::Wall => boundary_rates::<D, K, false>(i, false, kernel, cells, terms, pd),
+                Kind::Body(_) => boundary_rates::<D, K, false>(i, true, kernel, cells, terms, pd),
+            };
+        });
+}
+
+/// [`rates_with`] at per-pair h_ij, also writing the fluid particles' [`InterfaceSum`].
+fn variable_rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    rates: &mut [Rates<D>],
+    interface: &mut [InterfaceSum<D>],
+) {
+    rates
+        .par_iter_mut()
+        .zip(interface.par_iter_mut())
+        .with_min_len(128)
+        .enumerate()
+        .for_each(|(i, (out, sum))| {
+            (*out, *sum) = match kind[i] {
+                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY, true>(i, kernel, cells, terms, pd),
+                Kind::Wall if !terms.boundary_continuity => Default::default(),
+                Kind::Wall => (
+                    boundary_rates::<D, K, true>(i, false, kernel, cells, terms, pd),
+                    InterfaceSum::default(),
+                ),
+                Kind::Body(_) => (
+                    boundary_rates::<D, K, true>(i, true, kernel, cells, terms, pd),
+                    InterfaceSum::default(),
+                ),
             };
         });
 }
@@ -456,7 +527,7 @@ fn fluid_rates<
     cells: &CellList<D>,
     t: &PairTerms<D>,
     pd: &PairData<D>,
-) -> Rates<D> {
+) -> (Rates<D>, InterfaceSum<D>) {
     let own = pd.own_lanes(i);
     let rhoi = own.0;
     let rhohi = F4::splat(pd.rho_h[i]);
@@ -469,6 +540,13 @@ fn fluid_rates<
     let mut acc = [zero; D];
     let mut xs = [zero; D];
     let (mut drho, mut du, mut vmax) = (zero, zero, zero);
+    // Interface sums (VAR only): C_i, ∇C_i, and the largest level or h difference seen.
+    let (mut csum, mut gc, mut mixed) = (zero, [zero; D], zero);
+    let (hi, leveli) = if VAR {
+        (F4::splat(pd.h[i]), F4::splat(pd.level[i]))
+    } else {
+        (zero, zero)
+    };
     let ranges = cells.ranges(i);
     for_each_neighbour_batch::<D, K, VAR>(i, ranges, false, kernel, t, pd, |l| {
         let j = l.j;
@@ -497,26 +575,50 @@ fn fluid_rates<
             let tdhc = if VAR { tdc * l.h } else { tdhc_run };
             drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
         }
+        let w_var = if VAR {
+            F4::select(l.m, kernel.w_at(l.r, l.inv_h), zero)
+        } else {
+            zero
+        };
         if XSPH {
             let w = if VAR {
-                kernel.w_at(l.r, l.inv_h)
+                w_var
             } else {
-                kernel.w_unmasked(l.r)
+                F4::select(l.m, kernel.w_unmasked(l.r), zero)
             };
-            let w = F4::select(l.m, w, zero) * fl;
-            let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w);
+            let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w * fl);
             for k in 0..D {
                 xs[k] += l.dv[k] * wgt;
             }
         }
+        if VAR {
+            let vol = F4::load(&pd.vol, j);
+            csum += vol * w_var;
+            let vf = vol * l.fac;
+            for k in 0..D {
+                gc[k] += l.dx[k] * vf;
+            }
+            let differs = (F4::load(&pd.h, j) - hi).abs() + (F4::load(&pd.level, j) - leveli).abs();
+            mixed = mixed.max(F4::select(l.m, differs, zero));
+        }
     });
-    Rates {
+    let rates = Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
         drho: drho.sum(),
         du: du.sum(),
         xsph: Vect::<D>::from_fn(|k, _| xs[k].sum()),
         visc_dt: vmax.hmax(),
-    }
+    };
+    let interface = if VAR {
+        InterfaceSum {
+            grad_c: Vect::<D>::from_fn(|k, _| gc[k].sum()),
+            kernel_sum: csum.sum() + pd.vol[i] * kernel.w_at(0.0, 1.0 / pd.h[i]),
+            mixed: mixed.hmax() > 0.0,
+        }
+    } else {
+        InterfaceSum::default()
+    };
+    (rates, interface)
 }
 
 /// A boundary particle gathers from fluid neighbours only: continuity when the wall model

@@ -113,8 +113,8 @@ pub struct Simulation<const D: usize> {
     births: Vec<(u32, u32)>,
     /// Shifting displacements at level interfaces (scratch).
     shifts: Vec<Vect<D>>,
-    /// (level, h) keys for the cell list (refinement only).
-    sort_key: Vec<Real>,
+    /// The pair loop's kernel sums for shifting (variable resolution only; else empty).
+    interface: Vec<pairs::InterfaceSum<D>>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -165,7 +165,7 @@ impl<const D: usize> Simulation<D> {
             split_particles: 0,
             births: Vec::new(),
             shifts: Vec::new(),
-            sort_key: Vec::new(),
+            interface: Vec::new(),
         }
     }
 
@@ -301,7 +301,7 @@ impl<const D: usize> Simulation<D> {
         self.last_dt = dt;
         self.step_count += 1;
         // 4. Shifting at level interfaces.
-        self.shift_interfaces(&kernel);
+        self.shift_interfaces();
         // 5. Absorbing layers.
         if self.params.damping.is_active() {
             let p = &mut self.particles;
@@ -411,11 +411,20 @@ impl<const D: usize> Simulation<D> {
             } else {
                 &[]
             },
+            if self.params.refinement.is_some() {
+                &p.level
+            } else {
+                &[]
+            },
             &p.kind,
             &self.press,
             &self.rho_h,
         );
         let terms = PairTerms::new(&self.params);
+        if terms.variable_h {
+            self.interface
+                .resize(p.len(), pairs::InterfaceSum::default());
+        }
         pairs::compute_rates(
             kernel,
             &self.cells,
@@ -423,6 +432,7 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &self.pair_data,
             &mut self.rates,
+            &mut self.interface,
         );
     }
 
@@ -501,17 +511,16 @@ impl<const D: usize> Simulation<D> {
     /// Step stage 4: shifts the fluid particles at level interfaces (none without refinement).
     /// Which particles those are is found in the same neighbour pass, every step: marks kept
     /// from the last cell sort moved the refined 30° wedge's C from +0.24 % to +2.48 %.
-    fn shift_interfaces<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
+    fn shift_interfaces(&mut self) {
         let Some(r) = &self.params.refinement else {
             return;
         };
         let p = &self.particles;
         self.shifts.resize(p.len(), Vect::<D>::zeros());
         super::physics::shifting::fickian_shift(
-            kernel,
-            &self.cells,
-            p.view(),
-            &p.level,
+            &p.kind,
+            &p.h,
+            &self.interface,
             |i| r.spacing(p.level[i]),
             &mut self.shifts,
         );
@@ -603,22 +612,11 @@ impl<const D: usize> Simulation<D> {
             let p = &mut self.particles;
             r.update_smoothing_lengths(&self.level_boxes, &p.kind, &p.level, &p.pos, &mut p.h);
         }
-        // Key of (level, h), so that the cell list can tell which particles have only
-        // neighbours like themselves (no level interface near: no shifting to look for).
-        if self.params.refinement.is_some() {
-            let p = &self.particles;
-            let big = 1e3 * self.params.h;
-            self.sort_key.clear();
-            self.sort_key
-                .extend((0..p.len()).map(|i| p.h[i] + big * p.level[i] as Real));
-        }
         let kind = &self.particles.kind;
-        self.cells.sort(
-            &self.particles.pos,
-            &self.particles.h,
-            &self.sort_key,
-            |i| kind[i].is_fluid(),
-        );
+        self.cells
+            .sort(&self.particles.pos, &self.particles.h, |i| {
+                kind[i].is_fluid()
+            });
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
         self.pos_at_sort.clear();

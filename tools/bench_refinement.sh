@@ -51,7 +51,7 @@ for p in "${pairs[@]}"; do
       r=$(run zhao_refined_10_to_2.5mm cases/zhao1996_wedge30_measured_velocity_refined_2d.json \
         zhao1996_wedge30_drop "peak section force vs nonlinear 2D")
       "$bin" compare "$out/zhao_refined_10_to_2.5mm.mcap" --reference zhao1996_wedge30_drop \
-        | grep -F "time of peak vs nonlinear 2D" >&2
+        | grep -F -e "time of peak vs nonlinear 2D" -e "time of peak plateau vs nonlinear 2D" >&2
       ;;
     wedge10)
       u=$(run wedge10_uniform_1.25mm cases/wedge10_constant_speed_2d.json \

@@ -35,8 +35,8 @@ pub struct CellList<const D: usize> {
     h_min: Real,
     /// Reach of each particle in the sorted order; empty in a uniform run.
     reach_of: Vec<u8>,
-    /// Blocks of max_reach cells per axis with the largest h in each (variable resolution
-    /// only): a particle's partners lie in the 3^D blocks around its own.
+    /// Blocks of half the widest reach with the largest h around each (variable resolution
+    /// only; [`Blocks`]).
     blocks: Blocks<D>,
     /// `cell_start[c]..cell_start[c + 1]` are the particles in cell c.
     cell_start: Vec<u32>,
@@ -214,21 +214,21 @@ impl<const D: usize> CellList<D> {
         let b = &mut self.blocks;
         b.hmax.fill(0.0);
         for (i, &c) in self.cell_tmp.iter().enumerate() {
-            let k = b.block_of(c as usize, &self.strides, self.max_reach);
+            let k = b.block_of(c as usize, &self.strides);
             b.hmax[k] = b.hmax[k].max(h[i]);
         }
+        b.dilate();
         self.reach_of.resize(self.perm.len(), 0);
         let (reach, max_reach) = (self.reach as Real, self.max_reach as Real);
         let scale = reach / (2.0 * self.h_min);
         let (perm, cell_of, blocks, strides) =
             (&self.perm, &self.cell_of, &self.blocks, &self.strides);
-        let mr = self.max_reach;
         self.reach_of
             .par_iter_mut()
             .enumerate()
             .with_min_len(4096)
             .for_each(|(k, r)| {
-                let hmax = blocks.around(cell_of[k] as usize, strides, mr);
+                let hmax = blocks.around(cell_of[k] as usize, strides);
                 let need = (scale * (h[perm[k] as usize] + hmax) - 1e-9).ceil();
                 *r = need.clamp(reach, max_reach) as u8;
             });
@@ -285,84 +285,100 @@ impl<const D: usize> CellList<D> {
     }
 }
 
-/// Blocks of `b` cells per axis and the largest h of the particles in each.
+/// Blocks of `size` cells per axis (half the widest reach, rounded up) with the largest h of the
+/// particles in each, and that largest h dilated over the 5^D blocks around each block: every
+/// cell within the widest reach of a cell lies in the 5^D blocks around the cell's own
+/// (a reach of at most 2·size cells crosses at most two block borders), so a particle looks up
+/// one dilated value instead of visiting blocks.
 #[derive(Debug, Clone)]
 struct Blocks<const D: usize> {
+    size: usize,
     dims: [usize; D],
     strides: [usize; D],
     hmax: Vec<Real>,
+    dilated: Vec<Real>,
 }
 
 impl<const D: usize> Default for Blocks<D> {
     fn default() -> Self {
         Self {
+            size: 1,
             dims: [0; D],
             strides: [0; D],
             hmax: Vec::new(),
+            dilated: Vec::new(),
         }
     }
 }
 
+/// Blocks on each side that [`Blocks::dilate`] spans.
+const BLOCK_SPAN: isize = 2;
+
 impl<const D: usize> Blocks<D> {
-    fn new(cell_dims: &[usize; D], b: usize) -> Self {
+    fn new(cell_dims: &[usize; D], max_reach: usize) -> Self {
+        let size = max_reach.div_ceil(2).max(1);
         let mut dims = [0usize; D];
         let mut strides = [0usize; D];
         let mut stride = 1;
         for k in 0..D {
-            dims[k] = cell_dims[k].div_ceil(b);
+            dims[k] = cell_dims[k].div_ceil(size);
             strides[k] = stride;
             stride *= dims[k];
         }
         Self {
+            size,
             dims,
             strides,
             hmax: vec![0.0; stride],
+            dilated: vec![0.0; stride],
         }
     }
 
-    /// Block coordinates of cell `c` (cell strides `cs`, `b` cells a block).
+    /// Block coordinates of cell `c` (cell strides `cs`).
     #[inline]
-    fn coords(c: usize, cs: &[usize; D], b: usize) -> [usize; D] {
+    fn coords(&self, c: usize, cs: &[usize; D]) -> [usize; D] {
         let mut rest = c;
         let mut out = [0usize; D];
         for k in (0..D).rev() {
-            out[k] = rest / cs[k] / b;
+            out[k] = rest / cs[k] / self.size;
             rest %= cs[k];
         }
         out
     }
 
     #[inline]
-    fn block_of(&self, c: usize, cs: &[usize; D], b: usize) -> usize {
-        let x = Self::coords(c, cs, b);
+    fn block_of(&self, c: usize, cs: &[usize; D]) -> usize {
+        let x = self.coords(c, cs);
         (0..D).map(|k| x[k] * self.strides[k]).sum()
     }
 
-    /// The largest h over the 3^D blocks around the block of cell `c`: they hold every cell
-    /// within b of c.
-    #[inline]
-    fn around(&self, c: usize, cs: &[usize; D], b: usize) -> Real {
-        let x = Self::coords(c, cs, b);
-        let mut h = 0.0 as Real;
-        for m in 0..3usize.pow(D as u32) {
-            let mut idx = 0;
-            let mut rest = m;
-            let mut inside = true;
-            for (a, &xa) in x.iter().enumerate() {
-                let d = (rest % 3) as isize - 1;
-                rest /= 3;
-                let y = xa as isize + d;
-                if y < 0 || y >= self.dims[a] as isize {
-                    inside = false;
-                    break;
+    /// `dilated` = the largest `hmax` within [`BLOCK_SPAN`] blocks along every axis, one axis
+    /// at a time (a separable max filter).
+    fn dilate(&mut self) {
+        self.dilated.copy_from_slice(&self.hmax);
+        let mut line = Vec::new();
+        for k in 0..D {
+            let (n, stride) = (self.dims[k], self.strides[k]);
+            line.clear();
+            line.extend_from_slice(&self.dilated);
+            for (idx, out) in self.dilated.iter_mut().enumerate() {
+                let x = (idx / stride % n) as isize;
+                let mut m = 0.0 as Real;
+                for d in -BLOCK_SPAN..=BLOCK_SPAN {
+                    let y = x + d;
+                    if y >= 0 && y < n as isize {
+                        m = m.max(line[(idx as isize + d * stride as isize) as usize]);
+                    }
                 }
-                idx += y as usize * self.strides[a];
-            }
-            if inside {
-                h = h.max(self.hmax[idx]);
+                *out = m;
             }
         }
-        h
+    }
+
+    /// The largest h within the widest reach of cell `c` (after [`Blocks::dilate`]).
+    #[inline]
+    fn around(&self, c: usize, cs: &[usize; D]) -> Real {
+        self.dilated[self.block_of(c, cs)]
     }
 }
 

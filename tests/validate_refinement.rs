@@ -2,8 +2,9 @@
 //! - the refined slamming cases against the same references as the uniform ones
 //!   (`cases/reference`): the Zhao et al. (1996) drop with its measured velocity, peak of the
 //!   1 ms mean section force within 5 % of the nonlinear 2D 6.65 kN and its time (the centre of
-//!   the peak plateau) within 10 % of 15.5 ms; the 10° wedge at 5 m/s, C within 3 % of the similarity 213.98 (Zhao & Faltinsen
-//!   1993 table) and the contact offset within 0.5·dp_fine/V; the 30° wedge refined against
+//!   the peak plateau) within 10 % of 15.5 ms, in the shipped case's damped quarter-area tank;
+//!   the 10° wedge at 5 m/s, C within 3 % of the similarity 213.98 (Zhao & Faltinsen 1993
+//!   table) and the contact offset within 0.5·dp_fine/V; the 30° wedge refined against
 //!   uniform at the same finest dp, C within 1 %, and no force jump when particles change level
 //!   (the largest sample-to-sample change of the force no larger than the uniform run's,
 //!   with 25 % for noise);

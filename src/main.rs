@@ -480,6 +480,9 @@ fn check_dim<const D: usize>(
         per_step * 1e3,
         rayon::current_num_threads()
     );
+    if let Some(proposal) = case.refinement_proposal() {
+        println!("refinement      proposed: {proposal}");
+    }
     let mut warnings = Vec::new();
     if ss.v_ref / ss.c0 > 0.1 {
         warnings.push(format!(

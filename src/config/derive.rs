@@ -5,6 +5,47 @@ use super::{Case, SoundSpeed, SoundSpeedChoice, TankWall};
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::physics::damping::{Damping, DampingZone};
 
+/// The coarsest tank spacing [`Case::refinement_proposal`] proposes, in wetted half-widths b of
+/// the body: the shipped refined cases have b/25 (Zhao 1996 drop, 10 mm at b = 0.25 m) and b/30
+/// (10° wedge, 5 mm at b = 0.15 m).
+pub const PROPOSED_COARSE_FRACTION: Real = 1.0 / 20.0;
+
+/// The margin [`Case::refinement_proposal`] proposes around the body's box, in wetted
+/// half-widths: the Zhao drop's 0.1 m at b = 0.25 m, within 0.2 % of the uniform peak force
+/// (0.07 m moved it by 2.9 %, README "Refinement near the body").
+pub const PROPOSED_MARGIN_HALF_WIDTHS: Real = 0.4;
+
+/// What `splashdown check` proposes for a uniform case ([`Case::refinement_proposal`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefinementProposal {
+    pub body: String,
+    /// The tank's spacing (m).
+    pub particle_spacing: Real,
+    /// Around the body's box (m).
+    pub margin: Real,
+    pub levels: u8,
+    /// Estimated particles at the start, refined and as the case is now.
+    pub particles: Real,
+    pub particles_now: Real,
+}
+
+impl std::fmt::Display for RefinementProposal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "\"particle_spacing\": {}, \"refinement\": [{{\"around_body\": \"{}\", \"margin\": {:.3}, \"levels\": {}}}] keeps the present dp within {:.3} m of body {}: ~{:.0} particles at the start instead of ~{:.0}",
+            self.particle_spacing,
+            self.body,
+            self.margin,
+            self.levels,
+            self.margin,
+            self.body,
+            self.particles,
+            self.particles_now
+        )
+    }
+}
+
 impl Case {
     /// Gravity as a D-vector (default −9.81 m/s² along y).
     pub fn gravity<const D: usize>(&self) -> Vect<D> {
@@ -258,6 +299,52 @@ impl Case {
             out.push(msg);
         }
         out
+    }
+
+    /// A refinement for a uniform case with an impact: the spacing it has kept only near the
+    /// first body that strikes the water (faster than the fluid's own free fall) and whose wetted
+    /// half-width b is known, the tank [`PROPOSED_COARSE_FRACTION`]·b or finer. `levels` is the
+    /// most (up to [`MAX_LEVELS`](crate::sph::refinement::MAX_LEVELS)) that keeps the tank's
+    /// spacing dp·2^levels at or below that, `margin` is [`PROPOSED_MARGIN_HALF_WIDTHS`]·b
+    /// around the body's box. Both as in the shipped refined cases, measured against uniform
+    /// runs at the finest dp (`tests/validate_refinement.rs`, README "Refinement near the
+    /// body"). None for a case that already refines, has no such body, or whose dp is already
+    /// coarser than b/20 · 2.
+    pub fn refinement_proposal(&self) -> Option<RefinementProposal> {
+        if !self.refinement.is_empty() {
+            return None;
+        }
+        let g = self.gravity_magnitude();
+        let surface = self.still_water_level();
+        let free_fall = (2.0 * g * self.still_water_depth()).sqrt();
+        let d = self.dim();
+        let body = self.bodies.iter().find(|b| {
+            b.reference_speed(d, g, surface).0 > free_fall && b.wetted_half_width().is_some()
+        })?;
+        let b = body.wetted_half_width()?;
+        let coarsest = PROPOSED_COARSE_FRACTION * b;
+        let dp = self.particle_spacing;
+        let levels = (1..=crate::sph::refinement::MAX_LEVELS)
+            .rev()
+            .find(|&l| dp * Real::from(1u8 << l) <= coarsest * (1.0 + 1e-9))?;
+        let margin = PROPOSED_MARGIN_HALF_WIDTHS * b;
+        let mut refined = self.clone();
+        refined.particle_spacing = dp * Real::from(1u8 << levels);
+        refined.refinement = vec![super::RefinementSpec {
+            around_body: Some(body.name.clone()),
+            region: None,
+            margin,
+            levels,
+        }];
+        refined.validate().ok()?;
+        Some(RefinementProposal {
+            body: body.name.clone(),
+            particle_spacing: refined.particle_spacing,
+            margin,
+            levels,
+            particles: refined.estimate().particles(),
+            particles_now: self.estimate().particles(),
+        })
     }
 
     /// The tank whose walls are `reach` (m) from a body at `position` on each side (not across

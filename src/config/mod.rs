@@ -6,6 +6,7 @@
 
 pub mod body;
 mod derive;
+pub use derive::{RefinementProposal, PROPOSED_COARSE_FRACTION, PROPOSED_MARGIN_HALF_WIDTHS};
 pub mod size;
 mod validate;
 

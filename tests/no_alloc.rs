@@ -12,24 +12,47 @@
 //! and requires `Simulation::step` to allocate exactly as many: nothing in our code path.
 //! The steps run inside a rayon pool, as `run_case` runs them: a parallel loop started from
 //! outside any pool goes through rayon's global queue, which allocates a 1.5 KB block every 63
-//! such calls (rayon's, not ours).
+//! such calls (rayon's, not ours). Only the pool's threads are counted (`watched_pool`), not
+//! the test harness's.
 
 use splashdown::config::{DampingSpec, TankWall};
 use splashdown::sph::integrator::Integrator;
 use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
 struct Counting;
 static COUNTING: AtomicBool = AtomicBool::new(false);
+
+thread_local! {
+    /// Set on the threads of the pools the steps run in (`watched_pool`): only their
+    /// allocations count. The test harness's own thread allocates at any moment, for example
+    /// to print "has been running for over 60 seconds" about a test on a loaded machine (which
+    /// once counted 103 allocations against rapier's 100).
+    static WATCHED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn watched() -> bool {
+    WATCHED.try_with(|w| w.get()).unwrap_or(false)
+}
+
+/// A pool of two threads whose allocations are counted while `COUNTING` is on.
+fn watched_pool() -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .start_handler(|_| WATCHED.with(|w| w.set(true)))
+        .build()
+        .unwrap()
+}
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 static SIZES: [AtomicUsize; 16] = [const { AtomicUsize::new(0) }; 16];
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if COUNTING.load(Ordering::Relaxed) && watched() {
             let k = ALLOCS.fetch_add(1, Ordering::Relaxed);
             if k < 16 {
                 SIZES[k].store(l.size(), Ordering::Relaxed);
@@ -41,7 +64,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
+        if COUNTING.load(Ordering::Relaxed) && watched() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(p, l, n) }
@@ -89,10 +112,7 @@ fn step_does_not_allocate_once_warm() {
 
 /// Counts the allocations of 50 warm steps of `case` (after 30 to warm up), inside a rayon pool.
 fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
+    let pool = watched_pool();
     pool.install(|| {
         let mut sim = Simulation::<2>::from_case(case).unwrap();
         let mut probes = Vec::with_capacity(sim.probes.len());
@@ -196,10 +216,7 @@ fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
         }
         world.step(1e-4);
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
+    let pool = watched_pool();
     pool.install(|| {
         for _ in 0..30 {
             drive(&mut world);

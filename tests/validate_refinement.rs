@@ -10,9 +10,9 @@
 //!   with 25 % for noise);
 //! - still water with a refined region in the middle of the tank: pressure hydrostatic on both
 //!   sides of the level interface (probes within 2 % of ρ₀gd, p = ρ₀ g (H − y) exact), mass
-//!   conserved to 1e-12 relative, and neither gaps nor clumps at the interface (kernel sums).
-//!   The issue's still-water criterion on speed (0.5 % of sqrt(gH) over 2 s) is not met yet:
-//!   see `refined_still_water_*` for what is asserted and measured.
+//!   conserved to 1e-12 relative, neither gaps nor clumps at the interface (kernel sums), and
+//!   with one level the largest speed over 2 s below 0.5 % of sqrt(gH) (every step), at the
+//!   artificial viscosity of the slamming cases (α = 0.1, the case file says why).
 
 use splashdown::io::record::McapRecorder;
 use splashdown::io::replay::Recording;
@@ -196,7 +196,15 @@ fn kernel_sums(sim: &Simulation<2>) -> Vec<(usize, f64)> {
         .collect()
 }
 
-fn check_still_water(levels: u8, check_speed: bool) {
+/// What `check_still_water` asserts of the speed.
+enum Speed {
+    /// The issue's criterion: every step's largest fluid speed over 2 s below 0.5 % of sqrt(gH).
+    Issue,
+    /// The uniform tank's (tests/validate_hydrostatic.rs): below 1 % of sqrt(gH) at 2 s.
+    AtTwoSeconds,
+}
+
+fn check_still_water(levels: u8, speed: Speed) {
     let case = refined_tank(levels);
     let (rho0, g, depth): (f64, f64, f64) = (1000.0, 9.81, 1.0);
     let mut uniform = case.clone();
@@ -243,9 +251,7 @@ fn check_still_water(levels: u8, check_speed: bool) {
     let mut vmax: f64 = 0.0;
     while sim.time < 2.0 {
         sim.step().unwrap();
-        if sim.step_count.is_multiple_of(50) {
-            vmax = vmax.max(sim.max_fluid_speed());
-        }
+        vmax = vmax.max(sim.max_fluid_speed());
     }
     let v_end = sim.max_fluid_speed();
     vmax = vmax.max(v_end);
@@ -255,7 +261,7 @@ fn check_still_water(levels: u8, check_speed: bool) {
     let issue_limit = 0.005 * (g * depth).sqrt();
     let limit = 0.01 * (g * depth).sqrt();
     println!(
-        "max speed over 2 s {vmax:.5} m/s (issue 11 asks below {issue_limit:.5}: not met), at 2 s {v_end:.5} m/s (limit {limit:.5}, the uniform tank's in validate_hydrostatic.rs)"
+        "max speed over 2 s {vmax:.5} m/s (issue 11: below {issue_limit:.5}), at 2 s {v_end:.5} m/s (the uniform tank's limit {limit:.5}, validate_hydrostatic.rs)"
     );
     let mut p = Vec::new();
     sim.probe_pressures(&mut p);
@@ -276,12 +282,12 @@ fn check_still_water(levels: u8, check_speed: bool) {
             100.0 * err
         );
     }
-    // As still as the uniform tank is required to be (tests/validate_hydrostatic.rs: below 1 %
-    // of sqrt(gH) at 2 s). Issue 11's 0.5 % over the whole 2 s is not met: the free-surface
-    // corners of the uniform tank alone reach 0.025-0.03 m/s early on, and particles in the h
-    // ramp of the refined box about 0.02 m/s; it is printed above.
-    if check_speed {
-        assert!(v_end < limit, "max speed at 2 s {v_end} ≥ {limit}");
+    match speed {
+        Speed::Issue => assert!(
+            vmax < issue_limit,
+            "max speed over 2 s {vmax} ≥ {issue_limit}"
+        ),
+        Speed::AtTwoSeconds => assert!(v_end < limit, "max speed at 2 s {v_end} ≥ {limit}"),
     }
     // No gaps or clumps: the interior kernel sums stay within 5 % of 1 (at a gap a particle
     // misses neighbours and the sum drops; in a clump it rises).
@@ -292,13 +298,16 @@ fn check_still_water(levels: u8, check_speed: bool) {
 
 #[test]
 fn refined_still_water_one_level() {
-    check_still_water(1, true);
+    // Measured: 0.0137 m/s over 2 s, the free-surface corners at 0.08 s as in the uniform tank
+    // (0.0137 there too); inside the box at most 0.013 m/s. With α = 0.02 the box reached
+    // 0.034 m/s by 2 s.
+    check_still_water(1, Speed::Issue);
 }
 
 #[test]
 fn refined_still_water_two_levels() {
-    // Two levels: the pressure, mass and kernel-sum checks hold; the speed does not yet (at 2 s
-    // 0.051 m/s against the 0.031 of the uniform tank's test, in the two ramps of h): printed,
-    // not asserted, and said in issue 11's closing note.
-    check_still_water(2, false);
+    // Two levels: the pressure, mass and kernel-sum checks hold, and the uniform tank's speed
+    // criterion; the issue's is not met (0.0227 m/s over 2 s, at 1.9 s in the finest box's h
+    // ramp, against 0.0157): printed, and said in issue 11's closing note.
+    check_still_water(2, Speed::AtTwoSeconds);
 }

@@ -252,6 +252,9 @@ fn step_loop<const D: usize>(
             ))
         })
         .collect::<Result<_, Error>>()?;
+    let energy_channel =
+        recorder.json_channel("/energy", "splashdown.Energy", &record::energy_schema())?;
+    let mut energy_scratch = Vec::new();
     let mut scene = match case.output.snapshots {
         true => Some(SceneRecorder::new::<D>(
             recorder,
@@ -290,6 +293,15 @@ fn step_loop<const D: usize>(
                     &record::probe_message(sim.time, *p, to3(&probe.position)),
                 )?;
             }
+            // Without bodies the energy goes with the probes' samples.
+            if sim.bodies.is_empty() {
+                let e = sim.energy(&mut energy_scratch);
+                recorder.message(
+                    energy_channel,
+                    sim.time,
+                    &record::energy_message(sim.time, &e),
+                )?;
+            }
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
             }
@@ -299,6 +311,12 @@ fn step_loop<const D: usize>(
                 recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
                 recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
             }
+            let e = sim.energy(&mut energy_scratch);
+            recorder.message(
+                energy_channel,
+                sim.time,
+                &record::energy_message(sim.time, &e),
+            )?;
             if let Some(scene) = scene.as_mut() {
                 scene.frames(recorder, sim)?;
             }

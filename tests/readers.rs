@@ -102,6 +102,7 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
         "/bodies/wedge/shape",
         "/scene/particles",
         "/scene/walls",
+        "/energy",
     ];
     expected.sort();
     let mut got = names.clone();
@@ -112,11 +113,12 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
     for t in &names {
         assert_eq!(report["statistics"][*t].as_u64(), Some(count(t)), "{t}");
     }
-    // Body histories and frames every step (steps + the initial state).
+    // Body histories, frames and the energy every step (steps + the initial state).
     for t in [
         "/bodies/wedge/wrench",
         "/bodies/wedge/state",
         "/bodies/wedge/frame",
+        "/energy",
     ] {
         assert_eq!(count(t), STEPS + 1, "{t}");
     }

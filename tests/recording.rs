@@ -85,10 +85,12 @@ fn recording_holds_probes_case_and_summary() {
     let r = read(&out);
     assert_eq!(
         r.messages.len(),
-        4,
-        "one topic per probe: {:?}",
+        5,
+        "one topic per probe, and /energy: {:?}",
         r.messages.keys()
     );
+    // Without bodies the energy is sampled with the probes.
+    assert_eq!(r.messages["/energy"].len(), 11);
     let y010 = &r.messages["/probes/y010"];
     // Samples at t = 0, 0.002, ..., 0.02: 11 of them (the last step lands on end_time).
     assert_eq!(y010.len(), 11);

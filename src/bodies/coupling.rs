@@ -72,6 +72,7 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
         let rotvec = rotation_vector(spec, d);
         let idx = world.add(spec, d, &shape, origin, rotvec);
         let pose = world.pose(idx);
+        let mp = world.mass_properties(idx);
         let (vertices, triangles) = shape.surface_mesh(SUBDIVISIONS);
         let surface = Surface {
             vertices,
@@ -94,6 +95,9 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
             particles: 0,
             volume: shape.volume(),
             commanded: None,
+            principal_inertia: mp.principal_inertia,
+            principal_frame: mp.principal_frame,
+            work_on_fluid: 0.0,
         });
         shapes.push(shape);
     }

@@ -23,6 +23,8 @@ pub fn unit(schema: &str, column: &str, dim: usize) -> &'static str {
         ("splashdown.BodyState", "orientation") => "quaternion",
         ("splashdown.BodyState", "linear_velocity") => "m/s",
         ("splashdown.BodyState", "angular_velocity") => "rad/s",
+        ("splashdown.Energy", _) if per_span => "J/m",
+        ("splashdown.Energy", _) => "J",
         _ => "-",
     }
 }

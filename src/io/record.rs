@@ -345,3 +345,52 @@ pub fn state_message(time: Real, b: &crate::sph::rigid::BodyState) -> Vec<u8> {
     }))
     .expect("state serialises")
 }
+
+/// Schema of the `/energy` topic.
+pub fn energy_schema() -> Value {
+    json!({
+        "title": "splashdown.Energy",
+        "type": "object",
+        "properties": {
+            "timestamp": timestamp_schema(),
+            "time": {"type": "number", "description": "simulated time (s)"},
+            "fluid_kinetic": {"type": "number"},
+            "fluid_potential": {"type": "number"},
+            "fluid_elastic": {"type": "number"},
+            "bodies": {"type": "object", "additionalProperties": {
+                "type": "object",
+                "properties": {
+                    "kinetic": {"type": "number"},
+                    "potential": {"type": "number"},
+                    "work_on_fluid": {"type": "number"}
+                }
+            }},
+            "total": {"type": "number"}
+        },
+        "description": "energy of the whole scene (J; J/m in 2D): the fluid's kinetic, potential (zero at the origin) and Tait compression energy; each body's kinetic and potential energy and the work it has done on the fluid (prescribed and external bodies); total = fluid + free bodies - work of prescribed bodies, which only falls with fixed walls (sph::energy)",
+        "required": ["timestamp", "time", "fluid_kinetic", "fluid_potential", "fluid_elastic", "bodies", "total"]
+    })
+}
+
+/// One `/energy` message.
+pub fn energy_message(time: Real, e: &crate::sph::energy::EnergyBudget) -> Vec<u8> {
+    let bodies: serde_json::Map<String, Value> = e
+        .bodies
+        .iter()
+        .map(|b| {
+            (
+                b.name.clone(),
+                json!({"kinetic": b.kinetic, "potential": b.potential, "work_on_fluid": b.work_on_fluid}),
+            )
+        })
+        .collect();
+    serde_json::to_vec(&json!({
+        "timestamp": timestamp(time), "time": time,
+        "fluid_kinetic": e.fluid.kinetic,
+        "fluid_potential": e.fluid.potential,
+        "fluid_elastic": e.fluid.elastic,
+        "bodies": bodies,
+        "total": e.total(),
+    }))
+    .expect("energy serialises")
+}

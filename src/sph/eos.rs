@@ -25,6 +25,22 @@ impl Tait {
         }
     }
 
+    /// Elastic (compression) energy per unit mass stored from ρ₀ to ρ (J/kg):
+    /// e(ρ) = ∫_{ρ₀}^{ρ} P/ρ'² dρ' = (B/ρ₀)[(x^(γ−1) − 1)/(γ−1) + 1/x − 1], x = ρ/ρ₀
+    /// (the Tait work of compression, [Monaghan 1994]). Zero at ρ₀ and positive on either side:
+    /// de/dρ = P/ρ² has the sign of ρ − ρ₀.
+    pub fn elastic_energy(&self, rho: Real) -> Real {
+        let x = rho / self.rho0;
+        let g1 = self.gamma - 1.0;
+        let xg1 = if self.gamma == 7.0 {
+            let x3 = x * x * x;
+            x3 * x3
+        } else {
+            x.powf(g1)
+        };
+        self.b / self.rho0 * ((xg1 - 1.0) / g1 + 1.0 / x - 1.0)
+    }
+
     /// P(ρ) = B((ρ/ρ₀)^γ − 1). γ = 7 is evaluated by multiplication, not `powf`.
     #[inline(always)]
     pub fn pressure(&self, rho: Real) -> Real {
@@ -67,6 +83,29 @@ impl Tait {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn elastic_energy_is_the_integral_of_p_over_rho_squared() {
+        for (eos, rho) in [7.0, 5.0].into_iter().flat_map(|gamma| {
+            [950.0, 990.0, 1000.0, 1003.0, 1050.0].map(|rho| (Tait::new(1000.0, 50.0, gamma), rho))
+        }) {
+            // Midpoint rule with 20,000 intervals from ρ₀ to ρ.
+            let n = 20_000;
+            let d = (rho - 1000.0) / n as Real;
+            let numeric: Real = (0..n)
+                .map(|k| {
+                    let r = 1000.0 + (k as Real + 0.5) * d;
+                    eos.pressure(r) / (r * r) * d
+                })
+                .sum();
+            let e = eos.elastic_energy(rho);
+            assert!(e >= 0.0, "e({rho}) = {e}");
+            assert!(
+                (e - numeric).abs() <= 1e-6 * numeric.abs() + 1e-12,
+                "{e} vs {numeric}"
+            );
+        }
+    }
 
     #[test]
     fn tait_inverse_round_trips_and_matches_stiffness() {

@@ -67,6 +67,41 @@ pub struct BodyState {
     pub surface: Arc<Surface>,
     /// For an `external` body: the pose and velocity the caller set for the end of the next step.
     pub commanded: Option<BodyPose>,
+    /// Principal moments of inertia about the centre of mass (kg·m²; kg·m²/m in 2D).
+    pub principal_inertia: Vector3<Real>,
+    /// Orientation of the principal axes in the body frame.
+    pub principal_frame: UnitQuaternion<Real>,
+    /// Work the body has done on the fluid since the start (J; J/m in 2D), accumulated for
+    /// prescribed and external bodies ([`BodyState::add_work_on_fluid`]); zero for the others.
+    pub work_on_fluid: Real,
+}
+
+impl BodyState {
+    /// Kinetic energy ½ m |v|² + ½ Σ_k I_k (ω·e_k)², e_k the principal axes in the world
+    /// (J; J/m in 2D).
+    pub fn kinetic_energy(&self) -> Real {
+        let v = &self.pose.linvel;
+        let local = (self.pose.rotation * self.principal_frame).inverse() * self.pose.angvel;
+        0.5 * self.mass * v.norm_squared()
+            + 0.5
+                * (0..3)
+                    .map(|k| self.principal_inertia[k] * local[k] * local[k])
+                    .sum::<Real>()
+    }
+
+    /// Potential energy −m g·x_com in gravity `g` (J; J/m in 2D), zero at the origin.
+    pub fn potential_energy(&self, g: &Vector3<Real>) -> Real {
+        -self.mass * g.dot(&self.pose.com)
+    }
+
+    /// Adds the work done on the fluid over a step of `dt` that took the body from velocities
+    /// (v₀, ω₀) to its present ones under the fluid's last force F and torque τ:
+    /// −(F·v̄ + τ·ω̄) dt with v̄, ω̄ the step's mean velocities (the force is held over the step).
+    pub fn add_work_on_fluid(&mut self, v0: &Vector3<Real>, w0: &Vector3<Real>, dt: Real) {
+        let v = 0.5 * (v0 + self.pose.linvel);
+        let w = 0.5 * (w0 + self.pose.angvel);
+        self.work_on_fluid -= (self.force.dot(&v) + self.torque.dot(&w)) * dt;
+    }
 }
 
 /// Moves the bodies through one time step.

@@ -102,6 +102,8 @@ pub struct Simulation<const D: usize> {
     filtered: Vec<Real>,
     /// Acceleration of each body over the last step (for the extrapolated wall pressure).
     body_acc: Vec<Vect<D>>,
+    /// Each body's angular velocity at the start of the step (for the work on the fluid).
+    body_angvel: Vec<nalgebra::Vector3<Real>>,
     /// The bodies as the fluid sees them, and what moves them.
     pub bodies: Vec<BodyState>,
     dynamics: Option<Box<dyn BodyDynamics>>,
@@ -158,6 +160,7 @@ impl<const D: usize> Simulation<D> {
             wall_state: vec![(0.0, 0.0); n],
             filtered: vec![0.0; n],
             body_acc: vec![Vect::<D>::zeros(); bodies.len()],
+            body_angvel: vec![nalgebra::Vector3::zeros(); bodies.len()],
             bodies,
             dynamics,
             params,
@@ -533,11 +536,26 @@ impl<const D: usize> Simulation<D> {
     /// the step, (v_new − v_old)/dt, for the wall model.
     fn advance_bodies(&mut self, dt: Real) {
         if let Some(dynamics) = self.dynamics.as_mut() {
-            for (a, b) in self.body_acc.iter_mut().zip(&self.bodies) {
+            for ((a, w), b) in self
+                .body_acc
+                .iter_mut()
+                .zip(self.body_angvel.iter_mut())
+                .zip(&self.bodies)
+            {
                 *a = Vect::<D>::from_fn(|k, _| b.pose.linvel[k]);
+                *w = b.pose.angvel;
             }
             dynamics.advance(self.time, dt, &mut self.bodies);
-            for (a, b) in self.body_acc.iter_mut().zip(&self.bodies) {
+            for ((a, w), b) in self
+                .body_acc
+                .iter_mut()
+                .zip(&self.body_angvel)
+                .zip(self.bodies.iter_mut())
+            {
+                let v0 = nalgebra::Vector3::from_fn(|k, _| if k < D { a[k] } else { 0.0 });
+                if matches!(b.drive, rigid::Drive::Prescribed | rigid::Drive::External) {
+                    b.add_work_on_fluid(&v0, w, dt);
+                }
                 *a = (Vect::<D>::from_fn(|k, _| b.pose.linvel[k]) - *a) / dt;
             }
             let p = &mut self.particles;
@@ -692,6 +710,32 @@ impl<const D: usize> Simulation<D> {
     pub fn body_particle_force(&self, i: usize) -> Option<Vect<D>> {
         matches!(self.particles.kind[i], Kind::Body(_))
             .then(|| self.rates[i].acc * self.particles.mass[i])
+    }
+
+    /// The energy budget now (`sph::energy`; J, per metre in 2D, of the whole scene);
+    /// `partial` is scratch for the fluid sums.
+    pub fn energy(
+        &self,
+        partial: &mut Vec<super::energy::FluidEnergy>,
+    ) -> super::energy::EnergyBudget {
+        let p = &self.particles;
+        let g = self.params.gravity;
+        let fluid = super::energy::fluid_energy(
+            &self.params.eos,
+            &g,
+            self.params.symmetric,
+            &p.kind,
+            &p.mass,
+            &p.pos,
+            &p.vel,
+            &p.rho,
+            partial,
+        );
+        let g3 = nalgebra::Vector3::from_fn(|k, _| if k < D { g[k] } else { 0.0 });
+        super::energy::EnergyBudget {
+            fluid,
+            bodies: super::energy::body_energy(&self.bodies, &g3),
+        }
     }
 
     /// Total linear momentum of the fluid (kg·m/s, per metre in 2D).

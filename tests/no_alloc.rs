@@ -13,7 +13,8 @@
 //! The steps run inside a rayon pool, as `run_case` runs them: a parallel loop started from
 //! outside any pool goes through rayon's global queue, which allocates a 1.5 KB block every 63
 //! such calls (rayon's, not ours). Only the pool's threads are counted (`watched_pool`), not
-//! the test harness's.
+//! the test harness's, and each count is the fewest of three windows of 50 steps: rayon also
+//! allocates now and then inside the pool, at no fixed step (`WINDOWS`).
 
 use splashdown::config::{DampingSpec, TankWall};
 use splashdown::sph::integrator::Integrator;
@@ -110,7 +111,36 @@ fn step_does_not_allocate_once_warm() {
     }
 }
 
-/// Counts the allocations of 50 warm steps of `case` (after 30 to warm up), inside a rayon pool.
+/// Windows of 50 steps counted after the warm-up; the fewest count. Rayon itself allocates now
+/// and then on a pool thread (a work-stealing deque that grows when a steal reorders the jobs:
+/// once 101 against rapier's usual 100 in 50 steps of the bare world), at no fixed step, while
+/// an allocation in our step happens every step and so in every window.
+const WINDOWS: usize = 3;
+
+/// The fewest allocations over [`WINDOWS`] windows of `window()`, with the first sizes of that
+/// window.
+fn fewest_allocations(mut window: impl FnMut()) -> (usize, Vec<usize>) {
+    let mut best: Option<(usize, Vec<usize>)> = None;
+    for _ in 0..WINDOWS {
+        ALLOCS.store(0, Ordering::Relaxed);
+        COUNTING.store(true, Ordering::Relaxed);
+        window();
+        COUNTING.store(false, Ordering::Relaxed);
+        let n = ALLOCS.load(Ordering::Relaxed);
+        let sizes = SIZES
+            .iter()
+            .take(n.min(16))
+            .map(|s| s.load(Ordering::Relaxed))
+            .collect();
+        if best.as_ref().is_none_or(|(b, _)| n < *b) {
+            best = Some((n, sizes));
+        }
+    }
+    best.expect("at least one window")
+}
+
+/// Counts the allocations of 50 warm steps of `case` (after 30 to warm up), inside a rayon pool
+/// (the fewest of [`WINDOWS`] windows).
 fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
     let pool = watched_pool();
     pool.install(|| {
@@ -120,16 +150,13 @@ fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
             sim.step().unwrap();
             sim.probe_pressures(&mut probes);
         }
-        ALLOCS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
-        for _ in 0..50 {
-            sim.step().unwrap();
-            sim.probe_pressures(&mut probes);
-        }
-        COUNTING.store(false, Ordering::Relaxed);
-    });
-    let n = ALLOCS.load(Ordering::Relaxed);
-    (n, SIZES.iter().map(|s| s.load(Ordering::Relaxed)).collect())
+        fewest_allocations(|| {
+            for _ in 0..50 {
+                sim.step().unwrap();
+                sim.probe_pressures(&mut probes);
+            }
+        })
+    })
 }
 
 /// With bodies: the floating-box tank with its box free at the left, a wedge
@@ -194,7 +221,8 @@ fn step_with_bodies_does_not_allocate_once_warm() {
     }
 }
 
-/// Allocations in 50 warm steps (after 30) of the bare rapier world holding the case's bodies,
+/// Allocations in 50 warm steps (after 30; the fewest of [`WINDOWS`] windows) of the bare rapier
+/// world holding the case's bodies,
 /// driven as `bodies::coupling` drives it: the prescribed bodies' velocity, every body's
 /// wrench, the step; inside the same kind of rayon pool.
 fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
@@ -221,20 +249,10 @@ fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
         for _ in 0..30 {
             drive(&mut world);
         }
-        ALLOCS.store(0, Ordering::Relaxed);
-        COUNTING.store(true, Ordering::Relaxed);
-        for _ in 0..50 {
-            drive(&mut world);
-        }
-        COUNTING.store(false, Ordering::Relaxed);
-    });
-    let n = ALLOCS.load(Ordering::Relaxed);
-    (
-        n,
-        SIZES
-            .iter()
-            .take(n.min(4))
-            .map(|s| s.load(Ordering::Relaxed))
-            .collect(),
-    )
+        fewest_allocations(|| {
+            for _ in 0..50 {
+                drive(&mut world);
+            }
+        })
+    })
 }

@@ -211,6 +211,17 @@ pub fn run_simulation<const D: usize>(
     Ok(summary)
 }
 
+/// One `/energy` message of the simulation's present state (`sph::energy`).
+fn record_energy<const D: usize>(
+    recorder: &mut dyn Recorder,
+    channel: u16,
+    sim: &Simulation<D>,
+    scratch: &mut Vec<crate::sph::energy::FluidEnergy>,
+) -> Result<(), Error> {
+    let e = sim.energy(scratch);
+    recorder.message(channel, sim.time, &record::energy_message(sim.time, &e))
+}
+
 fn step_loop<const D: usize>(
     sim: &mut Simulation<D>,
     case: &Case,
@@ -295,12 +306,7 @@ fn step_loop<const D: usize>(
             }
             // Without bodies the energy goes with the probes' samples.
             if sim.bodies.is_empty() {
-                let e = sim.energy(&mut energy_scratch);
-                recorder.message(
-                    energy_channel,
-                    sim.time,
-                    &record::energy_message(sim.time, &e),
-                )?;
+                record_energy(recorder, energy_channel, sim, &mut energy_scratch)?;
             }
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
@@ -311,12 +317,7 @@ fn step_loop<const D: usize>(
                 recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
                 recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
             }
-            let e = sim.energy(&mut energy_scratch);
-            recorder.message(
-                energy_channel,
-                sim.time,
-                &record::energy_message(sim.time, &e),
-            )?;
+            record_energy(recorder, energy_channel, sim, &mut energy_scratch)?;
             if let Some(scene) = scene.as_mut() {
                 scene.frames(recorder, sim)?;
             }

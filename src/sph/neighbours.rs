@@ -8,8 +8,8 @@
 //! With variable resolution ([`CellList::with_levels`]) the cells are sized by the finest
 //! particles and every particle gets its own reach, enough for the widest pair it can be in:
 //! a pair interacts within κh_ij, h_ij = (h_i + h_j)/2, so particle i searches
-//! ⌈reach·(h_i + H_i)/(2h_min)⌉ cells, H_i the largest h in the blocks (of the largest reach in
-//! cells per axis) around its own, which hold every cell a partner could be in. Fine particles
+//! ⌈reach·(h_i + H_i)/(2h_min)⌉ cells, H_i the largest h in the 5^D blocks (of half the largest
+//! reach in cells per axis) around its own, which hold every cell a partner could be in. Fine particles
 //! away from coarser ones keep the uniform reach, so the fine region costs what a uniform fine
 //! run costs.
 
@@ -210,7 +210,7 @@ impl<const D: usize> CellList<D> {
     /// Each particle's reach from the largest h within `max_reach` cells of its own:
     /// ⌈reach·(h_i + H)/(2 h_min)⌉ (see the module doc).
     fn set_reaches(&mut self, h: &[Real]) {
-        // Per block of max_reach³ cells: the largest h of its particles.
+        // Per block: the largest h of its particles, then dilated over the blocks around.
         let b = &mut self.blocks;
         b.hmax.fill(0.0);
         for (i, &c) in self.cell_tmp.iter().enumerate() {
@@ -297,6 +297,8 @@ struct Blocks<const D: usize> {
     strides: [usize; D],
     hmax: Vec<Real>,
     dilated: Vec<Real>,
+    /// One axis's input to [`Blocks::dilate`], kept so that a sort allocates nothing.
+    scratch: Vec<Real>,
 }
 
 impl<const D: usize> Default for Blocks<D> {
@@ -307,6 +309,7 @@ impl<const D: usize> Default for Blocks<D> {
             strides: [0; D],
             hmax: Vec::new(),
             dilated: Vec::new(),
+            scratch: Vec::new(),
         }
     }
 }
@@ -331,6 +334,7 @@ impl<const D: usize> Blocks<D> {
             strides,
             hmax: vec![0.0; stride],
             dilated: vec![0.0; stride],
+            scratch: vec![0.0; stride],
         }
     }
 
@@ -356,11 +360,10 @@ impl<const D: usize> Blocks<D> {
     /// at a time (a separable max filter).
     fn dilate(&mut self) {
         self.dilated.copy_from_slice(&self.hmax);
-        let mut line = Vec::new();
+        let line = &mut self.scratch;
         for k in 0..D {
             let (n, stride) = (self.dims[k], self.strides[k]);
-            line.clear();
-            line.extend_from_slice(&self.dilated);
+            line.copy_from_slice(&self.dilated);
             for (idx, out) in self.dilated.iter_mut().enumerate() {
                 let x = (idx / stride % n) as isize;
                 let mut m = 0.0 as Real;

@@ -165,6 +165,35 @@ fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
 /// (`bodies::coupling`) and the fluid's force on them is summed every step. Allocations:
 /// exactly those of rapier's own calls (see the module doc). Shown to fail with a
 /// `Vec::with_capacity(8)` planted in `RapierBodies::advance` (50 more than rapier's).
+/// With a refined box (variable h: per-pair h_ij, the block grid of the cell list, interface
+/// shifting): still water, so after the warm-up no particle splits and nothing may allocate.
+/// Still water hardly moves, so every step is followed by a full cell sort (`refresh_cells`),
+/// which `step` runs whenever particles have moved far enough. Shown to fail with the block
+/// dilation's former per-sort buffer (one allocation per sort).
+#[test]
+fn refined_step_does_not_allocate_once_warm() {
+    let _turn = take_turn();
+    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_refined_2d.json")).unwrap();
+    let pool = watched_pool();
+    let (n, sizes) = pool.install(|| {
+        let mut sim = Simulation::<2>::from_case(&case).unwrap();
+        for _ in 0..30 {
+            sim.step().unwrap();
+            sim.refresh_cells();
+        }
+        fewest_allocations(|| {
+            for _ in 0..50 {
+                sim.step().unwrap();
+                sim.refresh_cells();
+            }
+        })
+    });
+    assert_eq!(
+        n, 0,
+        "refined: {n} allocations in 50 warm steps and sorts, sizes {sizes:?}"
+    );
+}
+
 #[test]
 fn step_with_bodies_does_not_allocate_once_warm() {
     let _turn = take_turn();

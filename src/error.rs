@@ -85,6 +85,9 @@ pub enum Error {
     Record { context: String, message: String },
     #[error("body {body}: {message}")]
     Body { body: String, message: String },
+    /// A SIMD path that cannot be used (named by `SPLASHDOWN_SIMD`).
+    #[error("{message}")]
+    Simd { message: String },
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -226,6 +226,7 @@ impl<const D: usize> Simulation<D> {
             grid: (grid_lo, grid_hi),
             symmetric: case.symmetry.is_some(),
             damping: case.damping(),
+            simd: crate::sph::lanes::SimdPath::from_env()?,
         };
         Ok(Self::new(
             params,

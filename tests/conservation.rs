@@ -1,6 +1,8 @@
 //! Pair forces are antisymmetric: with gravity off and no wall in reach, the fluid's total
-//! linear and angular momentum stay constant to round-off while pressure and viscosity act.
+//! linear and angular momentum stay constant to round-off while pressure and viscosity act,
+//! on every SIMD path this CPU has (the portable one always).
 
+use splashdown::sph::lanes::SimdPath;
 use splashdown::sph::math::Vect;
 use splashdown::{Case, Simulation};
 
@@ -28,7 +30,14 @@ fn case(dim: usize, xsph: bool) -> Case {
 }
 
 fn check<const D: usize>(xsph: bool) {
+    for path in SimdPath::ALL.into_iter().filter(|p| p.available()) {
+        check_on::<D>(xsph, path);
+    }
+}
+
+fn check_on<const D: usize>(xsph: bool, path: SimdPath) {
     let mut sim = Simulation::<D>::from_case(&case(D, xsph)).unwrap();
+    sim.params.simd = path;
     // Stir the fluid: pseudo-random velocities and densities so pressure and viscosity act.
     let mut s = 7u64;
     let mut rnd = || {
@@ -67,7 +76,7 @@ fn check<const D: usize>(xsph: bool) {
     let dm = (m1 - m0).norm() / scale;
     let dl = (l1 - l0).abs() / scale;
     println!(
-        "{D}D, XSPH {xsph}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
+        "{D}D, XSPH {xsph}, {path}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
     );
     // Round-off: 200 steps × two evaluations of sums of O(1e3) terms in f64 (ε ≈ 1e-16).
     assert!(dm < 1e-11, "linear momentum drifted by {dm:e} of Σm|v|");

@@ -7,6 +7,8 @@
 //! ±1 % at the bottom), so the probe pressure is averaged over t ∈ [0.15, 0.3] s, more than two
 //! periods, instead of read at one instant as the 2 s test does.
 //!
+//! Still water and the XSPH check run on every SIMD path this CPU has (the portable one always).
+//!
 //! Still water cannot show a wrong XSPH or thermal-energy term (every velocity is zero), so
 //! those two are also checked on a moving patch of water against their formulas (below).
 
@@ -14,14 +16,27 @@ use splashdown::config::Case;
 use splashdown::io::record::McapRecorder;
 use splashdown::run::{run_simulation, RunOptions};
 use splashdown::sph::kernel::KernelKind;
+use splashdown::sph::lanes::SimdPath;
 use splashdown::sph::math::Vect;
 use splashdown::sph::physics::density_diffusion::DensityDiffusion;
 use splashdown::Simulation;
 
+/// The SIMD paths this CPU can run.
+fn paths() -> impl Iterator<Item = SimdPath> {
+    SimdPath::ALL.into_iter().filter(|p| p.available())
+}
+
 fn still_water(edit: impl FnOnce(&mut Case), label: &str) {
     let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
     edit(&mut case);
-    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    for path in paths() {
+        still_water_on(&case, &format!("{label}, {path}"), path);
+    }
+}
+
+fn still_water_on(case: &Case, label: &str, path: SimdPath) {
+    let mut sim = Simulation::<2>::from_case(case).unwrap();
+    sim.params.simd = path;
     let mut sum = vec![0.0; sim.probes.len()];
     let mut samples = 0;
     let mut p = Vec::new();
@@ -122,12 +137,19 @@ fn wendland_2d(r: f64, h: f64) -> f64 {
 /// sign of `xsph_weight` flipped: the test failed).
 #[test]
 fn xsph_moves_particles_by_its_formula_on_a_moving_flow() {
+    for path in paths() {
+        xsph_on(path);
+    }
+}
+
+fn xsph_on(path: SimdPath) {
     let (eps, dt, u, k) = (0.5, 1e-4, 0.5, std::f64::consts::PI / 0.2);
     let step = |xsph: bool| {
         let (_, mut case) = moving_patch(0.1);
         case.sph.xsph_epsilon = xsph.then_some(eps);
         case.time_step.fixed = Some(dt);
         let mut sim = Simulation::<2>::from_case(&case).unwrap();
+        sim.params.simd = path;
         let p = &mut sim.particles;
         for i in 0..p.len() {
             if p.kind[i].is_fluid() {
@@ -169,7 +191,7 @@ fn xsph_moves_particles_by_its_formula_on_a_moving_flow() {
             scale = scale.max(s[d].abs());
         }
     }
-    println!("XSPH: max |S| = {scale:.4} m/s, largest deviation {err:.2e} m/s");
+    println!("XSPH, {path}: max |S| = {scale:.4} m/s, largest deviation {err:.2e} m/s");
     assert!(scale > 0.01 * u, "the XSPH sum is not negligible: {scale}");
     assert!(
         err < 1e-6 * scale,

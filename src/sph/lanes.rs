@@ -1,11 +1,24 @@
-//! A four-lane f64 type for the pair loop, and the [`Num`] trait that lets each physics term be
-//! written once for a scalar `f64` and for [`F4`].
+//! Lane types for the pair loop, the [`Num`] trait that lets each physics term be written once
+//! for a scalar `f64` and for lanes, and the choice of instruction set at run time.
 //!
-//! The pair loop takes neighbour candidates four at a time from contiguous struct-of-arrays
-//! data, computes every term branch-free and masks out the lanes that are not neighbours.
-//! Each lane is plain IEEE arithmetic in a fixed order (no fused or reassociated operations),
-//! so the result is the same on every CPU; where AVX2 is present the loop is compiled for it
-//! (see `interactions`), elsewhere the same code runs on SSE2.
+//! The pair loop takes neighbour candidates [`Lanes::W`] at a time from contiguous
+//! struct-of-arrays data, computes every term branch-free and masks out the lanes that are not
+//! neighbours. Three lane types implement [`Lanes`]:
+//! - [`P4`]: four plain f64 (any CPU; SSE2 on x86-64);
+//! - [`Avx2x4`]: four f64 in an AVX register, the same IEEE operations as [`P4`] lane by lane
+//!   (no fused or reassociated operations), so its results are bit-identical to [`P4`];
+//! - [`Avx512x8`]: eight f64 in an AVX-512 register. Division and square root go through the
+//!   hardware estimates (`vrcp14pd`, `vrsqrt14pd`, 14 bits) and two Newton steps with fused
+//!   multiply-adds, which keeps them within a few ulp of the IEEE result at a fraction of the
+//!   divider's cost; with eight lanes the per-lane sums also group the neighbours differently.
+//!   Its results therefore differ from [`P4`] by round-off (`tests/simd_paths.rs` bounds how
+//!   much); on every path they do not depend on the thread count.
+//!
+//! [`SimdPath`] picks the widest path the CPU has when a simulation is built
+//! (`is_x86_feature_detected!`), or the one `SPLASHDOWN_SIMD` names. The pair loop enters the
+//! generic code through `#[target_feature]` functions, so one binary built for plain x86-64 runs
+//! every path; everything below them is `#[inline(always)]` so that it is compiled with the
+//! entry's instruction set.
 
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
@@ -78,324 +91,567 @@ impl Num for f64 {
     }
 }
 
-/// Four f64 lanes: AVX registers where the build targets AVX2 (see `.cargo/config.toml`),
-/// plain arrays elsewhere; both do the same IEEE operations lane by lane.
-#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-mod imp {
-    use std::arch::x86_64::*;
-
-    #[derive(Debug, Clone, Copy)]
-    pub struct F4(pub(super) __m256d);
-    /// Four lane flags (all bits set where true).
-    #[derive(Debug, Clone, Copy)]
-    pub struct M4(pub(super) __m256d);
-
-    // SAFETY (every `unsafe` below): this module is compiled only when the target has AVX2.
-    // Named like the operator traits on purpose: the traits below delegate to these.
-    #[allow(clippy::should_implement_trait)]
-    impl F4 {
-        #[inline(always)]
-        pub fn new(a: [f64; 4]) -> F4 {
-            unsafe { F4(_mm256_loadu_pd(a.as_ptr())) }
-        }
-        #[inline(always)]
-        pub fn to_array(self) -> [f64; 4] {
-            let mut a = [0.0; 4];
-            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
-            a
-        }
-        #[inline(always)]
-        pub fn load(a: &[f64], j: usize) -> F4 {
-            let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
-            unsafe { F4(_mm256_loadu_pd(s.as_ptr())) }
-        }
-        #[inline(always)]
-        pub fn splat(x: f64) -> F4 {
-            unsafe { F4(_mm256_set1_pd(x)) }
-        }
-        #[inline(always)]
-        pub fn add(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_add_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn sub(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_sub_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn mul(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_mul_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn div(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_div_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn neg(self) -> F4 {
-            unsafe { F4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
-        }
-        #[inline(always)]
-        pub fn sqrt(self) -> F4 {
-            unsafe { F4(_mm256_sqrt_pd(self.0)) }
-        }
-        /// Lane-wise `if o < self { o } else { self }`, as the scalar `Num::min`.
-        #[inline(always)]
-        pub fn min(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_min_pd(o.0, self.0)) }
-        }
-        #[inline(always)]
-        pub fn max(self, o: F4) -> F4 {
-            unsafe { F4(_mm256_max_pd(o.0, self.0)) }
-        }
-        #[inline(always)]
-        pub fn abs(self) -> F4 {
-            unsafe { F4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
-        }
-        #[inline(always)]
-        pub fn lt(self, o: F4) -> M4 {
-            unsafe { M4(_mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn gt(self, o: F4) -> M4 {
-            unsafe { M4(_mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn select(m: M4, a: F4, b: F4) -> F4 {
-            unsafe { F4(_mm256_blendv_pd(b.0, a.0, m.0)) }
-        }
-    }
-    impl M4 {
-        #[inline(always)]
-        pub fn and(self, o: M4) -> M4 {
-            unsafe { M4(_mm256_and_pd(self.0, o.0)) }
-        }
-        #[inline(always)]
-        pub fn any(self) -> bool {
-            unsafe { _mm256_movemask_pd(self.0) != 0 }
-        }
-    }
-}
-
-#[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
-mod imp {
-    #[derive(Debug, Clone, Copy)]
-    pub struct F4(pub(super) [f64; 4]);
-    /// Four lane flags.
-    #[derive(Debug, Clone, Copy)]
-    pub struct M4(pub(super) [bool; 4]);
-
-    macro_rules! lanes {
-        ($a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
-            let (a, b) = ($a.0, $b.0);
-            F4([
-                {
-                    let ($x, $y) = (a[0], b[0]);
-                    $e
-                },
-                {
-                    let ($x, $y) = (a[1], b[1]);
-                    $e
-                },
-                {
-                    let ($x, $y) = (a[2], b[2]);
-                    $e
-                },
-                {
-                    let ($x, $y) = (a[3], b[3]);
-                    $e
-                },
-            ])
-        }};
-    }
-
-    // Named like the operator traits on purpose: the traits below delegate to these.
-    #[allow(clippy::should_implement_trait)]
-    impl F4 {
-        #[inline(always)]
-        pub fn new(a: [f64; 4]) -> F4 {
-            F4(a)
-        }
-        #[inline(always)]
-        pub fn to_array(self) -> [f64; 4] {
-            self.0
-        }
-        #[inline(always)]
-        pub fn load(a: &[f64], j: usize) -> F4 {
-            let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
-            F4(*s)
-        }
-        #[inline(always)]
-        pub fn splat(x: f64) -> F4 {
-            F4([x; 4])
-        }
-        #[inline(always)]
-        pub fn add(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| x + y)
-        }
-        #[inline(always)]
-        pub fn sub(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| x - y)
-        }
-        #[inline(always)]
-        pub fn mul(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| x * y)
-        }
-        #[inline(always)]
-        pub fn div(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| x / y)
-        }
-        #[inline(always)]
-        pub fn neg(self) -> F4 {
-            F4(self.0.map(|x| -x))
-        }
-        #[inline(always)]
-        pub fn sqrt(self) -> F4 {
-            F4(self.0.map(f64::sqrt))
-        }
-        #[inline(always)]
-        pub fn min(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| if y < x { y } else { x })
-        }
-        #[inline(always)]
-        pub fn max(self, o: F4) -> F4 {
-            lanes!(self, o, |x, y| if y > x { y } else { x })
-        }
-        #[inline(always)]
-        pub fn abs(self) -> F4 {
-            F4(self.0.map(f64::abs))
-        }
-        #[inline(always)]
-        pub fn lt(self, o: F4) -> M4 {
-            M4(std::array::from_fn(|l| self.0[l] < o.0[l]))
-        }
-        #[inline(always)]
-        pub fn gt(self, o: F4) -> M4 {
-            M4(std::array::from_fn(|l| self.0[l] > o.0[l]))
-        }
-        #[inline(always)]
-        pub fn select(m: M4, a: F4, b: F4) -> F4 {
-            F4(std::array::from_fn(
-                |l| if m.0[l] { a.0[l] } else { b.0[l] },
-            ))
-        }
-    }
-    impl M4 {
-        #[inline(always)]
-        pub fn and(self, o: M4) -> M4 {
-            M4(std::array::from_fn(|l| self.0[l] & o.0[l]))
-        }
-        #[inline(always)]
-        pub fn any(self) -> bool {
-            self.0.iter().any(|&b| b)
-        }
-    }
-}
-
-pub use imp::{F4, M4};
-
-// Named like the operator traits on purpose: the traits delegate to these.
-#[allow(clippy::should_implement_trait)]
-impl F4 {
-    /// Lanes j, j+1, j+2, j+3 as numbers (exact below 2^53).
-    #[inline(always)]
-    pub fn iota(j: usize) -> F4 {
-        let j = j as f64;
-        F4::new([j, j + 1.0, j + 2.0, j + 3.0])
-    }
+/// Lanes of f64 as the pair loop uses them, on top of the arithmetic of [`Num`].
+pub trait Lanes: Num + AddAssign + SubAssign {
+    /// Number of lanes.
+    const W: usize;
+    /// `a[j..j + W]` (the caller keeps `W` padding entries after the data).
+    fn load(a: &[f64], j: usize) -> Self;
+    /// Lanes j, j+1, …, j+W−1 as numbers (exact below 2^53).
+    fn iota(j: usize) -> Self;
+    fn gt(self, o: Self) -> Self::Mask;
+    fn mask_and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
+    fn mask_any(m: Self::Mask) -> bool;
     /// Sum of the lanes in a fixed order.
+    fn sum(self) -> f64;
+    /// Largest lane.
+    fn hmax(self) -> f64;
+}
+
+/// Which lane type the pair loop runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimdPath {
+    /// [`P4`]: any CPU.
+    Portable,
+    /// [`Avx2x4`]: x86-64 with AVX2.
+    Avx2,
+    /// [`Avx512x8`]: x86-64 with AVX-512F (and FMA).
+    Avx512,
+}
+
+/// The environment variable that forces a path: `portable`, `avx2` or `avx512`.
+pub const SIMD_ENV: &str = "SPLASHDOWN_SIMD";
+
+impl SimdPath {
+    /// Every path, narrowest first.
+    pub const ALL: [SimdPath; 3] = [SimdPath::Portable, SimdPath::Avx2, SimdPath::Avx512];
+
+    /// The name `check`, the progress line and the recording use.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdPath::Portable => "portable",
+            SimdPath::Avx2 => "avx2",
+            SimdPath::Avx512 => "avx512",
+        }
+    }
+
+    /// f64 lanes per pair-loop batch.
+    pub fn lanes(self) -> usize {
+        match self {
+            SimdPath::Portable | SimdPath::Avx2 => 4,
+            SimdPath::Avx512 => 8,
+        }
+    }
+
+    /// Whether this CPU can run the path.
+    pub fn available(self) -> bool {
+        match self {
+            SimdPath::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The widest path this CPU has.
+    pub fn detect() -> SimdPath {
+        *Self::ALL
+            .iter()
+            .rev()
+            .find(|p| p.available())
+            .expect("the portable path is always available")
+    }
+
+    /// The path `SPLASHDOWN_SIMD` names, or [`SimdPath::detect`] when it is unset or empty.
+    /// A name that is not a path, or a path this CPU lacks, is an error naming the variable.
+    pub fn from_env() -> Result<SimdPath, crate::Error> {
+        match std::env::var(SIMD_ENV) {
+            Ok(v) if !v.trim().is_empty() => Self::parse(v.trim()),
+            _ => Ok(Self::detect()),
+        }
+    }
+
+    /// A path by name, if this CPU has it.
+    pub fn parse(name: &str) -> Result<SimdPath, crate::Error> {
+        let path = Self::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| crate::Error::Simd {
+                message: format!(
+                    "{SIMD_ENV}={name}: not a SIMD path (one of portable, avx2, avx512)"
+                ),
+            })?;
+        if path.available() {
+            Ok(path)
+        } else {
+            Err(crate::Error::Simd {
+                message: format!(
+                    "{SIMD_ENV}={name}: this CPU does not have it (the widest it has is {})",
+                    Self::detect().name()
+                ),
+            })
+        }
+    }
+}
+
+impl std::fmt::Display for SimdPath {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Four plain f64 lanes: the portable path.
+#[derive(Debug, Clone, Copy)]
+pub struct P4(pub [f64; 4]);
+
+macro_rules! p4_lanes {
+    ($a:expr, $b:expr, |$x:ident, $y:ident| $e:expr) => {{
+        let (a, b) = ($a.0, $b.0);
+        P4(std::array::from_fn(|l| {
+            let ($x, $y) = (a[l], b[l]);
+            $e
+        }))
+    }};
+}
+
+impl P4 {
     #[inline(always)]
-    pub fn sum(self) -> f64 {
-        let a = self.to_array();
+    pub fn new(a: [f64; 4]) -> P4 {
+        P4(a)
+    }
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; 4] {
+        self.0
+    }
+}
+
+impl Add for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn add(self, o: P4) -> P4 {
+        p4_lanes!(self, o, |x, y| x + y)
+    }
+}
+impl Sub for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn sub(self, o: P4) -> P4 {
+        p4_lanes!(self, o, |x, y| x - y)
+    }
+}
+impl Mul for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn mul(self, o: P4) -> P4 {
+        p4_lanes!(self, o, |x, y| x * y)
+    }
+}
+impl Div for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn div(self, o: P4) -> P4 {
+        p4_lanes!(self, o, |x, y| x / y)
+    }
+}
+impl Neg for P4 {
+    type Output = P4;
+    #[inline(always)]
+    fn neg(self) -> P4 {
+        P4(self.0.map(|x| -x))
+    }
+}
+impl AddAssign for P4 {
+    #[inline(always)]
+    fn add_assign(&mut self, o: P4) {
+        *self = *self + o;
+    }
+}
+impl SubAssign for P4 {
+    #[inline(always)]
+    fn sub_assign(&mut self, o: P4) {
+        *self = *self - o;
+    }
+}
+
+impl Num for P4 {
+    type Mask = [bool; 4];
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        P4([x; 4])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        P4(self.0.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        P4(self.0.map(f64::exp))
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        p4_lanes!(self, o, |x, y| if y < x { y } else { x })
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        p4_lanes!(self, o, |x, y| if y > x { y } else { x })
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        P4(self.0.map(f64::abs))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> [bool; 4] {
+        std::array::from_fn(|l| self.0[l] < o.0[l])
+    }
+    #[inline(always)]
+    fn select(m: [bool; 4], a: Self, b: Self) -> Self {
+        P4(std::array::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] }))
+    }
+}
+
+impl Lanes for P4 {
+    const W: usize = 4;
+    #[inline(always)]
+    fn load(a: &[f64], j: usize) -> Self {
+        let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
+        P4(*s)
+    }
+    #[inline(always)]
+    fn iota(j: usize) -> Self {
+        let j = j as f64;
+        P4([j, j + 1.0, j + 2.0, j + 3.0])
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> [bool; 4] {
+        std::array::from_fn(|l| self.0[l] > o.0[l])
+    }
+    #[inline(always)]
+    fn mask_and(a: [bool; 4], b: [bool; 4]) -> [bool; 4] {
+        std::array::from_fn(|l| a[l] & b[l])
+    }
+    #[inline(always)]
+    fn mask_any(m: [bool; 4]) -> bool {
+        m.iter().any(|&b| b)
+    }
+    #[inline(always)]
+    fn sum(self) -> f64 {
+        let a = self.0;
         (a[0] + a[1]) + (a[2] + a[3])
     }
-    /// Largest lane.
     #[inline(always)]
-    pub fn hmax(self) -> f64 {
-        let a = self.to_array();
+    fn hmax(self) -> f64 {
+        let a = self.0;
         a[0].max(a[1]).max(a[2].max(a[3]))
     }
 }
 
-impl Add for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn add(self, o: F4) -> F4 {
-        F4::add(self, o)
-    }
-}
-impl Sub for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn sub(self, o: F4) -> F4 {
-        F4::sub(self, o)
-    }
-}
-impl Mul for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn mul(self, o: F4) -> F4 {
-        F4::mul(self, o)
-    }
-}
-impl Div for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn div(self, o: F4) -> F4 {
-        F4::div(self, o)
-    }
-}
-impl Neg for F4 {
-    type Output = F4;
-    #[inline(always)]
-    fn neg(self) -> F4 {
-        F4::neg(self)
-    }
-}
-impl AddAssign for F4 {
-    #[inline(always)]
-    fn add_assign(&mut self, o: F4) {
-        *self = F4::add(*self, o);
-    }
-}
-impl SubAssign for F4 {
-    #[inline(always)]
-    fn sub_assign(&mut self, o: F4) {
-        *self = F4::sub(*self, o);
-    }
-}
+#[cfg(target_arch = "x86_64")]
+pub use x86::{Avx2x4, Avx512x8};
 
-impl Num for F4 {
-    type Mask = M4;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        F4::splat(x)
+/// The x86-64 lane types. SAFETY (every `unsafe` in this module): these types are only made
+/// and used inside the pair loop's `#[target_feature]` entry points of their path, which the
+/// loop calls only after [`SimdPath::available`] said yes; every method is `#[inline(always)]`
+/// so that it is compiled into those entry points with their instruction set.
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::{Lanes, Num};
+    use std::arch::x86_64::*;
+    use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+    /// Four f64 lanes in an AVX register; the same IEEE operations as [`super::P4`].
+    #[derive(Debug, Clone, Copy)]
+    pub struct Avx2x4(__m256d);
+
+    /// Eight f64 lanes in an AVX-512 register; division and square root by refined estimates.
+    #[derive(Debug, Clone, Copy)]
+    pub struct Avx512x8(__m512d);
+
+    macro_rules! ops {
+        ([$($g:tt)*] $t:ty, $add:ident, $sub:ident, $mul:ident) => {
+            impl<$($g)*> Add for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn add(self, o: Self) -> Self {
+                    unsafe { Self($add(self.0, o.0)) }
+                }
+            }
+            impl<$($g)*> Sub for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn sub(self, o: Self) -> Self {
+                    unsafe { Self($sub(self.0, o.0)) }
+                }
+            }
+            impl<$($g)*> Mul for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn mul(self, o: Self) -> Self {
+                    unsafe { Self($mul(self.0, o.0)) }
+                }
+            }
+            impl<$($g)*> AddAssign for $t {
+                #[inline(always)]
+                fn add_assign(&mut self, o: Self) {
+                    *self = *self + o;
+                }
+            }
+            impl<$($g)*> SubAssign for $t {
+                #[inline(always)]
+                fn sub_assign(&mut self, o: Self) {
+                    *self = *self - o;
+                }
+            }
+        };
     }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        F4::sqrt(self)
+    ops!([] Avx2x4, _mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+    ops!([] Avx512x8, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
+
+    impl Avx2x4 {
+        #[inline(always)]
+        fn to_array(self) -> [f64; 4] {
+            let mut a = [0.0; 4];
+            unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
     }
-    #[inline(always)]
-    fn exp(self) -> Self {
-        F4::new(self.to_array().map(f64::exp))
+    impl Div for Avx2x4 {
+        type Output = Self;
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            unsafe { Avx2x4(_mm256_div_pd(self.0, o.0)) }
+        }
     }
-    #[inline(always)]
-    fn min(self, o: Self) -> Self {
-        F4::min(self, o)
+    impl Neg for Avx2x4 {
+        type Output = Self;
+        #[inline(always)]
+        fn neg(self) -> Self {
+            unsafe { Avx2x4(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
+        }
     }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        F4::max(self, o)
+    impl Num for Avx2x4 {
+        type Mask = __m256d;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx2x4(_mm256_set1_pd(x)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe { Avx2x4(_mm256_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn exp(self) -> Self {
+            let a = self.to_array().map(f64::exp);
+            unsafe { Avx2x4(_mm256_loadu_pd(a.as_ptr())) }
+        }
+        /// Lane-wise `if o < self { o } else { self }`, as `P4`.
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { Avx2x4(_mm256_min_pd(o.0, self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            unsafe { Avx2x4(_mm256_max_pd(o.0, self.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx2x4(_mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0)) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn select(m: __m256d, a: Self, b: Self) -> Self {
+            unsafe { Avx2x4(_mm256_blendv_pd(b.0, a.0, m)) }
+        }
     }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        F4::abs(self)
+    impl Lanes for Avx2x4 {
+        const W: usize = 4;
+        #[inline(always)]
+        fn load(a: &[f64], j: usize) -> Self {
+            let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
+            unsafe { Avx2x4(_mm256_loadu_pd(s.as_ptr())) }
+        }
+        #[inline(always)]
+        fn iota(j: usize) -> Self {
+            let j = j as f64;
+            unsafe { Avx2x4(_mm256_setr_pd(j, j + 1.0, j + 2.0, j + 3.0)) }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> __m256d {
+            unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn mask_and(a: __m256d, b: __m256d) -> __m256d {
+            unsafe { _mm256_and_pd(a, b) }
+        }
+        #[inline(always)]
+        fn mask_any(m: __m256d) -> bool {
+            unsafe { _mm256_movemask_pd(m) != 0 }
+        }
+        #[inline(always)]
+        fn sum(self) -> f64 {
+            let a = self.to_array();
+            (a[0] + a[1]) + (a[2] + a[3])
+        }
+        #[inline(always)]
+        fn hmax(self) -> f64 {
+            let a = self.to_array();
+            a[0].max(a[1]).max(a[2].max(a[3]))
+        }
     }
-    #[inline(always)]
-    fn lt(self, o: Self) -> M4 {
-        F4::lt(self, o)
+
+    impl Avx512x8 {
+        #[inline(always)]
+        fn to_array(self) -> [f64; 8] {
+            let mut a = [0.0; 8];
+            unsafe { _mm512_storeu_pd(a.as_mut_ptr(), self.0) };
+            a
+        }
+        /// 1/x: the 14-bit estimate and two Newton steps y ← y + y(1 − xy), each of which
+        /// squares the relative error (2⁻¹⁴ → 2⁻²⁸ → below 2⁻⁵³).
+        #[inline(always)]
+        fn recip(self) -> Self {
+            unsafe {
+                let one = _mm512_set1_pd(1.0);
+                let mut y = _mm512_rcp14_pd(self.0);
+                for _ in 0..2 {
+                    let e = _mm512_fnmadd_pd(self.0, y, one);
+                    y = _mm512_fmadd_pd(y, e, y);
+                }
+                Avx512x8(y)
+            }
+        }
     }
-    #[inline(always)]
-    fn select(m: M4, a: Self, b: Self) -> Self {
-        F4::select(m, a, b)
+    impl Div for Avx512x8 {
+        type Output = Avx512x8;
+        /// a/b = a · (1/b) (see `recip`); within a few ulp of the IEEE quotient.
+        #[inline(always)]
+        #[allow(clippy::suspicious_arithmetic_impl)]
+        fn div(self, o: Avx512x8) -> Avx512x8 {
+            self * o.recip()
+        }
+    }
+    impl Neg for Avx512x8 {
+        type Output = Avx512x8;
+        #[inline(always)]
+        fn neg(self) -> Avx512x8 {
+            unsafe {
+                Avx512x8(_mm512_castsi512_pd(_mm512_xor_si512(
+                    _mm512_castpd_si512(self.0),
+                    _mm512_set1_epi64(i64::MIN),
+                )))
+            }
+        }
+    }
+    impl Num for Avx512x8 {
+        type Mask = __mmask8;
+        #[inline(always)]
+        fn splat(x: f64) -> Self {
+            unsafe { Avx512x8(_mm512_set1_pd(x)) }
+        }
+        /// √x = x · x^(−1/2): the 14-bit estimate of x^(−1/2) and two Newton steps
+        /// y ← y + y(1 − xy²)/2; x is floored at the smallest normal number so that √0 = 0.
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            unsafe {
+                let x = _mm512_max_pd(self.0, _mm512_set1_pd(f64::MIN_POSITIVE));
+                let (one, half) = (_mm512_set1_pd(1.0), _mm512_set1_pd(0.5));
+                let mut y = _mm512_rsqrt14_pd(x);
+                for _ in 0..2 {
+                    let xy = _mm512_mul_pd(x, y);
+                    let e = _mm512_fnmadd_pd(xy, y, one);
+                    y = _mm512_fmadd_pd(_mm512_mul_pd(y, half), e, y);
+                }
+                Avx512x8(_mm512_mul_pd(self.0, y))
+            }
+        }
+        #[inline(always)]
+        fn exp(self) -> Self {
+            let a = self.to_array().map(f64::exp);
+            unsafe { Avx512x8(_mm512_loadu_pd(a.as_ptr())) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { Avx512x8(_mm512_min_pd(o.0, self.0)) }
+        }
+        #[inline(always)]
+        fn max(self, o: Self) -> Self {
+            unsafe { Avx512x8(_mm512_max_pd(o.0, self.0)) }
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            unsafe { Avx512x8(_mm512_abs_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn select(m: __mmask8, a: Self, b: Self) -> Self {
+            unsafe { Avx512x8(_mm512_mask_blend_pd(m, b.0, a.0)) }
+        }
+    }
+    impl Lanes for Avx512x8 {
+        const W: usize = 8;
+        #[inline(always)]
+        fn load(a: &[f64], j: usize) -> Self {
+            let s: &[f64; 8] = a[j..j + 8].try_into().expect("eight lanes");
+            unsafe { Avx512x8(_mm512_loadu_pd(s.as_ptr())) }
+        }
+        #[inline(always)]
+        fn iota(j: usize) -> Self {
+            let j = j as f64;
+            unsafe {
+                Avx512x8(_mm512_add_pd(
+                    _mm512_set1_pd(j),
+                    _mm512_setr_pd(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0),
+                ))
+            }
+        }
+        #[inline(always)]
+        fn gt(self, o: Self) -> __mmask8 {
+            unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn mask_and(a: __mmask8, b: __mmask8) -> __mmask8 {
+            a & b
+        }
+        #[inline(always)]
+        fn mask_any(m: __mmask8) -> bool {
+            m != 0
+        }
+        #[inline(always)]
+        fn sum(self) -> f64 {
+            let a = self.to_array();
+            ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
+        }
+        #[inline(always)]
+        fn hmax(self) -> f64 {
+            let a = self.to_array();
+            let m4: [f64; 4] = std::array::from_fn(|l| a[l].max(a[l + 4]));
+            m4[0].max(m4[1]).max(m4[2].max(m4[3]))
+        }
+    }
+
+    impl Avx512x8 {
+        /// The lanes as an array (tests).
+        pub fn lanes(self) -> [f64; 8] {
+            self.to_array()
+        }
+    }
+    impl Avx2x4 {
+        /// The lanes as an array (tests).
+        pub fn lanes(self) -> [f64; 4] {
+            self.to_array()
+        }
     }
 }
 
@@ -403,21 +659,135 @@ impl Num for F4 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn lanes_match_scalar_arithmetic() {
-        let (x, y) = ([1.0, -2.0, 3.5, 0.25], [0.5, 4.0, -1.0, 2.0]);
-        let (a, b) = (F4::new(x), F4::new(y));
-        for l in 0..4 {
-            assert_eq!((a + b).to_array()[l], x[l] + y[l]);
-            assert_eq!((a * b / b - a).to_array()[l], x[l] * y[l] / y[l] - x[l]);
-            assert_eq!(Num::min(a, b).to_array()[l], x[l].min(y[l]));
-            assert_eq!(Num::max(a, b).to_array()[l], x[l].max(y[l]));
-            assert_eq!(F4::select(a.lt(b), a, b).to_array()[l], x[l].min(y[l]));
-            assert_eq!(Num::sqrt(a.abs()).to_array()[l], x[l].abs().sqrt());
-            assert_eq!((-a).to_array()[l], -x[l]);
+    const X: [f64; 8] = [1.0, -2.0, 3.5, 0.25, 1e-300, 7.0e5, -0.0, 2.0];
+    const Y: [f64; 8] = [0.5, 4.0, -1.0, 2.0, 3.0, 1e-3, 5.0, 2.0];
+
+    /// Applies `f` to lanes of type `V` built from `X` and `Y`, four or eight at a time.
+    fn lanes_of<V: Lanes>(f: impl Fn(V, V) -> V, to: impl Fn(V) -> Vec<f64>) -> Vec<f64> {
+        let mut out = Vec::new();
+        let (mut x, mut y) = (X.to_vec(), Y.to_vec());
+        x.extend([0.0; 8]);
+        y.extend([0.0; 8]);
+        let mut j = 0;
+        while j < 8 {
+            out.extend(
+                to(f(V::load(&x, j), V::load(&y, j)))
+                    .into_iter()
+                    .take(8 - j),
+            );
+            j += V::W;
         }
-        assert!(a.lt(b).any() && !a.lt(F4::splat(-5.0)).any());
+        out
+    }
+
+    #[test]
+    fn portable_lanes_match_scalar_arithmetic() {
+        let to = |v: P4| v.0.to_vec();
+        let sums = lanes_of::<P4>(|a, b| a + b * b - a / b, to);
+        let mins = lanes_of::<P4>(Num::min, to);
+        let sq = lanes_of::<P4>(|a, _| Num::sqrt(a.abs()), to);
+        let sel = lanes_of::<P4>(|a, b| P4::select(a.lt(b), a, b), to);
+        for l in 0..8 {
+            assert_eq!(sums[l], X[l] + Y[l] * Y[l] - X[l] / Y[l]);
+            assert_eq!(mins[l], if Y[l] < X[l] { Y[l] } else { X[l] });
+            assert_eq!(sq[l], X[l].abs().sqrt());
+            assert_eq!(sel[l], if X[l] < Y[l] { X[l] } else { Y[l] });
+        }
+        let a = P4::load(&X, 0);
+        assert!(P4::mask_any(a.lt(P4::load(&Y, 0))) && !P4::mask_any(a.lt(P4::splat(-5.0))));
         assert_eq!(a.sum(), (1.0 - 2.0) + (3.5 + 0.25));
         assert_eq!(a.hmax(), 3.5);
+        assert_eq!(P4::iota(5).0, [5.0, 6.0, 7.0, 8.0]);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn avx2_results() -> [Vec<f64>; 4] {
+        let to = |v: Avx2x4| v.lanes().to_vec();
+        [
+            lanes_of::<Avx2x4>(|a, b| a + b * b - a / b, to),
+            lanes_of::<Avx2x4>(Num::min, to),
+            lanes_of::<Avx2x4>(|a, _| Num::sqrt(a.abs()), to),
+            lanes_of::<Avx2x4>(|a, b| Avx2x4::select(a.lt(b), -a, b), to),
+        ]
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_lanes_are_bit_identical_to_portable() {
+        if !SimdPath::Avx2.available() {
+            eprintln!("no AVX2 on this CPU: nothing to compare");
+            return;
+        }
+        let to = |v: P4| v.0.to_vec();
+        let want = [
+            lanes_of::<P4>(|a, b| a + b * b - a / b, to),
+            lanes_of::<P4>(Num::min, to),
+            lanes_of::<P4>(|a, _| Num::sqrt(a.abs()), to),
+            lanes_of::<P4>(|a, b| P4::select(a.lt(b), -a, b), to),
+        ];
+        // SAFETY: AVX2 is present (checked above).
+        let got = unsafe { avx2_results() };
+        for (g, w) in got.iter().zip(&want) {
+            let (g, w): (Vec<u64>, Vec<u64>) = (
+                g.iter().map(|x| x.to_bits()).collect(),
+                w.iter().map(|x| x.to_bits()).collect(),
+            );
+            assert_eq!(g, w);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn avx512_results() -> [Vec<f64>; 3] {
+        let to = |v: Avx512x8| v.lanes().to_vec();
+        [
+            lanes_of::<Avx512x8>(|a, b| a / b, to),
+            lanes_of::<Avx512x8>(|a, _| Num::sqrt(a.abs()), to),
+            lanes_of::<Avx512x8>(|a, b| Avx512x8::select(a.lt(b), -a, b + a), to),
+        ]
+    }
+
+    /// The refined estimates are within 4 ulp of IEEE division and square root, √0 = 0, and
+    /// the rest is exact.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx512_division_and_root_are_within_a_few_ulp() {
+        if !SimdPath::Avx512.available() {
+            eprintln!("no AVX-512 on this CPU: nothing to compare");
+            return;
+        }
+        // SAFETY: AVX-512F and FMA are present (checked above).
+        let [div, sqrt, sel] = unsafe { avx512_results() };
+        for l in 0..8 {
+            let (q, r) = (X[l] / Y[l], X[l].abs().sqrt());
+            assert!(
+                (div[l] - q).abs() <= 4.0 * f64::EPSILON * q.abs(),
+                "{l}: {} vs {q}",
+                div[l]
+            );
+            assert!(
+                (sqrt[l] - r).abs() <= 4.0 * f64::EPSILON * r,
+                "{l}: {} vs {r}",
+                sqrt[l]
+            );
+            let s = if X[l] < Y[l] { -X[l] } else { Y[l] + X[l] };
+            assert_eq!(sel[l].to_bits(), s.to_bits());
+        }
+        assert_eq!(sqrt[6], 0.0);
+    }
+
+    #[test]
+    fn forced_paths_are_checked() {
+        assert_eq!(SimdPath::parse("portable").unwrap(), SimdPath::Portable);
+        let e = SimdPath::parse("sse9").unwrap_err().to_string();
+        assert!(
+            e.contains("SPLASHDOWN_SIMD=sse9") && e.contains("not a SIMD path"),
+            "{e}"
+        );
+        for p in SimdPath::ALL {
+            assert_eq!(SimdPath::parse(p.name()).is_ok(), p.available());
+        }
+        assert!(SimdPath::detect().available());
     }
 }

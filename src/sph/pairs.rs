@@ -5,7 +5,7 @@
 //! is evaluated from both sides with the same floating-point operations on r_ij = −r_ji, so the
 //! sums are antisymmetric to round-off (action equals reaction).
 //!
-//! Candidates come four at a time ([`F4`]) from the contiguous cell ranges of [`PairData`];
+//! Candidates come four at a time ([`V`]) from the contiguous cell ranges of [`PairData`];
 //! lanes that are not neighbours (beyond the support, the particle itself, past the range) are
 //! masked, so the loop has no data-dependent branch. The per-lane sums are added in a fixed
 //! order at the end, so the result does not depend on threads.
@@ -14,9 +14,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::sph::kernel::{pair_h, KernelFn, KernelShape};
-use crate::sph::lanes::{F4, M4};
+use crate::sph::lanes::{Lanes, SimdPath, P4};
 use crate::sph::math::{Real, Vect};
-use crate::sph::neighbours::{CellList, Ranges};
+use crate::sph::neighbours::CellList;
 use crate::sph::particles::Kind;
 use crate::sph::physics::density_diffusion::DensityDiffusion;
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
@@ -174,8 +174,8 @@ impl<const D: usize> Default for PairData<D> {
     }
 }
 
-/// Padding entries after the last particle.
-pub const PAD: usize = 4;
+/// Padding entries after the last particle (the widest lanes' width).
+pub const PAD: usize = 8;
 
 impl<const D: usize> PairData<D> {
     /// Resizes for `n` particles plus padding (allocates only when `n` grows).
@@ -282,11 +282,11 @@ impl<const D: usize> PairData<D> {
 
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
     #[inline(always)]
-    fn own_lanes(&self, i: usize) -> (F4, F4, F4) {
+    fn own_lanes<V: Lanes>(&self, i: usize) -> (V, V, V) {
         (
-            F4::splat(self.rho[i]),
-            F4::splat(self.p_over_rho2[i]),
-            F4::splat(self.cs[i]),
+            V::splat(self.rho[i]),
+            V::splat(self.p_over_rho2[i]),
+            V::splat(self.cs[i]),
         )
     }
 
@@ -307,7 +307,9 @@ impl<const D: usize> PairData<D> {
 ///
 /// With variable resolution (`terms.variable_h`) the fluid loop also writes every particle's
 /// [`InterfaceSum`] into `interface` (as long as `rates`); otherwise `interface` is not touched.
+#[allow(clippy::too_many_arguments)]
 pub fn compute_rates<const D: usize, K: KernelShape>(
+    simd: SimdPath,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     terms: &PairTerms<D>,
@@ -328,11 +330,20 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     rates.len(),
                     "one interface sum per particle"
                 );
-                variable_rates_with::<D, K, $x, $e>(
-                    kernel, cells, terms, kind, pd, rates, interface,
+                run_loop::<D, K, $x, $e, true>(
+                    simd, kernel, cells, terms, kind, pd, rates, interface,
                 )
             } else {
-                rates_with::<D, K, $x, $e>(kernel, cells, terms, kind, pd, rates)
+                run_loop::<D, K, $x, $e, false>(
+                    simd,
+                    kernel,
+                    cells,
+                    terms,
+                    kind,
+                    pd,
+                    rates,
+                    &mut [],
+                )
             }
         };
     }
@@ -344,32 +355,17 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     }
 }
 
-fn rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
-    kernel: &KernelFn<K>,
-    cells: &CellList<D>,
-    terms: &PairTerms<D>,
-    kind: &[Kind],
-    pd: &PairData<D>,
-    rates: &mut [Rates<D>],
-) {
-    rates
-        .par_iter_mut()
-        .with_min_len(128)
-        .enumerate()
-        .for_each(|(i, out)| {
-            *out = match kind[i] {
-                Kind::Fluid => {
-                    fluid_rates::<D, K, XSPH, ENERGY, false>(i, kernel, cells, terms, pd).0
-                }
-                Kind::Wall if !terms.boundary_continuity => Rates::default(),
-                Kind::Wall => boundary_rates::<D, K, false>(i, false, kernel, cells, terms, pd),
-                Kind::Body(_) => boundary_rates::<D, K, false>(i, true, kernel, cells, terms, pd),
-            };
-        });
-}
-
-/// [`rates_with`] at per-pair h_ij, also writing the fluid particles' [`InterfaceSum`].
-fn variable_rates_with<const D: usize, K: KernelShape, const XSPH: bool, const ENERGY: bool>(
+/// The loop over particles on one SIMD path: every particle's [`particle_rates`] through the
+/// path's entry point. With `VAR` the interface sums are written too.
+#[allow(clippy::too_many_arguments)]
+fn run_loop<
+    const D: usize,
+    K: KernelShape,
+    const XSPH: bool,
+    const ENERGY: bool,
+    const VAR: bool,
+>(
+    simd: SimdPath,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     terms: &PairTerms<D>,
@@ -378,100 +374,202 @@ fn variable_rates_with<const D: usize, K: KernelShape, const XSPH: bool, const E
     rates: &mut [Rates<D>],
     interface: &mut [InterfaceSum<D>],
 ) {
-    rates
-        .par_iter_mut()
-        .zip(interface.par_iter_mut())
-        .with_min_len(128)
-        .enumerate()
-        .for_each(|(i, (out, sum))| {
-            (*out, *sum) = match kind[i] {
-                Kind::Fluid => fluid_rates::<D, K, XSPH, ENERGY, true>(i, kernel, cells, terms, pd),
-                Kind::Wall if !terms.boundary_continuity => Default::default(),
-                Kind::Wall => (
-                    boundary_rates::<D, K, true>(i, false, kernel, cells, terms, pd),
-                    InterfaceSum::default(),
-                ),
-                Kind::Body(_) => (
-                    boundary_rates::<D, K, true>(i, true, kernel, cells, terms, pd),
-                    InterfaceSum::default(),
-                ),
-            };
-        });
+    let one = |i: usize| -> (Rates<D>, InterfaceSum<D>) {
+        match simd {
+            SimdPath::Portable => {
+                particle_rates::<D, K, P4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+            }
+            // SAFETY: a SimdPath other than Portable exists only where `available()` said the
+            // CPU has it (SimdPath::parse / detect).
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx2 => unsafe {
+                entry::avx2::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+            },
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx512 => unsafe {
+                entry::avx512::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+            },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => unreachable!("only the portable path exists off x86-64"),
+        }
+    };
+    if VAR {
+        rates
+            .par_iter_mut()
+            .zip(interface.par_iter_mut())
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(i, (out, sum))| (*out, *sum) = one(i));
+    } else {
+        rates
+            .par_iter_mut()
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(i, out)| *out = one(i).0);
+    }
 }
 
-/// Four candidates j..j+4 of particle i, with what every term needs: the mask of lanes that are
+/// The `#[target_feature]` entry points: [`particle_rates`] compiled with each path's
+/// instruction set (everything it calls is `#[inline(always)]`).
+#[cfg(target_arch = "x86_64")]
+mod entry {
+    use super::*;
+    use crate::sph::lanes::{Avx2x4, Avx512x8};
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn avx2<
+        const D: usize,
+        K: KernelShape,
+        const XSPH: bool,
+        const ENERGY: bool,
+        const VAR: bool,
+    >(
+        i: usize,
+        kernel: &KernelFn<K>,
+        cells: &CellList<D>,
+        terms: &PairTerms<D>,
+        kind: &[Kind],
+        pd: &PairData<D>,
+    ) -> (Rates<D>, InterfaceSum<D>) {
+        particle_rates::<D, K, Avx2x4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+    }
+
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    pub(super) fn avx512<
+        const D: usize,
+        K: KernelShape,
+        const XSPH: bool,
+        const ENERGY: bool,
+        const VAR: bool,
+    >(
+        i: usize,
+        kernel: &KernelFn<K>,
+        cells: &CellList<D>,
+        terms: &PairTerms<D>,
+        kind: &[Kind],
+        pd: &PairData<D>,
+    ) -> (Rates<D>, InterfaceSum<D>) {
+        particle_rates::<D, K, Avx512x8, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+    }
+}
+
+/// One particle's rates (and its interface sum with `VAR`) on lanes `V`.
+#[inline(always)]
+fn particle_rates<
+    const D: usize,
+    K: KernelShape,
+    V: Lanes,
+    const XSPH: bool,
+    const ENERGY: bool,
+    const VAR: bool,
+>(
+    i: usize,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+) -> (Rates<D>, InterfaceSum<D>) {
+    match kind[i] {
+        Kind::Fluid => fluid_rates::<D, K, V, XSPH, ENERGY, VAR>(i, kernel, cells, terms, pd),
+        Kind::Wall if !terms.boundary_continuity => Default::default(),
+        Kind::Wall => (
+            boundary_rates::<D, K, V, VAR>(i, false, kernel, cells, terms, pd),
+            InterfaceSum::default(),
+        ),
+        Kind::Body(_) => (
+            boundary_rates::<D, K, V, VAR>(i, true, kernel, cells, terms, pd),
+            InterfaceSum::default(),
+        ),
+    }
+}
+
+/// W candidates j..j+W of particle i, with what every term needs: the mask of lanes that are
 /// neighbours, r_ij, |r_ij|, the kernel gradient factor F (∇_i W_ij = F r_ij, zero on masked
 /// lanes), v_ij and v_ij·r_ij, and the pair's smoothing length h_ij with 1/h_ij and
 /// η² = 0.01 h_ij² (the run's h in a uniform run).
-struct Lanes<const D: usize> {
+struct Batch<const D: usize, V: Lanes> {
     j: usize,
-    m: M4,
-    h: F4,
-    inv_h: F4,
-    eta2: F4,
-    dx: [F4; D],
-    r2: F4,
-    r: F4,
-    fac: F4,
-    dv: [F4; D],
-    vdotr: F4,
+    m: V::Mask,
+    h: V,
+    inv_h: V,
+    eta2: V,
+    dx: [V; D],
+    r2: V,
+    r: V,
+    fac: V,
+    dv: [V; D],
+    vdotr: V,
 }
 
-/// Lanes j..j+4 that are neighbours of a particle at squared distance `r2`: inside the support,
+impl<const D: usize, V: Lanes> Batch<D, V> {
+    /// `a` at the batch's candidates j..j+W.
+    #[inline(always)]
+    fn get(&self, a: &[Real]) -> V {
+        V::load(a, self.j)
+    }
+}
+
+/// Lanes j..j+W that are neighbours of a particle at squared distance `r2`: inside the support,
 /// not the particle itself (r2 = 0; coincident particles have no direction), before `end`.
 #[inline(always)]
-fn neighbour_mask(r2: F4, support2: F4, j: usize, end: usize) -> M4 {
-    let inside = r2.lt(support2).and(r2.gt(F4::splat(0.0)));
-    inside.and(F4::iota(j).lt(F4::splat(end as Real)))
+fn neighbour_mask<V: Lanes>(r2: V, support2: V, j: usize, end: usize) -> V::Mask {
+    let inside = V::mask_and(r2.lt(support2), r2.gt(V::splat(0.0)));
+    V::mask_and(inside, V::iota(j).lt(V::splat(end as Real)))
 }
 
 /// The one walk over a particle's neighbours that both sides of the pair loop use: candidates
-/// four at a time from `ranges`, `f` called for every batch with at least one neighbour.
+/// `W` at a time from `ranges`, `f` called for every batch with at least one neighbour.
 /// `fluid_only` also masks out boundary candidates. `VAR`: every pair at its own h_ij.
+///
+/// (Evaluating the terms only on neighbours, gathered by index from a queue filled by the
+/// distance test, was tried: a third of the lanes is then wasted instead of half or more, but
+/// on this loop's eleven arrays the gathers and the queue's store-to-load forwarding cost more
+/// than the lanes saved, 7.6 against 4.8 s on the 2D dam break.)
 #[inline(always)]
-fn for_each_neighbour_batch<const D: usize, K: KernelShape, const VAR: bool>(
+fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     i: usize,
-    ranges: Ranges<'_, D>,
+    ranges: impl Iterator<Item = (usize, usize)>,
     fluid_only: bool,
     kernel: &KernelFn<K>,
     t: &PairTerms<D>,
     pd: &PairData<D>,
-    mut f: impl FnMut(&Lanes<D>),
+    mut f: impl FnMut(&Batch<D, V>),
 ) {
-    let xi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.pos[k][i]));
-    let vi: [F4; D] = std::array::from_fn(|k| F4::splat(pd.vel[k][i]));
-    let zero = F4::splat(0.0);
-    let (h_run, inv_h_run, eta2_run) = (F4::splat(t.h), F4::splat(1.0 / t.h), F4::splat(t.eta2));
-    let support2_run = F4::splat(kernel.support2);
-    let hi = if VAR { F4::splat(pd.h[i]) } else { h_run };
+    let xi: [V; D] = std::array::from_fn(|k| V::splat(pd.pos[k][i]));
+    let vi: [V; D] = std::array::from_fn(|k| V::splat(pd.vel[k][i]));
+    let zero = V::splat(0.0);
+    let (h_run, inv_h_run, eta2_run) = (V::splat(t.h), V::splat(1.0 / t.h), V::splat(t.eta2));
+    let support2_run = V::splat(kernel.support2);
+    let hi = if VAR { V::splat(pd.h[i]) } else { h_run };
     for (s, e) in ranges {
         let mut j = s;
         while j < e {
-            let dx: [F4; D] = std::array::from_fn(|k| xi[k] - F4::load(&pd.pos[k], j));
+            let dx: [V; D] = std::array::from_fn(|k| xi[k] - V::load(&pd.pos[k], j));
             let r2 = dot(&dx, &dx);
             let (h, support2) = if VAR {
-                let h = pair_h(hi, F4::load(&pd.h, j));
-                (h, F4::splat(t.kappa2) * h * h)
+                let h = pair_h(hi, V::load(&pd.h, j));
+                (h, V::splat(t.kappa2) * h * h)
             } else {
                 (h_run, support2_run)
             };
             let mut m = neighbour_mask(r2, support2, j, e);
             if fluid_only {
-                m = m.and(F4::load(&pd.fluid, j).gt(zero));
+                m = V::mask_and(m, V::load(&pd.fluid, j).gt(zero));
             }
-            if m.any() {
+            if V::mask_any(m) {
                 let r = r2.sqrt();
                 let (inv_h, eta2, fac) = if VAR {
-                    let inv_h = F4::splat(1.0) / h;
+                    let inv_h = V::splat(1.0) / h;
                     let fac = kernel.grad_factor_at(r, inv_h);
-                    (inv_h, F4::splat(0.01) * h * h, fac)
+                    (inv_h, V::splat(0.01) * h * h, fac)
                 } else {
                     (inv_h_run, eta2_run, kernel.grad_factor_unmasked(r))
                 };
-                let fac = F4::select(m, fac, zero);
-                let dv: [F4; D] = std::array::from_fn(|k| vi[k] - F4::load(&pd.vel[k], j));
+                let fac = V::select(m, fac, zero);
+                let dv: [V; D] = std::array::from_fn(|k| vi[k] - V::load(&pd.vel[k], j));
                 let vdotr = dot(&dv, &dx);
-                f(&Lanes {
+                f(&Batch {
                     j,
                     m,
                     h,
@@ -485,7 +583,7 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, const VAR: bool>(
                     vdotr,
                 });
             }
-            j += 4;
+            j += V::W;
         }
     }
 }
@@ -493,23 +591,23 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, const VAR: bool>(
 /// The momentum bracket of a pair with Monaghan's viscosity, P_i/ρ_i² + P_j/ρ_j² + Π_ij
 /// (seed eqs. 6-19, 6-21), and 1/(r² + η²) for the other velocity terms.
 #[inline(always)]
-fn bracket_with_viscosity<const D: usize>(
-    l: &Lanes<D>,
+fn bracket_with_viscosity<const D: usize, V: Lanes>(
+    l: &Batch<D, V>,
     pd: &PairData<D>,
-    alpha_ij: F4,
-    (rhoi, prhoi, ci): (F4, F4, F4),
-) -> (F4, F4) {
-    let inv_r2e = F4::splat(1.0) / (l.r2 + l.eta2);
+    alpha_ij: V,
+    (rhoi, prhoi, ci): (V, V, V),
+) -> (V, V) {
+    let inv_r2e = V::splat(1.0) / (l.r2 + l.eta2);
     let pi_ij = viscosity::artificial_viscosity(
         alpha_ij,
         l.h,
         l.vdotr,
         inv_r2e,
-        ci + F4::load(&pd.cs, l.j),
-        rhoi + F4::load(&pd.rho, l.j),
+        ci + l.get(&pd.cs),
+        rhoi + l.get(&pd.rho),
     );
     (
-        momentum::pressure_bracket(prhoi, F4::load(&pd.p_over_rho2, l.j)) + pi_ij,
+        momentum::pressure_bracket(prhoi, l.get(&pd.p_over_rho2)) + pi_ij,
         inv_r2e,
     )
 }
@@ -518,6 +616,7 @@ fn bracket_with_viscosity<const D: usize>(
 fn fluid_rates<
     const D: usize,
     K: KernelShape,
+    V: Lanes,
     const XSPH: bool,
     const ENERGY: bool,
     const VAR: bool,
@@ -528,80 +627,88 @@ fn fluid_rates<
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> (Rates<D>, InterfaceSum<D>) {
-    let own = pd.own_lanes(i);
+    let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
-    let rhohi = F4::splat(pd.rho_h[i]);
-    let alpha = F4::splat(t.alpha);
-    let boundary_factor = F4::splat(t.boundary_viscosity);
-    let tdhc_run = F4::splat(t.two_delta_h_c0);
-    let tdc = F4::splat(t.two_delta_c0);
-    let zero = F4::splat(0.0);
-    let one = F4::splat(1.0);
+    let rhohi = V::splat(pd.rho_h[i]);
+    let alpha = V::splat(t.alpha);
+    let boundary_factor = V::splat(t.boundary_viscosity);
+    let tdhc_run = V::splat(t.two_delta_h_c0);
+    let tdc = V::splat(t.two_delta_c0);
+    let zero = V::splat(0.0);
+    let one = V::splat(1.0);
     let mut acc = [zero; D];
     let mut xs = [zero; D];
     let (mut drho, mut du, mut vmax) = (zero, zero, zero);
     // Interface sums (VAR only): C_i, ∇C_i, and the largest level or h difference seen.
     let (mut csum, mut gc, mut mixed) = (zero, [zero; D], zero);
     let (hi, leveli) = if VAR {
-        (F4::splat(pd.h[i]), F4::splat(pd.level[i]))
+        (V::splat(pd.h[i]), V::splat(pd.level[i]))
     } else {
         (zero, zero)
     };
     let ranges = cells.ranges(i);
-    for_each_neighbour_batch::<D, K, VAR>(i, ranges, false, kernel, t, pd, |l| {
-        let j = l.j;
-        let vdg = l.fac * l.vdotr;
-        let (mj, rhoj) = (F4::load(&pd.mass, j), F4::load(&pd.rho, j));
-        drho += continuity::continuity(mj, vdg);
-        // Fluid–boundary pairs use α·(boundary factor).
-        let fl = F4::load(&pd.fluid, j);
-        let alpha_ij = alpha * (fl + (one - fl) * boundary_factor);
-        let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
-        let coef = mj * bracket * l.fac;
-        for k in 0..D {
-            acc[k] -= l.dx[k] * coef;
-        }
-        if ENERGY {
-            du += energy::thermal_energy(mj, bracket, vdg);
-        }
-        vmax = vmax.max(F4::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
-        if t.two_delta_h_c0 != 0.0 {
-            let psi = if t.fourtakas {
-                density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, F4::load(&pd.rho_h, j))
-            } else {
-                rhoj - rhoi
-            };
-            let vol = F4::load(&pd.vol, j) * fl;
-            let tdhc = if VAR { tdc * l.h } else { tdhc_run };
-            drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
-        }
-        let w_var = if VAR {
-            F4::select(l.m, kernel.w_at(l.r, l.inv_h), zero)
-        } else {
-            zero
-        };
-        if XSPH {
-            let w = if VAR {
-                w_var
-            } else {
-                F4::select(l.m, kernel.w_unmasked(l.r), zero)
-            };
-            let wgt = xsph::xsph_weight(mj, F4::splat(0.5) * (rhoi + rhoj), w * fl);
+    for_each_neighbour_batch::<D, K, V, VAR>(
+        i,
+        ranges,
+        false,
+        kernel,
+        t,
+        pd,
+        #[inline(always)]
+        |l| {
+            let vdg = l.fac * l.vdotr;
+            let (mj, rhoj) = (l.get(&pd.mass), l.get(&pd.rho));
+            drho += continuity::continuity(mj, vdg);
+            // Fluid–boundary pairs use α·(boundary factor).
+            let fl = l.get(&pd.fluid);
+            let alpha_ij = alpha * (fl + (one - fl) * boundary_factor);
+            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
+            let coef = mj * bracket * l.fac;
             for k in 0..D {
-                xs[k] += l.dv[k] * wgt;
+                acc[k] -= l.dx[k] * coef;
             }
-        }
-        if VAR {
-            let vol = F4::load(&pd.vol, j);
-            csum += vol * w_var;
-            let vf = vol * l.fac;
-            for k in 0..D {
-                gc[k] += l.dx[k] * vf;
+            if ENERGY {
+                du += energy::thermal_energy(mj, bracket, vdg);
             }
-            let differs = (F4::load(&pd.h, j) - hi).abs() + (F4::load(&pd.level, j) - leveli).abs();
-            mixed = mixed.max(F4::select(l.m, differs, zero));
-        }
-    });
+            vmax = vmax.max(V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
+            if t.two_delta_h_c0 != 0.0 {
+                let psi = if t.fourtakas {
+                    density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, l.get(&pd.rho_h))
+                } else {
+                    rhoj - rhoi
+                };
+                let vol = l.get(&pd.vol) * fl;
+                let tdhc = if VAR { tdc * l.h } else { tdhc_run };
+                drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
+            }
+            let w_var = if VAR {
+                V::select(l.m, kernel.w_at(l.r, l.inv_h), zero)
+            } else {
+                zero
+            };
+            if XSPH {
+                let w = if VAR {
+                    w_var
+                } else {
+                    V::select(l.m, kernel.w_unmasked(l.r), zero)
+                };
+                let wgt = xsph::xsph_weight(mj, V::splat(0.5) * (rhoi + rhoj), w * fl);
+                for k in 0..D {
+                    xs[k] += l.dv[k] * wgt;
+                }
+            }
+            if VAR {
+                let vol = l.get(&pd.vol);
+                csum += vol * w_var;
+                let vf = vol * l.fac;
+                for k in 0..D {
+                    gc[k] += l.dx[k] * vf;
+                }
+                let differs = (l.get(&pd.h) - hi).abs() + (l.get(&pd.level) - leveli).abs();
+                mixed = mixed.max(V::select(l.m, differs, zero));
+            }
+        },
+    );
     let rates = Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
         drho: drho.sum(),
@@ -625,7 +732,7 @@ fn fluid_rates<
 /// evolves boundary density, and for a body particle the momentum bracket, which is the exact
 /// reaction to the fluid-side force (the same operations on r_ji = −r_ij).
 #[inline(always)]
-fn boundary_rates<const D: usize, K: KernelShape, const VAR: bool>(
+fn boundary_rates<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     i: usize,
     body: bool,
     kernel: &KernelFn<K>,
@@ -633,25 +740,34 @@ fn boundary_rates<const D: usize, K: KernelShape, const VAR: bool>(
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Rates<D> {
-    let own = pd.own_lanes(i);
-    let alpha_b = F4::splat(t.alpha * t.boundary_viscosity);
-    let zero = F4::splat(0.0);
+    let own = pd.own_lanes::<V>(i);
+    let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
+    let zero = V::splat(0.0);
     let mut acc = [zero; D];
     let mut drho = zero;
     let ranges = cells.fluid_ranges(i);
-    for_each_neighbour_batch::<D, K, VAR>(i, ranges, true, kernel, t, pd, |l| {
-        let mj = F4::load(&pd.mass, l.j);
-        if t.boundary_continuity {
-            drho += continuity::continuity(mj, l.fac * l.vdotr);
-        }
-        if body {
-            let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, own);
-            let coef = mj * bracket * l.fac;
-            for k in 0..D {
-                acc[k] -= l.dx[k] * coef;
+    for_each_neighbour_batch::<D, K, V, VAR>(
+        i,
+        ranges,
+        true,
+        kernel,
+        t,
+        pd,
+        #[inline(always)]
+        |l| {
+            let mj = l.get(&pd.mass);
+            if t.boundary_continuity {
+                drho += continuity::continuity(mj, l.fac * l.vdotr);
             }
-        }
-    });
+            if body {
+                let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, own);
+                let coef = mj * bracket * l.fac;
+                for k in 0..D {
+                    acc[k] -= l.dx[k] * coef;
+                }
+            }
+        },
+    );
     Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()),
         drho: drho.sum(),
@@ -660,7 +776,7 @@ fn boundary_rates<const D: usize, K: KernelShape, const VAR: bool>(
 }
 
 #[inline(always)]
-fn dot<const D: usize>(a: &[F4; D], b: &[F4; D]) -> F4 {
+fn dot<const D: usize, V: Lanes>(a: &[V; D], b: &[V; D]) -> V {
     let mut s = a[0] * b[0];
     for k in 1..D {
         s += a[k] * b[k];

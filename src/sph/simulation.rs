@@ -5,6 +5,7 @@ use super::eos::Tait;
 use super::guards::{self, GuardLimits, StepInfo};
 use super::integrator::{self, Integrator, SavedState, StepOptions};
 use super::kernel::{KernelFn, KernelKind, KernelShape};
+use super::lanes::SimdPath;
 use super::math::{Real, Vect};
 use super::neighbours::CellList;
 use super::pairs::{self, PairData, PairTerms, Rates};
@@ -69,6 +70,8 @@ pub struct Params<const D: usize> {
     pub symmetric: bool,
     /// Absorbing layers along tank walls (none: no damping stage in the step).
     pub damping: Damping,
+    /// The pair loop's lanes ([`SimdPath::from_env`] when built from a case).
+    pub simd: SimdPath,
 }
 
 /// The SPH state and its scratch buffers.
@@ -198,8 +201,13 @@ impl<const D: usize> Simulation<D> {
     /// 7. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
     /// 8. Guards: non-finite values, particles out of the domain, density out of its band,
     ///    dt below its floor; the first violation stops the step with an error.
+    ///
+    /// The step runs on a worker of the thread pool ([`rayon::scope`]): every parallel stage
+    /// inside then forks on the worker, where a call from outside the pool would hand its work
+    /// over and sleep until it is done (a round of thread wake-ups per stage, which on a
+    /// 20,000-particle 2D run cost a tenth of the step).
     pub fn step(&mut self) -> Result<Real, Error> {
-        with_kernel!(self.params.kernel, K => self.step_with::<K>())
+        rayon::scope(|_| with_kernel!(self.params.kernel, K => self.step_with::<K>()))
     }
 
     fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
@@ -429,6 +437,7 @@ impl<const D: usize> Simulation<D> {
                 .resize(p.len(), pairs::InterfaceSum::default());
         }
         pairs::compute_rates(
+            self.params.simd,
             kernel,
             &self.cells,
             &terms,

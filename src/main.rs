@@ -338,8 +338,8 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
             0.0
         };
         let msg = format!(
-            "t = {:.5} / {:.5} s, step {}, dt {:.2e} s, {:.0} steps/s",
-            p.time, p.end_time, p.step, p.dt, rate
+            "t = {:.5} / {:.5} s, step {}, dt {:.2e} s, {:.0} steps/s ({}, {} threads)",
+            p.time, p.end_time, p.step, p.dt, rate, p.simd, p.threads
         );
         match &bar {
             Some(b) => {
@@ -479,6 +479,23 @@ fn check_dim<const D: usize>(
         per_step * steps,
         per_step * 1e3,
         rayon::current_num_threads()
+    );
+    let simd = sim.params.simd;
+    println!(
+        "simd            {simd} ({} f64 lanes in the pair loop; {}{})",
+        simd.lanes(),
+        match std::env::var(splashdown::sph::lanes::SIMD_ENV) {
+            Ok(v) if !v.trim().is_empty() =>
+                format!("forced by {}", splashdown::sph::lanes::SIMD_ENV),
+            _ => "the widest this CPU has".to_string(),
+        },
+        if simd == splashdown::sph::lanes::SimdPath::Avx2 {
+            ", bit-identical to portable"
+        } else if simd == splashdown::sph::lanes::SimdPath::Avx512 {
+            ", within round-off of portable"
+        } else {
+            ""
+        }
     );
     if let Some(proposal) = case.refinement_proposal() {
         println!("refinement      proposed: {proposal}");

@@ -36,6 +36,10 @@ pub struct Progress {
     pub step: u64,
     pub dt: Real,
     pub wall: Duration,
+    /// The pair loop's SIMD path (`portable`, `avx2`, `avx512`).
+    pub simd: &'static str,
+    /// Worker threads.
+    pub threads: usize,
 }
 
 /// What a run did; stored in the recording as metadata `splashdown.summary`.
@@ -50,6 +54,10 @@ pub struct RunSummary {
     pub smoothing_length: Real,
     pub sound_speed: Real,
     pub sound_speed_rule: String,
+    /// The pair loop's SIMD path, chosen at start ([`crate::sph::lanes::SimdPath`]).
+    pub simd: String,
+    /// Worker threads of the run.
+    pub threads: usize,
     /// Directory the case's relative file names (meshes) are resolved against.
     pub case_dir: String,
     pub steps: u64,
@@ -173,6 +181,8 @@ pub fn run_simulation<const D: usize>(
         smoothing_length: sim.params.h,
         sound_speed: sim.params.eos.c0,
         sound_speed_rule: sim.params.sound_speed.rule.clone(),
+        simd: sim.params.simd.name().to_string(),
+        threads: rayon::current_num_threads(),
         case_dir: std::fs::canonicalize(&case.base_dir)
             .unwrap_or_else(|_| case.base_dir.clone())
             .display()
@@ -331,6 +341,8 @@ fn step_loop<const D: usize>(
                 step: sim.step_count,
                 dt: sim.dt,
                 wall: start.elapsed(),
+                simd: sim.params.simd.name(),
+                threads: rayon::current_num_threads(),
             });
             last_progress = Instant::now();
         }

@@ -142,6 +142,21 @@ impl<const D: usize> CellList<D> {
         self.counts.len()
     }
 
+    /// Heap bytes held by the grid and the per-particle arrays (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        4 * (self.cell_start.capacity()
+            + self.cell_of.capacity()
+            + self.fluid_before.capacity()
+            + self.perm.capacity()
+            + self.counts.capacity()
+            + self.fluid_counts.capacity()
+            + self.cell_tmp.capacity())
+            + self.reach_of.capacity()
+            + 8 * (self.blocks.hmax.capacity()
+                + self.blocks.dilated.capacity()
+                + self.blocks.scratch.capacity())
+    }
+
     /// Linear cell index of a point, clamped into the interior cells (a point outside the
     /// grid is caught by the domain guard; clamping keeps the search in bounds meanwhile).
     #[inline(always)]

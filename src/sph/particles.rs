@@ -178,6 +178,17 @@ pub struct PermuteScratch<const D: usize> {
     byte: Vec<u8>,
 }
 
+impl<const D: usize> PermuteScratch<D> {
+    /// Heap bytes held (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        self.vect.capacity() * std::mem::size_of::<Vect<D>>()
+            + self.real.capacity() * std::mem::size_of::<Real>()
+            + self.kind.capacity() * std::mem::size_of::<Kind>()
+            + self.index.capacity() * 4
+            + self.byte.capacity()
+    }
+}
+
 fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     use rayon::prelude::*;
     scratch.clear();

@@ -171,7 +171,7 @@ impl SimdPath {
 
     /// The path `SPLASHDOWN_SIMD` names, or [`SimdPath::detect`] when it is unset or empty.
     /// A name that is not a path, or a path this CPU lacks, is an error naming the variable.
-    pub fn from_env() -> Result<SimdPath, crate::Error> {
+    pub fn from_env() -> Result<SimdPath, crate::error::Error> {
         match std::env::var(SIMD_ENV) {
             Ok(v) if !v.trim().is_empty() => Self::parse(v.trim()),
             _ => Ok(Self::detect()),
@@ -179,11 +179,11 @@ impl SimdPath {
     }
 
     /// A path by name, if this CPU has it.
-    pub fn parse(name: &str) -> Result<SimdPath, crate::Error> {
+    pub fn parse(name: &str) -> Result<SimdPath, crate::error::Error> {
         let path = Self::ALL
             .into_iter()
             .find(|p| p.name() == name)
-            .ok_or_else(|| crate::Error::Simd {
+            .ok_or_else(|| crate::error::Error::Simd {
                 message: format!(
                     "{SIMD_ENV}={name}: not a SIMD path (one of portable, avx2, avx512)"
                 ),
@@ -191,7 +191,7 @@ impl SimdPath {
         if path.available() {
             Ok(path)
         } else {
-            Err(crate::Error::Simd {
+            Err(crate::error::Error::Simd {
                 message: format!(
                     "{SIMD_ENV}={name}: this CPU does not have it (the widest it has is {})",
                     Self::detect().name()

@@ -368,7 +368,7 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
     }
     let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
     eprintln!(
-        "{}: {} steps to t = {:.5} s in {:.1} s ({:.3} M particle-steps/s), exit: {}",
+        "{}: {} steps to t = {:.5} s in {:.1} s ({:.3} M particle-steps/s, {}, {} threads), exit: {}",
         summary.case,
         summary.steps,
         summary.simulated_time,
@@ -376,6 +376,8 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
         (summary.fluid_particles + summary.boundary_particles) as f64 * summary.steps as f64
             / summary.wall_time_s
             / 1e6,
+        summary.simd,
+        summary.threads,
         summary.exit_reason
     );
     if summary.exit_reason == "interrupted" {

@@ -180,13 +180,12 @@ fn main() {
     }
     for name in &names {
         match name.as_str() {
-            "dam_break_2d" | "dam_break_3d_obstacle" => {
-                let case = shipped(&format!("{name}.json"));
-                let end = end_time.unwrap_or(case.end_time);
-                on_threads(threads, || run_case(name, &case, end, 0, None)).print();
-            }
-            "wedge30_half" => {
-                let case = shipped("wedge30_constant_speed_2d.json");
+            "dam_break_2d" | "dam_break_3d_obstacle" | "wedge30_half" => {
+                let file = match name.as_str() {
+                    "wedge30_half" => "wedge30_constant_speed_2d.json".to_string(),
+                    _ => format!("{name}.json"),
+                };
+                let case = shipped(&file);
                 let end = end_time.unwrap_or(case.end_time);
                 on_threads(threads, || run_case(name, &case, end, 0, None)).print();
             }

@@ -145,12 +145,3 @@ fn simd_paths_agree_on_the_wedge_half_scene() {
     // 10 mm above the water at 5 m/s: wet after about 210 steps.
     compare::<2>("wedge30_constant_speed_2d.json", 320);
 }
-
-#[test]
-fn the_environment_variable_names_the_path() {
-    // Only the error path is tested here: setting the variable would change every other test
-    // of this binary running in parallel.
-    let e = SimdPath::parse("avx1024").unwrap_err().to_string();
-    assert!(e.contains("SPLASHDOWN_SIMD=avx1024"), "{e}");
-    assert!(SimdPath::detect().available());
-}

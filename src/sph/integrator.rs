@@ -58,6 +58,14 @@ pub struct SavedState<const D: usize> {
     pub energy: Vec<Real>,
 }
 
+impl<const D: usize> SavedState<D> {
+    /// Heap bytes held (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::sph::particles::capacity_bytes as b;
+        b(&self.pos) + b(&self.vel) + b(&self.rho) + b(&self.energy)
+    }
+}
+
 /// Integration options shared by predictor and corrector.
 #[derive(Debug, Clone, Copy)]
 pub struct StepOptions {

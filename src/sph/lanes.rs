@@ -221,17 +221,6 @@ macro_rules! p4_lanes {
     }};
 }
 
-impl P4 {
-    #[inline(always)]
-    pub fn new(a: [f64; 4]) -> P4 {
-        P4(a)
-    }
-    #[inline(always)]
-    pub fn to_array(self) -> [f64; 4] {
-        self.0
-    }
-}
-
 impl Add for P4 {
     type Output = P4;
     #[inline(always)]
@@ -414,8 +403,9 @@ mod x86 {
     ops!([] Avx512x8, _mm512_add_pd, _mm512_sub_pd, _mm512_mul_pd);
 
     impl Avx2x4 {
+        /// The lanes as an array.
         #[inline(always)]
-        fn to_array(self) -> [f64; 4] {
+        pub fn to_array(self) -> [f64; 4] {
             let mut a = [0.0; 4];
             unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
             a
@@ -509,8 +499,9 @@ mod x86 {
     }
 
     impl Avx512x8 {
+        /// The lanes as an array.
         #[inline(always)]
-        fn to_array(self) -> [f64; 8] {
+        pub fn to_array(self) -> [f64; 8] {
             let mut a = [0.0; 8];
             unsafe { _mm512_storeu_pd(a.as_mut_ptr(), self.0) };
             a
@@ -640,19 +631,6 @@ mod x86 {
             m4[0].max(m4[1]).max(m4[2].max(m4[3]))
         }
     }
-
-    impl Avx512x8 {
-        /// The lanes as an array (tests).
-        pub fn lanes(self) -> [f64; 8] {
-            self.to_array()
-        }
-    }
-    impl Avx2x4 {
-        /// The lanes as an array (tests).
-        pub fn lanes(self) -> [f64; 4] {
-            self.to_array()
-        }
-    }
 }
 
 #[cfg(test)]
@@ -680,18 +658,24 @@ mod tests {
         out
     }
 
+    /// a + b² − a/b, min, √|a| and `select(a < b, −a, b)` on lanes `V`.
+    fn four_results<V: Lanes>(to: impl Fn(V) -> Vec<f64> + Copy) -> [Vec<f64>; 4] {
+        [
+            lanes_of::<V>(|a, b| a + b * b - a / b, to),
+            lanes_of::<V>(Num::min, to),
+            lanes_of::<V>(|a, _| Num::sqrt(a.abs()), to),
+            lanes_of::<V>(|a, b| V::select(a.lt(b), -a, b), to),
+        ]
+    }
+
     #[test]
     fn portable_lanes_match_scalar_arithmetic() {
-        let to = |v: P4| v.0.to_vec();
-        let sums = lanes_of::<P4>(|a, b| a + b * b - a / b, to);
-        let mins = lanes_of::<P4>(Num::min, to);
-        let sq = lanes_of::<P4>(|a, _| Num::sqrt(a.abs()), to);
-        let sel = lanes_of::<P4>(|a, b| P4::select(a.lt(b), a, b), to);
+        let [sums, mins, sq, sel] = four_results::<P4>(|v| v.0.to_vec());
         for l in 0..8 {
             assert_eq!(sums[l], X[l] + Y[l] * Y[l] - X[l] / Y[l]);
             assert_eq!(mins[l], if Y[l] < X[l] { Y[l] } else { X[l] });
             assert_eq!(sq[l], X[l].abs().sqrt());
-            assert_eq!(sel[l], if X[l] < Y[l] { X[l] } else { Y[l] });
+            assert_eq!(sel[l], if X[l] < Y[l] { -X[l] } else { Y[l] });
         }
         let a = P4::load(&X, 0);
         assert!(P4::mask_any(a.lt(P4::load(&Y, 0))) && !P4::mask_any(a.lt(P4::splat(-5.0))));
@@ -703,13 +687,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn avx2_results() -> [Vec<f64>; 4] {
-        let to = |v: Avx2x4| v.lanes().to_vec();
-        [
-            lanes_of::<Avx2x4>(|a, b| a + b * b - a / b, to),
-            lanes_of::<Avx2x4>(Num::min, to),
-            lanes_of::<Avx2x4>(|a, _| Num::sqrt(a.abs()), to),
-            lanes_of::<Avx2x4>(|a, b| Avx2x4::select(a.lt(b), -a, b), to),
-        ]
+        four_results::<Avx2x4>(|v| v.to_array().to_vec())
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -719,13 +697,7 @@ mod tests {
             eprintln!("no AVX2 on this CPU: nothing to compare");
             return;
         }
-        let to = |v: P4| v.0.to_vec();
-        let want = [
-            lanes_of::<P4>(|a, b| a + b * b - a / b, to),
-            lanes_of::<P4>(Num::min, to),
-            lanes_of::<P4>(|a, _| Num::sqrt(a.abs()), to),
-            lanes_of::<P4>(|a, b| P4::select(a.lt(b), -a, b), to),
-        ];
+        let want = four_results::<P4>(|v| v.0.to_vec());
         // SAFETY: AVX2 is present (checked above).
         let got = unsafe { avx2_results() };
         for (g, w) in got.iter().zip(&want) {
@@ -740,7 +712,7 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
     fn avx512_results() -> [Vec<f64>; 3] {
-        let to = |v: Avx512x8| v.lanes().to_vec();
+        let to = |v: Avx512x8| v.to_array().to_vec();
         [
             lanes_of::<Avx512x8>(|a, b| a / b, to),
             lanes_of::<Avx512x8>(|a, _| Num::sqrt(a.abs()), to),

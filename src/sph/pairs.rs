@@ -280,6 +280,26 @@ impl<const D: usize> PairData<D> {
         }
     }
 
+    /// Heap bytes held (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::sph::particles::capacity_bytes as b;
+        self.pos.iter().chain(&self.vel).map(b).sum::<usize>()
+            + [
+                &self.rho,
+                &self.mass,
+                &self.vol,
+                &self.p_over_rho2,
+                &self.cs,
+                &self.rho_h,
+                &self.fluid,
+                &self.h,
+                &self.level,
+            ]
+            .into_iter()
+            .map(b)
+            .sum::<usize>()
+    }
+
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
     #[inline(always)]
     fn own_lanes<V: Lanes>(&self, i: usize) -> (V, V, V) {

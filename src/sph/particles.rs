@@ -178,14 +178,36 @@ pub struct PermuteScratch<const D: usize> {
     byte: Vec<u8>,
 }
 
+/// Heap bytes of a vector's capacity.
+pub(crate) fn capacity_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+impl<const D: usize> Particles<D> {
+    /// Heap bytes held by the per-particle arrays (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        use capacity_bytes as b;
+        b(&self.pos)
+            + b(&self.vel)
+            + b(&self.rho)
+            + b(&self.mass)
+            + b(&self.h)
+            + b(&self.level)
+            + b(&self.energy)
+            + b(&self.kind)
+            + b(&self.id)
+            + b(&self.local)
+    }
+}
+
 impl<const D: usize> PermuteScratch<D> {
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
-        self.vect.capacity() * std::mem::size_of::<Vect<D>>()
-            + self.real.capacity() * std::mem::size_of::<Real>()
-            + self.kind.capacity() * std::mem::size_of::<Kind>()
-            + self.index.capacity() * 4
-            + self.byte.capacity()
+        capacity_bytes(&self.vect)
+            + capacity_bytes(&self.real)
+            + capacity_bytes(&self.kind)
+            + capacity_bytes(&self.index)
+            + capacity_bytes(&self.byte)
     }
 }
 

@@ -768,41 +768,10 @@ impl<const D: usize> Simulation<D> {
     /// the buffers' capacities: the state, the saved state, rates, the pair loop's packed data,
     /// the cell list and every scratch array (the benchmarks divide it by the particles).
     pub fn heap_bytes(&self) -> usize {
-        fn b<T>(v: &Vec<T>) -> usize {
-            v.capacity() * std::mem::size_of::<T>()
-        }
-        let p = &self.particles;
-        let particles = b(&p.pos)
-            + b(&p.vel)
-            + b(&p.rho)
-            + b(&p.mass)
-            + b(&p.h)
-            + b(&p.level)
-            + b(&p.energy)
-            + b(&p.kind)
-            + b(&p.id)
-            + b(&p.local);
-        let s = &self.saved;
-        let saved = b(&s.pos) + b(&s.vel) + b(&s.rho) + b(&s.energy);
-        let pd = &self.pair_data;
-        let packed = pd.pos.iter().chain(&pd.vel).map(b).sum::<usize>()
-            + [
-                &pd.rho,
-                &pd.mass,
-                &pd.vol,
-                &pd.p_over_rho2,
-                &pd.cs,
-                &pd.rho_h,
-                &pd.fluid,
-                &pd.h,
-                &pd.level,
-            ]
-            .into_iter()
-            .map(b)
-            .sum::<usize>();
-        particles
-            + saved
-            + packed
+        use super::particles::capacity_bytes as b;
+        self.particles.heap_bytes()
+            + self.saved.heap_bytes()
+            + self.pair_data.heap_bytes()
             + b(&self.rates)
             + b(&self.rates_scratch)
             + b(&self.pos_at_sort)

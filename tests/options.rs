@@ -92,6 +92,10 @@ fn optional_terms_keep_still_water_still() {
         "Molteni-Colagrossi",
     );
     still_water(
+        |c| c.sph.density_diffusion = DensityDiffusion::Antuono { delta: 0.1 },
+        "Antuono",
+    );
+    still_water(
         |c| c.sph.density_diffusion = DensityDiffusion::None,
         "no diffusion",
     );

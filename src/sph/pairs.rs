@@ -89,6 +89,8 @@ pub struct PairTerms<const D: usize> {
     pub two_delta_h_c0: Real,
     /// Use the Fourtakas dynamic density difference (needs `rho_h`).
     pub fourtakas: bool,
+    /// Antuono's δ-SPH correction (needs `grad_rho`, [`density_gradients`]).
+    pub antuono: bool,
     pub xsph: bool,
     pub energy: bool,
     /// Dynamic boundary particles: walls evolve ρ by continuity.
@@ -117,6 +119,7 @@ impl<const D: usize> PairTerms<D> {
                 .delta()
                 .map_or(0.0, |d| 2.0 * d * p.h * p.eos.c0),
             fourtakas: matches!(p.density_diffusion, DensityDiffusion::Fourtakas { .. }),
+            antuono: matches!(p.density_diffusion, DensityDiffusion::Antuono { .. }),
             xsph: p.xsph_epsilon.is_some(),
             energy: p.thermal_energy,
             boundary_continuity: p.wall_model.evolves_density(),
@@ -154,6 +157,9 @@ pub struct PairData<const D: usize> {
     pub h: Vec<Real>,
     /// Refinement level as a number; filled only with variable resolution.
     pub level: Vec<Real>,
+    /// Renormalised density gradient ⟨∇ρ⟩ᴸ (kg/m⁴) per axis; filled only for Antuono's
+    /// diffusion ([`density_gradients`]), else empty.
+    pub grad_rho: [Vec<Real>; D],
 }
 
 impl<const D: usize> Default for PairData<D> {
@@ -170,6 +176,7 @@ impl<const D: usize> Default for PairData<D> {
             fluid: Vec::new(),
             h: Vec::new(),
             level: Vec::new(),
+            grad_rho: std::array::from_fn(|_| Vec::new()),
         }
     }
 }
@@ -298,6 +305,7 @@ impl<const D: usize> PairData<D> {
             .into_iter()
             .map(b)
             .sum::<usize>()
+            + self.grad_rho.iter().map(b).sum::<usize>()
     }
 
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
@@ -373,6 +381,90 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
         (false, true) => go!(false, true),
         (true, true) => go!(true, true),
     }
+}
+
+/// Writes every fluid particle's renormalised density gradient ⟨∇ρ⟩ᴸ into `pd.grad_rho`
+/// ([`density_diffusion::renormalised_gradient`]; boundary particles get zero, their entries
+/// are never read: the diffusion term sums over fluid neighbours). All neighbours, fluid and
+/// boundary, enter the sums, so the matrix stays well conditioned along walls. `scratch` holds
+/// one gradient per particle. Runs on the portable lanes on every SIMD path, so its results do
+/// not depend on the path.
+pub fn density_gradients<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &mut PairData<D>,
+    scratch: &mut Vec<Vect<D>>,
+) {
+    let n = kind.len();
+    scratch.resize(n, Vect::<D>::zeros());
+    {
+        let pd = &*pd;
+        scratch
+            .par_iter_mut()
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(i, out)| {
+                *out = if !kind[i].is_fluid() {
+                    Vect::<D>::zeros()
+                } else if terms.variable_h {
+                    gradient_of::<D, K, P4, true>(i, kernel, cells, terms, pd)
+                } else {
+                    gradient_of::<D, K, P4, false>(i, kernel, cells, terms, pd)
+                };
+            });
+    }
+    for k in 0..D {
+        let g = &mut pd.grad_rho[k];
+        g.resize(n + PAD, 0.0);
+        g[..n]
+            .par_iter_mut()
+            .zip(&scratch[..])
+            .with_min_len(2048)
+            .for_each(|(o, v)| *o = v[k]);
+        g[n..].fill(0.0);
+    }
+}
+
+#[inline(always)]
+fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
+    i: usize,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    t: &PairTerms<D>,
+    pd: &PairData<D>,
+) -> Vect<D> {
+    let zero = V::splat(0.0);
+    let rhoi = V::splat(pd.rho[i]);
+    let mut m = [[zero; D]; D];
+    let mut g = [zero; D];
+    for_each_neighbour_batch::<D, K, V, VAR>(
+        i,
+        cells.ranges(i),
+        false,
+        kernel,
+        t,
+        pd,
+        #[inline(always)]
+        |l| {
+            let vf = l.get(&pd.vol) * l.fac;
+            let dr = l.get(&pd.rho) - rhoi;
+            for a in 0..D {
+                let va = vf * l.dx[a];
+                g[a] += dr * va;
+                for b in a..D {
+                    m[a][b] += va * l.dx[b];
+                }
+            }
+        },
+    );
+    let mat = nalgebra::SMatrix::<Real, D, D>::from_fn(|a, b| {
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        m[a][b].sum()
+    });
+    let gv = Vect::<D>::from_fn(|a, _| g[a].sum());
+    density_diffusion::renormalised_gradient(&mat, &gv)
 }
 
 /// The loop over particles on one SIMD path: every particle's [`particle_rates`] through the
@@ -650,6 +742,8 @@ fn fluid_rates<
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
     let rhohi = V::splat(pd.rho_h[i]);
+    let grad_i: [V; D] =
+        std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
     let alpha = V::splat(t.alpha);
     let boundary_factor = V::splat(t.boundary_viscosity);
     let tdhc_run = V::splat(t.two_delta_h_c0);
@@ -700,6 +794,13 @@ fn fluid_rates<
                 let vol = l.get(&pd.vol) * fl;
                 let tdhc = if VAR { tdc * l.h } else { tdhc_run };
                 drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
+                if t.antuono {
+                    let mut gr = zero;
+                    for k in 0..D {
+                        gr += (grad_i[k] + l.get(&pd.grad_rho[k])) * l.dx[k];
+                    }
+                    drho += density_diffusion::antuono_correction(tdhc, l.fac, gr, vol);
+                }
             }
             let w_var = if VAR {
                 V::select(l.m, kernel.w_at(l.r, l.inv_h), zero)

@@ -21,6 +21,14 @@ pub enum DensityDiffusion {
         /// δ, dimensionless (0.1 is usual).
         delta: Real,
     },
+    /// Antuono, Colagrossi, Marrone & Molteni (2010) δ-SPH: the Molteni–Colagrossi difference
+    /// less the renormalised density gradients of both particles, so that the term vanishes on
+    /// any linear density field (a tank at rest stays at rest) without a hydrostatic reference.
+    /// Costs one more neighbour pass a pair-loop evaluation ([`renormalised_gradient`]).
+    Antuono {
+        /// δ, dimensionless (0.1 is usual).
+        delta: Real,
+    },
 }
 
 impl Default for DensityDiffusion {
@@ -34,7 +42,8 @@ impl DensityDiffusion {
         match *self {
             DensityDiffusion::None => None,
             DensityDiffusion::MolteniColagrossi { delta }
-            | DensityDiffusion::Fourtakas { delta } => Some(delta),
+            | DensityDiffusion::Fourtakas { delta }
+            | DensityDiffusion::Antuono { delta } => Some(delta),
         }
     }
 }
@@ -54,6 +63,68 @@ pub fn molteni_colagrossi<T: Num>(
     vol_j: T,
 ) -> T {
     two_delta_h_c0 * psi * (-grad_factor * r2) * inv_r2_eta2 * vol_j
+}
+
+/// Antuono's correction to [`molteni_colagrossi`]: with ψ_ij = 2(ρ_j − ρ_i) r_ji/|r_ij|² −
+/// (⟨∇ρ⟩ᴸ_i + ⟨∇ρ⟩ᴸ_j), D_i = δhc₀ Σ_j ψ_ij·∇_i W_ij V_j [Antuono, Colagrossi, Marrone &
+/// Molteni 2010, Comput. Phys. Commun. 181:532, eq. 8]; its first part is the
+/// Molteni–Colagrossi term, this is the second, −δhc₀ (⟨∇ρ⟩ᴸ_i + ⟨∇ρ⟩ᴸ_j)·∇_i W_ij V_j with
+/// ∇_i W_ij = F r_ij. `two_delta_h_c0` is 2δhc₀, `grad_sum_dot_r` is
+/// (⟨∇ρ⟩ᴸ_i + ⟨∇ρ⟩ᴸ_j)·r_ij.
+#[inline(always)]
+pub fn antuono_correction<T: Num>(
+    two_delta_h_c0: T,
+    grad_factor: T,
+    grad_sum_dot_r: T,
+    vol_j: T,
+) -> T {
+    -(T::splat(0.5) * two_delta_h_c0) * grad_factor * grad_sum_dot_r * vol_j
+}
+
+/// The renormalised density gradient of Antuono et al. (2010, eq. 9):
+/// ⟨∇ρ⟩ᴸ_i = L_i Σ_j (ρ_j − ρ_i) ∇_i W_ij V_j, L_i = [Σ_j r_ji ⊗ ∇_i W_ij V_j]⁻¹,
+/// exact on linear fields whatever part of the kernel is empty (free surface, walls). From the
+/// sums `m` = Σ_j V_j F r_ij ⊗ r_ij (so Σ_j r_ji ⊗ ∇_i W_ij V_j = −m) and
+/// `g` = Σ_j (ρ_j − ρ_i) V_j F r_ij. Where the matrix is singular (a particle with neighbours
+/// on a line, or none) the gradient is taken as zero, so the term reduces to
+/// Molteni–Colagrossi there.
+pub fn renormalised_gradient<const D: usize>(
+    m: &nalgebra::SMatrix<Real, D, D>,
+    g: &Vect<D>,
+) -> Vect<D> {
+    // Solve (−m) x = g by Gaussian elimination with partial pivoting (D ≤ 3); a pivot below
+    // 1e-6 of the matrix's largest entry counts as singular.
+    let mut a = -m;
+    let mut x = *g;
+    let scale = a.abs().max();
+    if scale.is_nan() || scale <= 0.0 {
+        return Vect::<D>::zeros();
+    }
+    for c in 0..D {
+        let p = (c..D)
+            .max_by(|&r, &q| a[(r, c)].abs().total_cmp(&a[(q, c)].abs()))
+            .unwrap_or(c);
+        if a[(p, c)].abs() <= 1e-6 * scale {
+            return Vect::<D>::zeros();
+        }
+        a.swap_rows(c, p);
+        x.swap_rows(c, p);
+        for r in c + 1..D {
+            let f = a[(r, c)] / a[(c, c)];
+            for k in c..D {
+                a[(r, k)] -= f * a[(c, k)];
+            }
+            x[r] -= f * x[c];
+        }
+    }
+    for c in (0..D).rev() {
+        let mut v = x[c];
+        for k in c + 1..D {
+            v -= a[(c, k)] * x[k];
+        }
+        x[c] = v / a[(c, c)];
+    }
+    x
 }
 
 /// Fourtakas: ψ_ij = (ρ_j − ρ_i) − (ρ^H_j − ρ^H_i), ρ^H the hydrostatic density at each
@@ -114,5 +185,51 @@ mod tests {
                 "depth {depth}: {approx} vs {exact}"
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod gradient_tests {
+    use super::*;
+
+    /// The renormalised gradient is exact on a linear field whatever the weights and however
+    /// the neighbourhood is cut (here a lattice truncated as at a free surface), in 2D and 3D.
+    fn linear_field_gradient<const D: usize>() {
+        let c = Vect::<D>::from_fn(|k, _| [3.0, -7.5, 1.25][k]);
+        let (mut m, mut g) = (nalgebra::SMatrix::<Real, D, D>::zeros(), Vect::<D>::zeros());
+        let n = 3i32;
+        let mut count = 0;
+        let offsets: Vec<Vect<D>> = (0..7i32.pow(D as u32))
+            .map(|k| Vect::<D>::from_fn(|a, _| ((k / 7i32.pow(a as u32)) % 7 - n) as Real * 0.01))
+            .collect();
+        for r_ij in offsets {
+            // Only neighbours below the particle (y_j ≤ y_i: r_ij.y ≥ 0), a free surface above.
+            if r_ij.norm() == 0.0 || r_ij[1] < 0.0 || r_ij.norm() > 0.03 {
+                continue;
+            }
+            count += 1;
+            let f = -1.0 / (1.0 + 100.0 * r_ij.norm()); // any negative gradient factor
+            let vol = 1e-4 * (1.0 + 0.1 * count as Real);
+            let drho = -c.dot(&r_ij); // ρ_j − ρ_i on ρ = c·r
+            m += r_ij * r_ij.transpose() * (vol * f);
+            g += r_ij * (drho * vol * f);
+        }
+        let grad = renormalised_gradient(&m, &g);
+        assert!((grad - c).norm() < 1e-9 * c.norm(), "{grad} vs {c}");
+    }
+
+    #[test]
+    fn renormalised_gradient_is_exact_on_linear_fields() {
+        linear_field_gradient::<2>();
+        linear_field_gradient::<3>();
+    }
+
+    #[test]
+    fn renormalised_gradient_is_zero_without_neighbours() {
+        let g = renormalised_gradient(
+            &nalgebra::SMatrix::<Real, 2, 2>::zeros(),
+            &Vect::<2>::zeros(),
+        );
+        assert_eq!(g, Vect::<2>::zeros());
     }
 }

@@ -273,6 +273,27 @@ fn step_loop<const D: usize>(
             ))
         })
         .collect::<Result<_, Error>>()?;
+    let pressure_schema = record::surface_pressure_schema();
+    let pressure_channels: Vec<(u16, Option<u16>)> = sim
+        .bodies
+        .iter()
+        .map(|b| {
+            Ok((
+                recorder.json_channel(
+                    &format!("/bodies/{}/pressure", b.name),
+                    "splashdown.SurfacePressure",
+                    &pressure_schema,
+                )?,
+                match D {
+                    3 => Some(record::foxglove_channel::<foxglove::schemas::PointCloud>(
+                        recorder,
+                        &format!("/bodies/{}/pressure_cloud", b.name),
+                    )?),
+                    _ => None,
+                },
+            ))
+        })
+        .collect::<Result<_, Error>>()?;
     let energy_channel =
         recorder.json_channel("/energy", "splashdown.Energy", &record::energy_schema())?;
     let mut energy_scratch = Vec::new();
@@ -290,6 +311,12 @@ fn step_loop<const D: usize>(
     let mut next_body_sample = 0.0;
     let interval = case.output.probe_interval.unwrap_or(end_time / 500.0);
     let mut next_sample = 0.0;
+    let pressure_interval = case.output.pressure_interval.unwrap_or(match D {
+        2 => interval,
+        _ => snapshot_interval,
+    });
+    let mut next_pressure = 0.0;
+    let (mut surface, mut message, mut cloud_data) = (Vec::new(), Vec::new(), Vec::new());
     let mut pressures = Vec::with_capacity(sim.probes.len());
     let mut last_progress = Instant::now();
     sim.refresh_cells();
@@ -320,6 +347,26 @@ fn step_loop<const D: usize>(
             }
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
+            }
+        }
+        if !sim.bodies.is_empty() && sim.time >= next_pressure - 1e-12 * pressure_interval.max(1.0)
+        {
+            for (k, &(json, cloud)) in pressure_channels.iter().enumerate() {
+                sim.surface_pressures(k, &mut surface);
+                record::surface_pressure_message(sim.time, &surface, &mut message);
+                recorder.message(json, sim.time, &message)?;
+                if let Some(cloud) = cloud {
+                    crate::io::scene::pressure_cloud(
+                        sim.time,
+                        &surface,
+                        &mut cloud_data,
+                        &mut message,
+                    );
+                    recorder.message(cloud, sim.time, &message)?;
+                }
+            }
+            while next_pressure <= sim.time + 1e-12 {
+                next_pressure += pressure_interval;
             }
         }
         if !sim.bodies.is_empty() && sim.time >= next_body_sample - 1e-12 {

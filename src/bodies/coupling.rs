@@ -90,6 +90,7 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
             mass: world.mass(idx),
             pose,
             surface: Arc::new(surface),
+            samples: Arc::default(),
             force: Vector3::zeros(),
             torque: Vector3::zeros(),
             particles: 0,
@@ -173,6 +174,7 @@ pub fn seed_bodies<const D: usize>(
             particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
         }
         states[k].particles = seeds.len();
+        states[k].samples = Arc::new(seeding::surface_samples(shape, D, dp, &seeds));
     }
     Ok((
         RapierBodies {

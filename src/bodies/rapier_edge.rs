@@ -167,6 +167,13 @@ impl BodyShape {
         proj.is_inside.then(|| (proj.point - pg).length())
     }
 
+    /// The point of the surface closest to `p` (body frame, inside or outside).
+    pub fn closest_surface_point(&self, p: &Vector3<Real>) -> Vector3<Real> {
+        let pg = self.local.inverse_transform_point(to_glam(p));
+        let proj = self.shape.project_local_point(pg, false);
+        from_glam(self.local.transform_point(proj.point))
+    }
+
     /// Distance from a point outside the body to its surface (0 inside).
     pub fn outside_distance(&self, p: &Vector3<Real>) -> Real {
         let pg = self.local.inverse_transform_point(to_glam(p));

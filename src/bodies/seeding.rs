@@ -9,6 +9,7 @@
 
 use super::rapier_edge::BodyShape;
 use crate::sph::math::Real;
+use crate::sph::rigid::SurfaceSamples;
 use nalgebra::Vector3;
 
 /// A seeded particle: body-frame position and layer (0 at the surface).
@@ -85,6 +86,107 @@ fn seed_conforming_2d(shape: &BodyShape, dp: Real, layers: usize) -> Option<Vec<
 }
 
 /// Lattice points inside `shape` with depth below its surface in (0, layers·dp].
+/// The points where the body-surface pressure is read out (`sph::rigid::SurfaceSamples`): the
+/// closest surface point of each first-layer particle, with the outward normal (from the
+/// particle to that point; in 2D kept in the section's plane). In 2D they are ordered along the
+/// section by angle about the centre of its bounds and `s` is the signed arc length from the
+/// keel (the lowest point; positive towards +x); in 3D `s` is the distance from the body origin
+/// and orders them.
+pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) -> SurfaceSamples {
+    let mut pts: Vec<(Vector3<Real>, Vector3<Real>)> = seeds
+        .iter()
+        .filter(|s| s.layer == 0)
+        .filter_map(|s| {
+            let x = shape.closest_surface_point(&s.local);
+            let mut n = x - s.local;
+            if dim == 2 {
+                n.z = 0.0;
+            }
+            let len = n.norm();
+            (len > 1e-9 * dp).then(|| {
+                (
+                    Vector3::new(x.x, x.y, if dim == 2 { 0.0 } else { x.z }),
+                    n / len,
+                )
+            })
+        })
+        .collect();
+    let s = if dim == 2 {
+        let (lo, hi) = shape.bounds();
+        let c = (lo + hi) * 0.5;
+        let angle = |x: &Vector3<Real>| (x.y - c.y).atan2(x.x - c.x);
+        pts.sort_by(|a, b| angle(&a.0).total_cmp(&angle(&b.0)));
+        arc_length_from_keel(&pts.iter().map(|p| p.0).collect::<Vec<_>>())
+    } else {
+        pts.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
+        pts.iter().map(|p| p.0.norm()).collect()
+    };
+    SurfaceSamples {
+        local: pts.iter().map(|p| p.0).collect(),
+        normal: pts.iter().map(|p| p.1).collect(),
+        s,
+        spacing: dp,
+    }
+}
+
+/// Signed arc length from the lowest point (ties: the one nearest x = 0) of points ordered
+/// counter-clockwise round a closed section: positive ahead of it, negative behind, each way
+/// over half the perimeter. An open set (half a section, at x ≥ 0) has its keel at one end,
+/// where the sum starts.
+fn arc_length_from_keel(pts: &[Vector3<Real>]) -> Vec<Real> {
+    let n = pts.len();
+    let Some(keel) = (0..n).min_by(|&a, &b| {
+        (pts[a].y, pts[a].x.abs())
+            .partial_cmp(&(pts[b].y, pts[b].x.abs()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    }) else {
+        return Vec::new();
+    };
+    let step = |i: usize| (pts[(i + 1) % n] - pts[i]).norm();
+    // A gap much wider than the spacing closes a half section: walk only inside the set.
+    let gaps: Vec<Real> = (0..n).map(step).collect();
+    let typical = {
+        let mut g = gaps.clone();
+        g.sort_by(|a, b| a.total_cmp(b));
+        g[n / 2]
+    };
+    let closed = gaps.iter().all(|&g| g < 10.0 * typical.max(1e-12));
+    let mut s = vec![0.0; n];
+    if closed {
+        let perimeter: Real = gaps.iter().sum();
+        let mut acc = 0.0;
+        for k in 1..n {
+            let i = (keel + k) % n;
+            acc += gaps[(i + n - 1) % n];
+            s[i] = if acc <= 0.5 * perimeter {
+                acc
+            } else {
+                acc - perimeter
+            };
+        }
+    } else {
+        // Forward and backward from the keel until the gap.
+        let mut acc = 0.0;
+        let mut i = keel;
+        while gaps[i] < 10.0 * typical && (i + 1) % n != keel {
+            acc += gaps[i];
+            i = (i + 1) % n;
+            s[i] = acc;
+        }
+        let (mut acc, mut i) = (0.0, keel);
+        loop {
+            let prev = (i + n - 1) % n;
+            if gaps[prev] >= 10.0 * typical || prev == keel {
+                break;
+            }
+            acc -= gaps[prev];
+            i = prev;
+            s[i] = acc;
+        }
+    }
+    s
+}
+
 fn seed_lattice(shape: &BodyShape, dim: usize, dp: Real, layers: usize) -> Vec<Seed> {
     let (lo, hi) = shape.bounds();
     let range = |k: usize| {
@@ -121,6 +223,56 @@ fn seed_lattice(shape: &BodyShape, dim: usize, dp: Real, layers: usize) -> Vec<S
 mod tests {
     use super::*;
     use crate::config::body::ShapeSpec;
+
+    /// The pressure readout's samples of the 30° wedge: one per first-layer particle, on the
+    /// surface, with unit outward normals (a spacing out along it is a spacing outside), and
+    /// `s` the signed arc length from the keel, 0 at the keel, rising along +x.
+    #[test]
+    fn wedge_surface_samples_follow_the_section_from_the_keel() {
+        let dp = 0.005;
+        let wedge = ShapeSpec::Wedge {
+            deadrise_deg: 30.0,
+            half_breadth: 0.25,
+            side_height: 0.15,
+            span: None,
+        };
+        let shape = BodyShape::new(&wedge, 2, std::path::Path::new("")).unwrap();
+        let seeds = seed(&shape, 2, dp, 3);
+        let samples = surface_samples(&shape, 2, dp, &seeds);
+        assert_eq!(samples.len(), seeds.iter().filter(|s| s.layer == 0).count());
+        for i in 0..samples.len() {
+            let (x, n) = (samples.local[i], samples.normal[i]);
+            assert!((n.norm() - 1.0).abs() < 1e-12);
+            assert!(
+                shape.depth(&x).is_none_or(|d| d < 1e-9),
+                "{x} on the surface"
+            );
+            let out = shape.outside_distance(&(x + n * dp));
+            assert!((out - dp).abs() < 0.05 * dp, "{x}: {out} outside");
+        }
+        // The keel (the origin) is at s = 0; s grows along the +x face, whose points are at
+        // arc length |x|/cos β from the keel.
+        let keel = (0..samples.len())
+            .min_by(|&a, &b| samples.s[a].abs().total_cmp(&samples.s[b].abs()))
+            .unwrap();
+        assert!(samples.local[keel].norm() < dp, "{}", samples.local[keel]);
+        for i in 0..samples.len() {
+            let x = samples.local[i];
+            if x.y < 0.25 * 30f64.to_radians().tan() - dp && x.y > dp {
+                let expected = x.x.signum() * x.x.abs() / 30f64.to_radians().cos();
+                assert!(
+                    (samples.s[i] - expected).abs() < dp,
+                    "{x}: s {} vs {expected}",
+                    samples.s[i]
+                );
+            }
+        }
+        // A half section (x ≥ 0, a symmetric scene): s from 0 at the keel upwards.
+        let half: Vec<Seed> = seeds.iter().copied().filter(|s| s.local.x >= 0.0).collect();
+        let hs = surface_samples(&shape, 2, dp, &half);
+        assert!(hs.s.iter().all(|&s| s >= 0.0));
+        assert!(hs.s.windows(2).all(|w| w[1] > w[0]));
+    }
 
     /// Each layer holds perimeter/dp particles within 5 % (the seeding criterion), for
     /// the 30° wedge of Zhao et al. (1996) and a circle.

@@ -251,6 +251,7 @@ impl Default for OutputSpec {
         Self {
             probe_interval: None,
             body_interval: None,
+            pressure_interval: None,
             snapshots: true,
             snapshot_interval: None,
             snapshot_decimation: None,
@@ -405,6 +406,11 @@ pub struct OutputSpec {
     /// slamming peak.
     #[serde(default)]
     pub body_interval: Option<Real>,
+    /// Body-surface pressure sampling interval (s, the `/bodies/<name>/pressure` topics);
+    /// default the probe interval in 2D and the snapshot interval in 3D (a 3D surface holds
+    /// thousands of points).
+    #[serde(default)]
+    pub pressure_interval: Option<Real>,
     /// Whether to record particle snapshots and body frames for a viewer (`/scene/...`,
     /// `/bodies/<name>/frame|shape`); default true.
     #[serde(default = "default_true")]

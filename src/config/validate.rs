@@ -490,6 +490,9 @@ impl Case {
         if let Some(dt) = self.output.probe_interval {
             positive("output.probe_interval", dt)?;
         }
+        if let Some(dt) = self.output.pressure_interval {
+            positive("output.pressure_interval", dt)?;
+        }
         if let Some(dt) = self.output.snapshot_interval {
             positive("output.snapshot_interval", dt)?;
         }

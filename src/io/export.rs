@@ -77,6 +77,9 @@ pub fn file_name(topic: &str) -> String {
 
 /// Writes one history as CSV.
 pub fn write_history(h: &History, dim: usize, out: &mut impl Write) -> std::io::Result<()> {
+    if h.schema == "splashdown.SurfacePressure" {
+        return write_surface_pressure(h, out);
+    }
     let mut cols = vec!["time".to_string()];
     if let Some((_, first)) = h.messages.first() {
         columns(first, "", &mut cols);
@@ -98,6 +101,38 @@ pub fn write_history(h: &History, dim: usize, out: &mut impl Write) -> std::io::
             })
             .collect();
         writeln!(out, "{}", row.join(","))?;
+    }
+    Ok(())
+}
+
+/// Writes a body-surface pressure history as a long table, one row per point and sample:
+/// time, s, position, pressure, wet.
+fn write_surface_pressure(h: &History, out: &mut impl Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "time [s],s [m],x [m],y [m],z [m],normal.x [-],normal.y [-],normal.z [-],pressure [Pa],wet [1 = wet]"
+    )?;
+    for (t, v) in &h.messages {
+        let Some(points) = v.get("points").and_then(Value::as_array) else {
+            continue;
+        };
+        for p in points {
+            let row: Vec<String> = [
+                "s",
+                "position.x",
+                "position.y",
+                "position.z",
+                "normal.x",
+                "normal.y",
+                "normal.z",
+                "pressure",
+                "wet",
+            ]
+            .iter()
+            .map(|c| cell(p, c))
+            .collect();
+            writeln!(out, "{t},{}", row.join(","))?;
+        }
     }
     Ok(())
 }
@@ -166,6 +201,33 @@ mod tests {
             .position(|c| c == "force.y [N/m]")
             .unwrap();
         assert_eq!(lines[2].split(',').nth(col), Some("3.5"));
+    }
+
+    #[test]
+    fn surface_pressure_csv_is_a_long_table() {
+        let point = |s: f64, p: f64| json!({"s": s, "position": {"x": s, "y": 0.5, "z": 0}, "normal": {"x": 0, "y": -1, "z": 0}, "pressure": p, "wet": p > 0.0});
+        let h = History {
+            topic: "/bodies/w/pressure".into(),
+            schema: "splashdown.SurfacePressure".into(),
+            messages: vec![
+                (
+                    0.0,
+                    json!({"time": 0.0, "points": [point(0.0, 10.0), point(0.01, 0.0)]}),
+                ),
+                (
+                    0.1,
+                    json!({"time": 0.1, "points": [point(0.0, 12.0), point(0.01, 3.0)]}),
+                ),
+            ],
+        };
+        let mut out = Vec::new();
+        write_history(&h, 2, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 5, "{text}");
+        assert!(lines[0].starts_with("time [s],s [m],x [m]"), "{}", lines[0]);
+        assert_eq!(lines[4], "0.1,0.01,0.01,0.5,0,0,-1,0,3.0,1");
+        assert_eq!(lines[2], "0,0.01,0.01,0.5,0,0,-1,0,0.0,0");
     }
 
     #[test]

@@ -394,3 +394,74 @@ pub fn energy_message(time: Real, e: &crate::sph::energy::EnergyBudget) -> Vec<u
     }))
     .expect("energy serialises")
 }
+
+/// Schema of `/bodies/<name>/pressure` messages.
+pub fn surface_pressure_schema() -> Value {
+    json!({
+        "title": "splashdown.SurfacePressure",
+        "type": "object",
+        "properties": {
+            "timestamp": timestamp_schema(),
+            "time": {"type": "number", "description": "simulated time (s)"},
+            "points": {"type": "array", "items": {
+                "type": "object",
+                "properties": {
+                    "s": {"type": "number", "description": "2D: signed arc length from the keel, positive towards +x (m); 3D: distance from the body origin (m)"},
+                    "position": vector3_schema(),
+                    "normal": vector3_schema(),
+                    "pressure": {"type": "number", "description": "pressure at the surface (Pa), 0 where dry"},
+                    "wet": {"type": "boolean"}
+                },
+                "required": ["s", "position", "normal", "pressure", "wet"]
+            }}
+        },
+        "description": "pressure along the body surface, one point per first-layer boundary particle, read from the fluid one particle spacing outside and carried to the surface along the hydrostatic and body-acceleration gradient (sph::probes::surface_pressure)",
+        "required": ["timestamp", "time", "points"]
+    })
+}
+
+/// One `/bodies/<name>/pressure` message, written into `out` (reused between samples).
+pub fn surface_pressure_message(
+    time: Real,
+    points: &[crate::sph::probes::SurfacePoint],
+    out: &mut Vec<u8>,
+) {
+    use std::io::Write;
+    out.clear();
+    let (sec, nsec) = sec_nsec(time);
+    // Written by hand: a sample holds hundreds of points and the topic is sampled often.
+    let _ = write!(
+        out,
+        r#"{{"timestamp":{{"sec":{sec},"nsec":{nsec}}},"time":{},"points":["#,
+        json_number(time)
+    );
+    for (i, p) in points.iter().enumerate() {
+        let _ = write!(
+            out,
+            r#"{}{{"s":{},"position":{{"x":{},"y":{},"z":{}}},"normal":{{"x":{},"y":{},"z":{}}},"pressure":{},"wet":{}}}"#,
+            if i == 0 { "" } else { "," },
+            json_number(p.s),
+            json_number(p.position.x),
+            json_number(p.position.y),
+            json_number(p.position.z),
+            json_number(p.normal.x),
+            json_number(p.normal.y),
+            json_number(p.normal.z),
+            json_number(p.pressure),
+            p.wet
+        );
+    }
+    out.extend_from_slice(b"]}");
+}
+
+/// A finite number as JSON (shortest round-trip form); a non-finite one, which JSON cannot hold,
+/// as null.
+fn json_number(x: Real) -> String {
+    if x.is_finite() {
+        serde_json::Number::from_f64(x)
+            .map(|n| n.to_string())
+            .unwrap_or_else(|| "null".into())
+    } else {
+        "null".into()
+    }
+}

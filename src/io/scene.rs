@@ -8,6 +8,7 @@
 //! | `/scene/walls` | `foxglove.PointCloud` | once at t = 0: tank wall particles (they do not move) |
 //! | `/bodies/<name>/frame` | `foxglove.FrameTransform` | with each body state: `world` → `<name>` |
 //! | `/bodies/<name>/shape` | `foxglove.SceneUpdate` | once at t = 0: the body's surface in its own frame |
+//! | `/bodies/<name>/pressure_cloud` | `foxglove.PointCloud` | 3D, every `pressure_interval`: the surface pressure points ([`pressure_cloud`]) |
 //!
 //! Each point carries `x, y, z` (m, float32; z = 0 in 2D), `pressure` (Pa), `speed` (m/s),
 //! `density` (kg/m³), all float32, and `kind` (uint16: [`KIND_FLUID`], [`KIND_WALL`], or
@@ -203,6 +204,45 @@ impl SceneRecorder {
         self.message.clear();
         cloud.encode(&mut self.message).expect("Vec grows");
     }
+}
+
+/// The `/bodies/<name>/pressure_cloud` message (3D): the body-surface points of one pressure
+/// sample as a `foxglove.PointCloud` in the world frame, `x, y, z, pressure` (float32) and
+/// `wet` (uint8), for colouring the surface by pressure in the 3D panel.
+pub fn pressure_cloud(
+    time: Real,
+    points: &[crate::sph::probes::SurfacePoint],
+    data: &mut Vec<u8>,
+    out: &mut Vec<u8>,
+) {
+    data.clear();
+    for p in points {
+        for v in [p.position.x, p.position.y, p.position.z, p.pressure] {
+            data.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+        data.push(p.wet as u8);
+    }
+    let f = |name: &str, offset: u32, t: NumericType| PackedElementField {
+        name: name.into(),
+        offset,
+        r#type: t as i32,
+    };
+    let cloud = PointCloud {
+        timestamp: stamp(time),
+        frame_id: "world".into(),
+        pose: Some(identity()),
+        point_stride: 17,
+        fields: vec![
+            f("x", 0, NumericType::Float32),
+            f("y", 4, NumericType::Float32),
+            f("z", 8, NumericType::Float32),
+            f("pressure", 12, NumericType::Float32),
+            f("wet", 16, NumericType::Uint8),
+        ],
+        data: bytes::Bytes::copy_from_slice(data),
+    };
+    out.clear();
+    cloud.encode(out).expect("Vec grows");
 }
 
 fn identity() -> Pose {

@@ -72,6 +72,9 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
+/// Pressure profiles at several instants and the reference's peak (z_max/(Vt), Cp_max).
+pub type Profiles = (Vec<Curve>, Option<(f64, f64)>);
+
 /// A run compared with a reference.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
@@ -90,6 +93,10 @@ pub struct Comparison {
     /// Velocity curves after contact, where the reference has one.
     #[serde(skip)]
     pub velocity: Option<(String, Vec<Curve>)>,
+    /// Pressure profiles along the body, p/(½ρV²) against z/(Vt), at several times, where the
+    /// reference has a similarity profile, with the reference's (z_max/(Vt), Cp_max).
+    #[serde(skip)]
+    pub profiles: Option<Profiles>,
 }
 
 impl std::fmt::Display for Comparison {
@@ -146,7 +153,7 @@ pub fn compare(
     let case = rec.case()?;
     let run = RunData::new(rec, &case, body)?;
     let mut c = match name {
-        "zhao1996_wedge30_drop" => zhao1996(&run),
+        "zhao1996_wedge30_drop" => zhao1996(&run, rec),
         _ => wedge_constant_speed(&run, &case, rec)?,
     };
     c.reference = name.into();
@@ -235,6 +242,7 @@ fn base(run: &RunData, file: &str) -> Comparison {
             .collect(),
         force: (String::new(), Vec::new()),
         velocity: None,
+        profiles: None,
     }
 }
 
@@ -251,7 +259,7 @@ fn base(run: &RunData, file: &str) -> Comparison {
 pub const PLATEAU_FRACTION: f64 = 0.97;
 
 /// Zhao 1996 drop metrics; the run's per-metre force is scaled to the 0.2 m section.
-fn zhao1996(run: &RunData) -> Comparison {
+fn zhao1996(run: &RunData, rec: &Recording) -> Comparison {
     let mut c = base(
         run,
         "zhao_faltinsen_aarsnes_1996_wedge30_drop_digitised.csv",
@@ -349,6 +357,34 @@ fn zhao1996(run: &RunData) -> Comparison {
             100.0 * l2,
         ));
     }
+    if let Some(h) = rec.history(&format!("/bodies/{}/pressure", run.body)) {
+        let peaks = surface_peaks(h, run.contact);
+        let largest = |after: f64| {
+            peaks
+                .iter()
+                .filter(|p| p.time >= after)
+                .max_by(|a, b| a.pressure.total_cmp(&b.pressure))
+        };
+        if let Some(p) = largest(f64::MIN) {
+            m.push(Metric::plain(
+                "largest body-surface pressure",
+                "kPa",
+                1e-3 * p.pressure,
+            ));
+            m.push(Metric::plain(
+                "time of largest surface pressure",
+                "ms",
+                1e3 * p.time,
+            ));
+        }
+        if let Some(p) = largest(ZHAO1996_PRESSURE_SETTLING) {
+            m.push(Metric::plain(
+                "largest surface pressure after the first 0.5 ms",
+                "kPa",
+                1e-3 * p.pressure,
+            ));
+        }
+    }
     c.force = (
         "force on the 0.2 m section (N)".into(),
         vec![
@@ -380,6 +416,54 @@ fn zhao1996(run: &RunData) -> Comparison {
         ],
     ));
     c
+}
+
+/// The first instants of a drop carry the water-hammer spike of the model, ρc₀V at first
+/// contact, which no incompressible theory has; the largest surface pressure is also reported
+/// from this time after contact on (0.5 ms, issue 12).
+pub const ZHAO1996_PRESSURE_SETTLING: f64 = 5e-4;
+
+/// The largest wet pressure on a body's surface at one sample of its pressure topic.
+#[derive(Debug, Clone, Copy)]
+struct SurfacePeak {
+    /// Time after keel contact (s).
+    time: f64,
+    pressure: f64,
+    /// Height of the point (m).
+    y: f64,
+    /// Its arc length from the keel (m).
+    s: f64,
+}
+
+/// The peak of each sample of a `/bodies/<name>/pressure` history (samples with no wet point
+/// are left out); times from `contact`.
+fn surface_peaks(h: &crate::io::replay::History, contact: f64) -> Vec<SurfacePeak> {
+    h.messages
+        .iter()
+        .filter_map(|(t, msg)| {
+            surface_points(msg)
+                .filter(|p| p.3)
+                .max_by(|a, b| a.2.total_cmp(&b.2))
+                .map(|(s, y, pressure, _)| SurfacePeak {
+                    time: t - contact,
+                    pressure,
+                    y,
+                    s,
+                })
+        })
+        .collect()
+}
+
+/// (s, y, pressure, wet) of each point of a surface pressure message.
+fn surface_points(msg: &serde_json::Value) -> impl Iterator<Item = (f64, f64, f64, bool)> + '_ {
+    msg["points"].as_array().into_iter().flatten().map(|p| {
+        (
+            p["s"].as_f64().unwrap_or(0.0),
+            p["position"]["y"].as_f64().unwrap_or(0.0),
+            p["pressure"].as_f64().unwrap_or(0.0),
+            p["wet"].as_bool().unwrap_or(false),
+        )
+    })
 }
 
 /// Constant-speed wedge: C fitted over [0.1, 0.85] of the time the jet takes (Wagner) to reach
@@ -463,6 +547,94 @@ fn wedge_constant_speed(
         "ms",
         1e3 * 0.5 * case.finest_spacing() / v,
     ));
+    // Force noise: the rms of the force about the fitted line over the fit window, relative
+    // to the window's mean force.
+    let window: Vec<(f64, f64)> = run
+        .force
+        .iter()
+        .copied()
+        .filter(|s| s.0 >= t1 && s.0 <= t2)
+        .collect();
+    let mean_force = window.iter().map(|s| s.1).sum::<f64>() / window.len() as f64;
+    let rms = (window
+        .iter()
+        .map(|&(t, f)| (f - (slope * t + intercept)).powi(2))
+        .sum::<f64>()
+        / window.len() as f64)
+        .sqrt();
+    m.push(Metric::plain(
+        "force noise (rms about the fit / mean force)",
+        "%",
+        100.0 * rms / mean_force,
+    ));
+    if let Some(h) = rec.history(&format!("/bodies/{}/pressure", run.body)) {
+        let swl = case.still_water_level();
+        // Similarity variables from the apparent contact t0: z/(V(t − t0)).
+        let scale = |t: f64| v * (t - t0);
+        let q = 0.5 * rho * v * v;
+        let peaks: Vec<SurfacePeak> = surface_peaks(h, run.contact)
+            .into_iter()
+            .filter(|p| p.time >= t1 && p.time <= t2)
+            .collect();
+        if !peaks.is_empty() {
+            let n = peaks.len() as f64;
+            let cp = peaks.iter().map(|p| p.pressure / q).sum::<f64>() / n;
+            let z = peaks
+                .iter()
+                .map(|p| (p.y - swl) / scale(p.time))
+                .sum::<f64>()
+                / n;
+            let s_max = peaks.iter().map(|p| p.s.abs()).sum::<f64>() / n;
+            let name = "Cp_max along the surface (window mean)";
+            match reference::similarity_cp_max(beta) {
+                Some(r) => m.push(Metric::against(
+                    &format!("{name} vs similarity"),
+                    "-",
+                    cp,
+                    r,
+                )),
+                None => m.push(Metric::plain(name, "-", cp)),
+            }
+            let name = "z_max/(Vt) of the surface peak (window mean)";
+            match reference::similarity_z_max(beta) {
+                Some(r) => m.push(Metric::against(&format!("{name} vs similarity"), "-", z, r)),
+                None => m.push(Metric::plain(name, "-", z)),
+            }
+            m.push(Metric::plain(
+                "arc length of the surface peak from the keel (window mean)",
+                "m",
+                s_max,
+            ));
+            // Profiles on the +x face at four instants across the window.
+            let mut curves = Vec::new();
+            for f in [0.25, 0.45, 0.65, 0.85] {
+                let target = run.contact + f * t_knuckle;
+                let Some((t, msg)) = h
+                    .messages
+                    .iter()
+                    .min_by(|a, b| (a.0 - target).abs().total_cmp(&(b.0 - target).abs()))
+                else {
+                    continue;
+                };
+                let tc = t - run.contact;
+                let points: Vec<(f64, f64)> = surface_points(msg)
+                    .filter(|p| p.0 >= 0.0 && p.3)
+                    .map(|p| ((p.1 - swl) / scale(tc), p.2 / q))
+                    .filter(|p| p.0 <= 1.5)
+                    .collect();
+                curves.push(Curve {
+                    label: format!("t = {:.1} ms", 1e3 * tc),
+                    points,
+                });
+            }
+            c.profiles = Some((
+                curves,
+                reference::similarity_cp_max(beta)
+                    .zip(reference::similarity_z_max(beta))
+                    .map(|(c, z)| (z, c)),
+            ));
+        }
+    }
     for p in case
         .probes
         .iter()

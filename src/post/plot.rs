@@ -41,19 +41,80 @@ pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
         }
     }
     register_font();
-    let panels = 1 + c.velocity.is_some() as u32;
+    let panels = 1 + c.velocity.is_some() as u32 + c.profiles.is_some() as u32;
     let root = BitMapBackend::new(out, (1000, 480 * panels)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(out, e))?;
     let areas = root.split_evenly((panels as usize, 1));
     let title = format!("{} against {}", c.case, c.reference);
     panel(&areas[0], &title, &c.force.0, &c.force.1).map_err(|e| plot_err(out, e))?;
+    let mut next = 1;
     if let Some((label, curves)) = &c.velocity {
-        panel(&areas[1], "", label, curves).map_err(|e| plot_err(out, e))?;
+        panel(&areas[next], "", label, curves).map_err(|e| plot_err(out, e))?;
+        next += 1;
+    }
+    if let Some((curves, peak)) = &c.profiles {
+        profile_panel(&areas[next], curves, *peak).map_err(|e| plot_err(out, e))?;
     }
     root.present().map_err(|e| plot_err(out, e))
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Pressure along the body, p/(½ρV²) against z/(Vt), one curve per instant (they collapse
+/// onto one in the self-similar phase), and the similarity solution's peak (z_max/(Vt), Cp_max)
+/// as a cross.
+fn profile_panel(
+    area: &Area,
+    curves: &[Curve],
+    peak: Option<(f64, f64)>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (mut lo, mut hi) = (-1.0f64, 0.5f64);
+    let mut top = peak.map_or(1.0, |p| 1.3 * p.1);
+    for p in curves.iter().flat_map(|c| &c.points) {
+        lo = lo.min(p.0);
+        hi = hi.max(p.0);
+        top = top.max(p.1);
+    }
+    let bottom = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.1))
+        .fold(0.0f64, f64::min);
+    let mut chart = ChartBuilder::on(area)
+        .caption("pressure along the body", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(lo..hi, bottom..1.05 * top)?;
+    chart
+        .configure_mesh()
+        .x_desc("height above the still-water level / (V t)")
+        .y_desc("p / (0.5 rho V^2)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()?;
+    for (k, c) in curves.iter().enumerate() {
+        let style = ShapeStyle::from(&COLOURS[k % COLOURS.len()]).stroke_width(2);
+        chart
+            .draw_series(LineSeries::new(c.points.clone(), style))?
+            .label(&c.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+    }
+    if let Some((z, cp)) = peak {
+        let style = ShapeStyle::from(&BLACK).stroke_width(2);
+        chart
+            .draw_series(std::iter::once(Cross::new((z, cp), 8, style)))?
+            .label(format!("similarity peak, Cp = {cp:.2} at {z:.3}"))
+            .legend(move |(x, y)| Cross::new((x + 10, y), 6, style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()?;
+    Ok(())
+}
 
 fn panel(
     area: &Area,

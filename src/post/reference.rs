@@ -105,6 +105,16 @@ pub fn similarity_cp_max(beta_deg: f64) -> Option<f64> {
     )
 }
 
+/// Height of the pressure maximum above the undisturbed surface, z_max/(Vt), of the similarity
+/// solution (Zhao & Faltinsen 1993, Table 1), interpolated in deadrise.
+pub fn similarity_z_max(beta_deg: f64) -> Option<f64> {
+    by_deadrise(
+        "zhao_faltinsen_1993_similarity_table.csv",
+        "z_max_over_Vt",
+        beta_deg,
+    )
+}
+
 /// Wagner's F/(ρV³t) = (π³/4)/tan²β.
 pub fn wagner_force_coefficient(beta_deg: f64) -> f64 {
     let t = beta_deg.to_radians().tan();

@@ -42,3 +42,66 @@ pub fn interpolate_pressure<const D: usize, K: KernelShape>(
     }
     (den > 0.0).then(|| num / den)
 }
+
+/// How far outside the surface the readout point is, in the body's particle spacing.
+pub const READOUT_OFFSET: Real = 1.0;
+
+/// The pressure at one point of a body's surface (world frame).
+#[derive(Debug, Clone, Copy)]
+pub struct SurfacePoint {
+    /// Arc length from the keel (2D) or distance from the body origin (3D), m.
+    pub s: Real,
+    /// Position (m).
+    pub position: nalgebra::Vector3<Real>,
+    /// Outward unit normal.
+    pub normal: nalgebra::Vector3<Real>,
+    /// Pressure (Pa); 0 where dry.
+    pub pressure: Real,
+    pub wet: bool,
+}
+
+/// A point of a body surface counts as wet when the fluid fills at least this fraction of the
+/// kernel at its readout point, Σ_f V_f W ≥ 0.4. One spacing outside a submerged flat face the
+/// sum is about 0.8 (the wall fills the rest of the support); a jet thinner than the kernel,
+/// or spray, stays below and reads dry.
+pub const WET_FRACTION: Real = 0.4;
+
+/// Body-surface pressure at a surface point x_s with outward normal n, from the fluid around the
+/// readout point x_r = x_s + n·δ one particle spacing δ outside:
+/// P(x_s) = Σ_f [P_f + ρ_f (g − a)·(x_s − x_f)] V_f W(x_r − x_f, h_f) / Σ_f V_f W(x_r − x_f, h_f),
+/// P_f = P(ρ_f) from the EOS, a the body's acceleration. Each fluid pressure is carried to the
+/// surface along the pressure gradient of a fluid moving with the body, ∇P = ρ(g − a), the
+/// correction of Adami, Hu & Adams (2012, eq. 27), so a submerged body at rest reads the
+/// hydrostatic pressure exactly whatever part of the kernel the wall cuts off. Reading one
+/// spacing out, rather than at the boundary particles (whose own pressures are extrapolated
+/// from the few fluid particles near each), sums over a nearly full kernel of fluid.
+///
+/// Returns the pressure and the fluid's kernel fraction Σ_f V_f W (0 where no fluid is near;
+/// see [`WET_FRACTION`]).
+pub fn surface_pressure<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    eos: &Tait,
+    p: View<'_, D>,
+    x_s: &Vect<D>,
+    x_r: &Vect<D>,
+    g_minus_a: &Vect<D>,
+) -> (Real, Real) {
+    let (mut num, mut den) = (0.0, 0.0);
+    for f in cells.ranges_at(x_r).candidates() {
+        if !p.kind[f].is_fluid() {
+            continue;
+        }
+        let w = kernel.w_pair((x_r - p.pos[f]).norm_squared(), p.h[f], p.h[f]);
+        if w != 0.0 {
+            let vw = p.mass[f] / p.rho[f] * w;
+            num += (eos.pressure(p.rho[f]) + p.rho[f] * g_minus_a.dot(&(x_s - p.pos[f]))) * vw;
+            den += vw;
+        }
+    }
+    if den > 0.0 {
+        (num / den, den)
+    } else {
+        (0.0, 0.0)
+    }
+}

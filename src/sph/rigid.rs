@@ -47,6 +47,31 @@ pub struct Surface {
     pub bounds: (Vector3<Real>, Vector3<Real>),
 }
 
+/// Where the body-surface pressure readout samples a body ([`crate::sph::probes::surface_pressure`]):
+/// points on the surface in the body frame, one per boundary particle of the first layer (its
+/// closest surface point), with the outward normal there, in order of `s`.
+#[derive(Debug, Clone, Default)]
+pub struct SurfaceSamples {
+    /// Points on the surface (m, body frame).
+    pub local: Vec<Vector3<Real>>,
+    /// Outward unit normals (body frame).
+    pub normal: Vec<Vector3<Real>>,
+    /// In 2D the signed arc length along the section from the keel (its lowest point), positive
+    /// towards +x (m); in 3D the distance from the body origin (m).
+    pub s: Vec<Real>,
+    /// Spacing of the body's particles (m): the readout samples the fluid this far outside.
+    pub spacing: Real,
+}
+
+impl SurfaceSamples {
+    pub fn len(&self) -> usize {
+        self.local.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.local.is_empty()
+    }
+}
+
 /// A body's state as recorded.
 #[derive(Debug, Clone)]
 pub struct BodyState {
@@ -65,6 +90,8 @@ pub struct BodyState {
     pub volume: Real,
     /// Its surface in the body frame.
     pub surface: Arc<Surface>,
+    /// Where its surface pressure is read out.
+    pub samples: Arc<SurfaceSamples>,
     /// For an `external` body: the pose and velocity the caller set for the end of the next step.
     pub commanded: Option<BodyPose>,
     /// Principal moments of inertia about the centre of mass (kg·m²; kg·m²/m in 2D).

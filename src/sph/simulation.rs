@@ -118,6 +118,8 @@ pub struct Simulation<const D: usize> {
     births: Vec<(u32, u32)>,
     /// Shifting displacements at level interfaces (scratch).
     shifts: Vec<Vect<D>>,
+    /// Renormalised density gradients (Antuono's diffusion only; scratch).
+    grad_scratch: Vec<Vect<D>>,
     /// The pair loop's kernel sums for shifting (variable resolution only; else empty).
     interface: Vec<pairs::InterfaceSum<D>>,
 }
@@ -172,6 +174,7 @@ impl<const D: usize> Simulation<D> {
             births: Vec::new(),
             shifts: Vec::new(),
             interface: Vec::new(),
+            grad_scratch: Vec::new(),
         }
     }
 
@@ -432,6 +435,16 @@ impl<const D: usize> Simulation<D> {
             &self.rho_h,
         );
         let terms = PairTerms::new(&self.params);
+        if terms.antuono {
+            pairs::density_gradients(
+                kernel,
+                &self.cells,
+                &terms,
+                &p.kind,
+                &mut self.pair_data,
+                &mut self.grad_scratch,
+            );
+        }
         if terms.variable_h {
             self.interface
                 .resize(p.len(), pairs::InterfaceSum::default());
@@ -468,6 +481,38 @@ impl<const D: usize> Simulation<D> {
                 out.push(probes::interpolate_pressure(
                     &kernel, &self.cells, &self.params.eos, &probe.position, p.view(),
                 ));
+            }
+        });
+    }
+
+    /// The pressure along the surface of body `k` ([`probes::surface_pressure`] at each of
+    /// its [`rigid::SurfaceSamples`]), in the order of the samples' `s`; dry points
+    /// ([`probes::WET_FRACTION`]) read 0.
+    pub fn surface_pressures(&self, k: usize, out: &mut Vec<probes::SurfacePoint>) {
+        out.clear();
+        let b = &self.bodies[k];
+        let samples = &b.samples;
+        let g_minus_a = self.params.gravity - self.body_acc[k];
+        let p = &self.particles;
+        let cut = |v: &nalgebra::Vector3<Real>| Vect::<D>::from_fn(|i, _| v[i]);
+        with_kernel!(self.params.kernel, K => {
+            let kernel = KernelFn::<K>::new(self.params.h, D);
+            for i in 0..samples.len() {
+                let x = b.pose.origin + b.pose.rotation * samples.local[i];
+                let n = b.pose.rotation * samples.normal[i];
+                let x_s = cut(&x);
+                let x_r = cut(&(x + n * (probes::READOUT_OFFSET * samples.spacing)));
+                let (pressure, fraction) = probes::surface_pressure(
+                    &kernel, &self.cells, &self.params.eos, p.view(), &x_s, &x_r, &g_minus_a,
+                );
+                let wet = fraction >= probes::WET_FRACTION;
+                out.push(probes::SurfacePoint {
+                    s: samples.s[i],
+                    position: x,
+                    normal: n,
+                    pressure: if wet { pressure } else { 0.0 },
+                    wet,
+                });
             }
         });
     }

@@ -1,0 +1,192 @@
+//! The body-surface pressure topic, `/bodies/<name>/pressure` (`sph::probes::surface_pressure`),
+//! measured from the recording:
+//! - a fixed box submerged in the hydrostatic tank reads ρ₀ g (depth) on every face within 2 %
+//!   (issue 12's limit for the readout);
+//! - the 30° wedge at 5 m/s (the damped half scene, `cases/wedge30_constant_speed_damped_2d.json`,
+//!   dp = 5 mm): the height of the pressure peak z_max/(Vt) within 10 % of the similarity
+//!   solution's 0.4243 (Zhao & Faltinsen 1993, Table 1, shipped in
+//!   `cases/reference/zhao_faltinsen_1993_similarity_table.csv`; issue 12's limit), C within 2 %
+//!   of 14.139 (issue 12), and the vertical force integrated from the surface pressure within
+//!   5 % of the force the pair loop hands the body (two measures of one force; measured −3 %);
+//!   the topic exports as a long CSV table.
+//!
+//! Not asserted, because the run does not reach issue 12's limits yet (the README's "Pressure
+//! on the body" gives the figures): Cp_max (+32 % of 6.927 here) and the force noise (10 %
+//! rms against 3 %). They are printed.
+
+use splashdown::io::export::write_history;
+use splashdown::io::record::McapRecorder;
+use splashdown::io::replay::Recording;
+use splashdown::post::analysis::linear_fit;
+use splashdown::post::compare::{compare, Comparison};
+use splashdown::run::{run_case, RunOptions};
+use splashdown::Case;
+use std::path::Path;
+
+fn run(name: &str, text: &str) -> Recording {
+    let mut case = Case::from_json(text).unwrap();
+    case.output.snapshots = false;
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("surface_{name}.mcap"));
+    let mut recorder = McapRecorder::create(&out).unwrap();
+    run_case(
+        &case,
+        text,
+        &mut recorder,
+        &RunOptions::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let rec = Recording::read(&out).unwrap();
+    assert_eq!(rec.damage, None);
+    rec
+}
+
+/// (s, x, y, normal y, pressure, wet) of each point of a pressure message.
+fn points(msg: &serde_json::Value) -> Vec<(f64, f64, f64, f64, f64, bool)> {
+    msg["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["s"].as_f64().unwrap(),
+                p["position"]["x"].as_f64().unwrap(),
+                p["position"]["y"].as_f64().unwrap(),
+                p["normal"]["y"].as_f64().unwrap(),
+                p["pressure"].as_f64().unwrap(),
+                p["wet"].as_bool().unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn submerged_box_reads_the_hydrostatic_pressure() {
+    // The hydrostatic tank (1 m of water, dp = 25 mm) with a fixed box 0.3 × 0.2 m whose top
+    // is 0.45 m deep, run for 0.5 s.
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    v["end_time"] = 1.5.into();
+    v["output"]["probe_interval"] = 0.05.into();
+    v["bodies"] = serde_json::json!([{
+        "name": "box",
+        "shape": { "type": "box", "half_extents": [0.15, 0.1] },
+        "position": [0.5, 0.45],
+        "motion": { "type": "fixed" }
+    }]);
+    let text = v.to_string();
+    let rec = run("submerged_box", &text);
+    let h = rec.history("/bodies/box/pressure").expect("pressure topic");
+    assert!(h.messages.len() >= 10, "{} samples", h.messages.len());
+    // The fluid's own level: the probe 0.25 m below the still-water surface, beside the box.
+    let probe = rec.history("/probes/y075").unwrap().series("pressure");
+    let (rho0, g, surface) = (1000.0, 9.81, 1.0);
+    let (mut worst, mut worst_fluid): (f64, f64) = (0.0, 0.0);
+    let mut sums = std::collections::BTreeMap::new();
+    for (t, msg) in h.messages.iter().filter(|m| m.0 >= 1.0) {
+        let pts = points(msg);
+        assert!(!pts.is_empty());
+        let p75 = probe[probe.partition_point(|p| p.0 < t - 1e-9)].1;
+        for &(s, x, y, _, p, wet) in &pts {
+            assert!(wet, "t = {t}: point s = {s} at ({x}, {y}) dry");
+            let exact = rho0 * g * (surface - y);
+            let err = p / exact - 1.0;
+            worst = worst.max(err.abs());
+            assert!(
+                err.abs() < 0.02,
+                "t = {t}: ({x:.3}, {y:.3}) reads {p:.1} Pa, hydrostatic {exact:.1} Pa ({:+.2} %)",
+                100.0 * err
+            );
+            // Beside it, the fluid's own hydrostatic field from the probe 0.25 m deep (the
+            // tank's water carries an acoustic oscillation of about ±1 % and stands a few mm
+            // above its nominal level: the probes read +1.0 to +1.3 %), printed.
+            let e = sums.entry(s.to_bits()).or_insert((0.0, 0.0, x, y));
+            e.0 += p;
+            e.1 += p75 + rho0 * g * (0.75 - y);
+        }
+    }
+    for (read, fluid, x, y) in sums.values() {
+        let err = read / fluid - 1.0;
+        if err.abs() > worst_fluid {
+            worst_fluid = err.abs();
+            println!(
+                "({x:.3}, {y:.3}): mean {:+.2} % from the fluid's field",
+                100.0 * err
+            );
+        }
+    }
+    println!(
+        "submerged box: largest deviation from rho0 g depth {:.2} % (limit 2 %), time-mean from the fluid's own hydrostatic field at most {:.2} %",
+        100.0 * worst,
+        100.0 * worst_fluid
+    );
+}
+
+fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
+    let m = c
+        .metrics
+        .iter()
+        .find(|m| m.name == name)
+        .unwrap_or_else(|| panic!("no metric {name}"));
+    (m.value, m.reference)
+}
+
+#[test]
+fn wedge30_surface_pressure_peak_height_and_integrated_force() {
+    let rec = run(
+        "wedge30",
+        include_str!("../cases/wedge30_constant_speed_damped_2d.json"),
+    );
+    let c = compare(&rec, "wedge_constant_speed", None).unwrap();
+    print!("{c}");
+    let (coefficient, similarity) = metric(&c, "force coefficient C vs similarity solution");
+    assert!(
+        (coefficient / similarity.unwrap() - 1.0).abs() < 0.02,
+        "C = {coefficient}"
+    );
+    let (z, z_ref) = metric(
+        &c,
+        "z_max/(Vt) of the surface peak (window mean) vs similarity",
+    );
+    assert!((z_ref.unwrap() - 0.4243).abs() < 1e-9, "table value read");
+    assert!((z / 0.4243 - 1.0).abs() < 0.10, "z_max/(Vt) = {z}");
+
+    // The vertical force from the surface pressure, F_y = −∫ p n_y ds (twice the half scene's
+    // face), against the recorded one: the slopes of their fits over the compare window (0.1
+    // to 0.85 of the time the jet takes to reach the knuckles, 1.84 to 15.6 ms after contact
+    // at 2 ms), within 5 %; measured −3 %. The readout, one spacing out, sees the surface wet
+    // about dp/V early, so its force leads the pair loop's by about 1 ms (+8 % on the mean over
+    // the window) while growing at nearly the same rate.
+    let h = rec.history("/bodies/wedge/pressure").unwrap();
+    let integrated: Vec<(f64, f64)> = h
+        .messages
+        .iter()
+        .map(|(t, msg)| {
+            let pts = points(msg);
+            let mut f = 0.0;
+            for k in 0..pts.len() {
+                let lo = pts[k.saturating_sub(1)].0;
+                let hi = pts[(k + 1).min(pts.len() - 1)].0;
+                f -= pts[k].4 * pts[k].3 * 0.5 * (hi - lo);
+            }
+            (*t, 2.0 * f)
+        })
+        .collect();
+    let wrench = rec
+        .history("/bodies/wedge/wrench")
+        .unwrap()
+        .series("force.y");
+    let (t1, t2) = (0.002 + 0.00184, 0.002 + 0.0156);
+    let (slope_p, _) = linear_fit(&integrated, t1, t2).unwrap();
+    let (slope_f, _) = linear_fit(&wrench, t1, t2).unwrap();
+    let ratio = slope_p / slope_f;
+    println!("slope of the force from the surface pressure / of the pair-loop force: {ratio:.4}");
+    assert!((ratio - 1.0).abs() < 0.05, "ratio {ratio}");
+
+    // The long table: one row per point and sample.
+    let mut csv = Vec::new();
+    write_history(h, 2, &mut csv).unwrap();
+    let rows = String::from_utf8(csv).unwrap().lines().count() - 1;
+    let expected: usize = h.messages.iter().map(|m| points(&m.1).len()).sum();
+    assert_eq!(rows, expected);
+}

@@ -77,7 +77,12 @@ fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) 
     assert_eq!(&bytes[1..4], b"PNG");
 }
 
+/// Opt-in (`cargo test --release --test validate_wedge -- --ignored`): the full scene in the
+/// 2.6 m tank, 135k particles. The suite checks the same entry on the damped half scene
+/// (`tests/validate_surface_pressure.rs`: C within 2 %), which `tests/validate_damping.rs`
+/// holds to this tank's force.
 #[test]
+#[ignore]
 fn wedge30_constant_speed_force_coefficient() {
     check_constant_speed_wedge(
         "wedge30",
@@ -92,7 +97,10 @@ fn wedge30_constant_speed_force_coefficient() {
 /// it was −3.6 % and −0.075 ms. At dp = 2.5 mm, α = 0.1 gives C −4.2 % but t₀ −0.26 ms
 /// against 0.25 ms (with α = 0.02: −14.1 % and −0.41 ms). The nearly flat bottom feels the
 /// water about 0.8 dp early, and at 10° that offset is a large part of the fit window.
+/// Opt-in (`-- --ignored`): the suite runs the refined 10° case instead
+/// (`tests/validate_refinement.rs`, C within 3 %, t₀ within 0.125 ms).
 #[test]
+#[ignore]
 fn wedge10_constant_speed_force_coefficient() {
     check_constant_speed_wedge(
         "wedge10",

@@ -100,6 +100,7 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
         "/bodies/wedge/state",
         "/bodies/wedge/frame",
         "/bodies/wedge/shape",
+        "/bodies/wedge/pressure",
         "/scene/particles",
         "/scene/walls",
         "/energy",
@@ -137,8 +138,9 @@ fn python_mcap_reader_reads_every_topic_of_a_wedge_run() {
         count("/scene/particles"),
         (t_end / interval).floor() as u64 + 1
     );
-    // Probes every 0.1 ms.
+    // Probes every 0.1 ms, and the surface pressure with them (its default interval).
     assert_eq!(count("/probes/bottom"), (t_end / 1e-4).floor() as u64 + 1);
+    assert_eq!(count("/bodies/wedge/pressure"), count("/probes/bottom"));
     // Points: every fluid and body particle in the snapshots, every wall particle once.
     let points = |t: &str| topics[t]["points"].as_u64().unwrap();
     let (fluid, boundary) = (

@@ -97,6 +97,13 @@ fn refined_wedge10_constant_speed() {
     // 0.5 dp/V with the finest dp, 1.25 mm.
     assert!((limit - 0.125).abs() < 1e-9, "limit {limit} ms");
     assert!(t0.abs() < limit, "t0 = {t0} ms");
+    // Issue 12: the body-surface pressure peak (`/bodies/wedge/pressure`, window mean of each
+    // sample's largest p/(½ρV²)) within 15 % of the similarity Cp_max, 77.847 (Zhao &
+    // Faltinsen 1993, Table 1). Measured +3.8 %; its height z_max/(Vt) is +19.9 % of 0.5556
+    // (not asserted: issue 12 sets no limit at 10°).
+    let (cp, cp_ref) = metric(&c, "Cp_max along the surface (window mean) vs similarity");
+    assert!((cp_ref.unwrap() - 77.847).abs() < 1e-9, "table value read");
+    assert!((cp / 77.847 - 1.0).abs() < 0.15, "Cp_max = {cp}");
 }
 
 /// The largest change of the vertical body force between consecutive samples within the first

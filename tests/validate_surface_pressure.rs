@@ -190,3 +190,52 @@ fn wedge30_surface_pressure_peak_height_and_integrated_force() {
     let expected: usize = h.messages.iter().map(|m| points(&m.1).len()).sum();
     assert_eq!(rows, expected);
 }
+
+/// The same readout in 3D: a fixed cube 0.08 m across, its top 0.16 m deep, in a tank of water
+/// 0.4 m deep (dp = 20 mm), reads ρ₀ g (depth) within 2 % on every face after 0.3 s, as the
+/// 2D box does.
+#[test]
+fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
+    let text = r#"{
+        "name": "submerged_box_3d", "dimension": 3, "particle_spacing": 0.02, "end_time": 0.4,
+        "fluid": { "blocks": [ { "min": [0.0, 0.0, 0.0], "max": [0.4, 0.4, 0.4] } ] },
+        "tank": { "min": [0.0, 0.0, 0.0], "max": [0.4, 0.6, 0.4], "layers": 3, "open_top": true },
+        "sph": { "kernel": "wendland", "sound_speed": { "rule": "still_water", "coef": 20.0 },
+                 "viscosity_alpha": 0.02, "density_diffusion": { "model": "fourtakas", "delta": 0.1 } },
+        "bodies": [ { "name": "cube", "shape": { "type": "box", "half_extents": [0.04, 0.04, 0.04] },
+                      "position": [0.2, 0.2, 0.2], "motion": { "type": "fixed" } } ],
+        "output": { "snapshots": false }
+    }"#;
+    let case = Case::from_json(text).unwrap();
+    let mut sim = splashdown::Simulation::<3>::from_case(&case).unwrap();
+    sim.refresh_cells();
+    let mut points = Vec::new();
+    let mut worst: f64 = 0.0;
+    let mut next = 0.3;
+    while sim.time < 0.4 {
+        sim.step().unwrap();
+        if sim.time >= next {
+            next += 0.02;
+            sim.surface_pressures(0, &mut points);
+            assert!(!points.is_empty());
+            for p in &points {
+                assert!(p.wet, "t = {}: {} dry", sim.time, p.position);
+                let exact = 1000.0 * 9.81 * (0.4 - p.position.y);
+                let err = p.pressure / exact - 1.0;
+                worst = worst.max(err.abs());
+                assert!(
+                    err.abs() < 0.02,
+                    "t = {}: {} reads {} Pa, hydrostatic {exact} Pa",
+                    sim.time,
+                    p.position,
+                    p.pressure
+                );
+            }
+        }
+    }
+    println!(
+        "3D submerged cube: {} points, largest deviation from rho0 g depth {:.2} %",
+        points.len(),
+        100.0 * worst
+    );
+}

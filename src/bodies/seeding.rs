@@ -87,15 +87,18 @@ fn seed_conforming_2d(shape: &BodyShape, dp: Real, layers: usize) -> Option<Vec<
 
 /// Lattice points inside `shape` with depth below its surface in (0, layers·dp].
 /// The points where the body-surface pressure is read out (`sph::rigid::SurfaceSamples`): the
-/// closest surface point of each first-layer particle, with the outward normal (from the
+/// closest surface point of each particle of the outermost layer, with the outward normal (from the
 /// particle to that point; in 2D kept in the section's plane). In 2D they are ordered along the
 /// section by angle about the centre of its bounds and `s` is the signed arc length from the
 /// keel (the lowest point; positive towards +x); in 3D `s` is the distance from the body origin
 /// and orders them.
 pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) -> SurfaceSamples {
+    // The outermost layer present: a lattice whose rows fall a whole spacing inside a face
+    // (a box an odd number of spacings across) has no particle in layer 0 there.
+    let outer = seeds.iter().map(|s| s.layer).min().unwrap_or(0);
     let mut pts: Vec<(Vector3<Real>, Vector3<Real>)> = seeds
         .iter()
-        .filter(|s| s.layer == 0)
+        .filter(|s| s.layer == outer)
         .filter_map(|s| {
             let x = shape.closest_surface_point(&s.local);
             let mut n = x - s.local;

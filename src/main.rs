@@ -510,6 +510,7 @@ fn check_dim<const D: usize>(
         ));
     }
     warnings.extend(case.acoustic_clearance_warnings());
+    warnings.extend(case.model_limit_warnings());
     if case.probes.is_empty() && case.bodies.is_empty() {
         warnings.push("no probes: the recording will hold no pressure history".to_string());
     }

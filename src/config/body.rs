@@ -491,6 +491,57 @@ impl BodySpec {
         }
     }
 
+    /// The body's smallest thickness across (m), where the shape tells it without loading a
+    /// mesh: a box's smallest edge, a round body's diameter, a wedge's or cone's overall height
+    /// or breadth (the smaller), a hull's smallest extent along an axis; None for a mesh.
+    pub fn min_thickness(&self, dim: usize) -> Option<Real> {
+        let min = |v: &mut dyn Iterator<Item = Real>| v.fold(Real::MAX, Real::min);
+        match &self.shape {
+            ShapeSpec::Box { half_extents } => {
+                Some(2.0 * min(&mut half_extents.iter().take(dim).copied()))
+            }
+            ShapeSpec::Sphere { radius } => Some(2.0 * radius),
+            ShapeSpec::Cylinder { radius, span } => Some(match (dim, span) {
+                (3, Some(l)) => l.min(2.0 * radius),
+                _ => 2.0 * radius,
+            }),
+            ShapeSpec::Wedge {
+                deadrise_deg,
+                half_breadth,
+                side_height,
+                span,
+            } => {
+                let height = half_breadth * deadrise_deg.to_radians().tan() + side_height;
+                let t = height.min(2.0 * half_breadth);
+                Some(match (dim, span) {
+                    (3, Some(l)) => t.min(*l),
+                    _ => t,
+                })
+            }
+            ShapeSpec::Cone { radius, .. } => {
+                let beta = self.shape.cone_deadrise_deg()?;
+                Some((radius * beta.to_radians().tan()).min(2.0 * radius))
+            }
+            ShapeSpec::ConvexHull { points } => (0..dim)
+                .map(|k| {
+                    let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
+                        (lo.min(p[k]), hi.max(p[k]))
+                    });
+                    hi - lo
+                })
+                .reduce(Real::min),
+            ShapeSpec::Mesh { .. } => None,
+        }
+    }
+
+    /// The deadrise of a wedge or cone (degrees), None for other shapes.
+    pub fn deadrise_deg(&self) -> Option<Real> {
+        match &self.shape {
+            ShapeSpec::Wedge { deadrise_deg, .. } => Some(*deadrise_deg),
+            _ => self.shape.cone_deadrise_deg(),
+        }
+    }
+
     /// Velocity prescribed at time t (m/s; z = 0 in 2D), or None for a body that is not
     /// prescribed. Allocates nothing (it is called every step).
     pub fn prescribed_velocity(&self, t: Real) -> Option<[Real; 3]> {

@@ -1,6 +1,7 @@
 //! The numbers a run derives from a case (SI units): gravity, h, the still-water level and
 //! depth, c₀ and the rule that gave it, the domain, and the acoustic-clearance warnings.
 
+use super::body::ShapeSpec;
 use super::{Case, SoundSpeed, SoundSpeedChoice, TankWall};
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::physics::damping::{Damping, DampingZone};
@@ -159,6 +160,68 @@ impl Case {
                 }
             }
         }
+    }
+
+    /// Warnings for scenes outside the model's ground (printed by `check`):
+    /// - deadrise below [`MIN_DEADRISE_DEG`]: air cushioning, which the model leaves out,
+    ///   governs such impacts in water (Chuang 1966; Faltinsen 2005, ch. 8);
+    /// - a flat-bottomed body (a box) entering the water: the first pressure is the model's
+    ///   water hammer ρc₀V, a fraction c₀/c_water of the physical ρ c_water V (c_water =
+    ///   [`WATER_SOUND_SPEED`]), and the peak pressure and its duration scale with c₀, not with
+    ///   anything physical;
+    /// - a body thinner than the kernel support κh at its particles' spacing: the fluid on its
+    ///   two sides interacts through it.
+    ///
+    /// A body lighter than a stable mass ratio, and c₀ below the contact-line speed, are
+    /// warned about elsewhere or not yet: the second is the Mach warning of `check`
+    /// (v_ref counts the Wagner contact-point speed), the first waits for the hard-case
+    /// suite that measures the ratio.
+    pub fn model_limit_warnings(&self) -> Vec<String> {
+        let d = self.dim();
+        let g = self.gravity_magnitude();
+        let surface = self.still_water_level();
+        let c0 = self.sound_speed().c0;
+        let rho = self.fluid.density;
+        let support = self.sph.kernel.kappa() * self.smoothing_length() * self.finest_spacing()
+            / self.particle_spacing;
+        let mut out = Vec::new();
+        for b in &self.bodies {
+            let v = b.entry_speed(g, surface);
+            let moving = v > 0.0;
+            if let Some(beta) = b.deadrise_deg().filter(|&x| x < MIN_DEADRISE_DEG && moving) {
+                out.push(format!(
+                    "body {}: deadrise {beta:.1}° < {MIN_DEADRISE_DEG}°: air cushioning, {}",
+                    b.name,
+                    "not modelled, governs real impacts this flat; the run gives the water-only answer"
+                ));
+            }
+            // An entry: a box whose bottom starts above the still water (not a floating one).
+            if let ShapeSpec::Box { half_extents } = &b.shape {
+                let bottom = b.position[UP] - half_extents[UP];
+                if moving && bottom >= surface {
+                    let model = rho * c0 * v;
+                    out.push(format!(
+                        "body {}: flat impact at {v:.2} m/s: the first pressure is the model's water hammer \
+                         ρc0V = {:.3} MPa (c0 = {c0:.1} m/s), {:.1} % of the physical ρ·{:.0} m/s·V = \
+                         {:.2} MPa; the peak and its duration scale with c0 (and air cushioning, not \
+                         modelled, lowers the real one)",
+                        b.name,
+                        1e-6 * model,
+                        100.0 * c0 / WATER_SOUND_SPEED,
+                        WATER_SOUND_SPEED,
+                        1e-6 * rho * WATER_SOUND_SPEED * v
+                    ));
+                }
+            }
+            if let Some(t) = b.min_thickness(d).filter(|&t| t < support) {
+                out.push(format!(
+                    "body {}: {t:.4} m thick, thinner than the kernel support {support:.4} m: fluid on \
+                     its two sides interacts through it",
+                    b.name
+                ));
+            }
+        }
+        out
     }
 
     /// Warnings for tank walls so close to a body that pressure waves from its impact reflect
@@ -417,6 +480,12 @@ impl Case {
     }
 }
 
+/// Deadrise below which `check` warns that air cushioning governs the impact (degrees).
+pub const MIN_DEADRISE_DEG: Real = 5.0;
+
+/// Speed of sound in water (m/s), for the physical water hammer ρ c V.
+pub const WATER_SOUND_SPEED: Real = 1480.0;
+
 /// A damped wall absorbs (`check` does not warn about it) from this many wetted half-widths b
 /// away from the body. Measured on the 30° wedge at 5 m/s (b = 0.25 m, dp = 10 mm, layers of
 /// the default strength on the side and bottom, tests/validate_damping.rs): relative L2 of the
@@ -436,3 +505,49 @@ pub const DAMPING_MIN_SPACINGS: Real = 10.0;
 /// 8.5 %, 2: 4.6 %, 3: 2.7 %, 4: 1.7 %, 6: 2.6 %, 12: 5.4 %; at c₀ = 272 m/s, 4: 4.0 %, 6 and 8:
 /// 1.9 %.
 pub const DAMPING_STRENGTHS: std::ops::RangeInclusive<Real> = 3.0..=8.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> serde_json::Value {
+        let path = format!("{}/cases/{name}", env!("CARGO_MANIFEST_DIR"));
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    fn warnings(v: &serde_json::Value) -> Vec<String> {
+        Case::from_json(&v.to_string())
+            .unwrap()
+            .model_limit_warnings()
+    }
+
+    /// `check`'s model-limit warnings: none on the shipped wedge and floating box; each
+    /// condition alone gives its one warning.
+    #[test]
+    fn model_limit_warnings_name_the_body_and_the_condition() {
+        let wedge = shipped("wedge30_constant_speed_damped_2d.json");
+        assert!(warnings(&wedge).is_empty(), "{:?}", warnings(&wedge));
+        assert!(warnings(&shipped("floating_box_2d.json")).is_empty());
+
+        let mut flat = wedge.clone();
+        flat["bodies"][0]["shape"]["deadrise_deg"] = 4.0.into();
+        let w = warnings(&flat);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("body wedge") && w[0].contains("air cushioning"));
+
+        let mut slab = wedge.clone();
+        slab["bodies"][0]["shape"] =
+            serde_json::json!({"type": "box", "half_extents": [0.25, 0.05]});
+        // Its bottom 1 cm above the still water (0.65 m).
+        slab["bodies"][0]["position"] = serde_json::json!([0.0, 0.71]);
+        let w = warnings(&slab);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].contains("flat impact") && w[0].contains("water hammer"));
+
+        let mut thin = slab.clone();
+        thin["bodies"][0]["shape"]["half_extents"] = serde_json::json!([0.25, 0.004]);
+        let w = warnings(&thin);
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w[1].contains("thinner than the kernel support"));
+    }
+}

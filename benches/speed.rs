@@ -9,6 +9,9 @@
 //!   CaseDambreak geometry, 263,659 particles);
 //! - `wedge30_half`: `cases/wedge30_constant_speed_2d.json`, the 30° wedge half scene, to its end;
 //! - `threads`: the 2D dam break on 1 and on 2 threads;
+//! - `options`: the 30° damped half scene with each density diffusion (Fourtakas, the default
+//!   of the slamming cases; Antuono; Molteni–Colagrossi; none), and the cost of each against
+//!   Fourtakas;
 //! - `scaling`: the 2D dam break geometry at N ≈ 10⁴, 10⁵ and 10⁶ fluid particles, 20 timed
 //!   steps each after 5 untimed, as the cost per particle-step (linear cost: a flat line).
 //!
@@ -174,6 +177,7 @@ fn main() {
         "wedge30_half",
         "threads",
         "scaling",
+        "options",
     ];
     if names.is_empty() {
         names = all.iter().map(|s| s.to_string()).collect();
@@ -221,6 +225,35 @@ fn main() {
                         "per particle-step at N = {:>7}: {ns:.1} ns ({:.2} of N ≈ 10⁴)",
                         f.particles,
                         ns / b
+                    );
+                }
+            }
+            "options" => {
+                // The cost of each density diffusion against the slamming cases' default
+                // (Fourtakas δ = 0.1) on the 30° damped half scene, to its end.
+                use splashdown::sph::physics::density_diffusion::DensityDiffusion;
+                let base = shipped("wedge30_constant_speed_damped_2d.json");
+                let end = end_time.unwrap_or(base.end_time);
+                let mut reference = None;
+                for (label, model) in [
+                    ("fourtakas", DensityDiffusion::Fourtakas { delta: 0.1 }),
+                    ("antuono", DensityDiffusion::Antuono { delta: 0.1 }),
+                    (
+                        "molteni_colagrossi",
+                        DensityDiffusion::MolteniColagrossi { delta: 0.1 },
+                    ),
+                    ("no_diffusion", DensityDiffusion::None),
+                ] {
+                    let mut case = base.clone();
+                    case.sph.density_diffusion = model;
+                    let name = format!("wedge30_damped_{label}");
+                    let f = on_threads(threads, || run_case(&name, &case, end, 0, None));
+                    f.print();
+                    let rate = f.particles as f64 * f.steps as f64 / f.wall;
+                    let r = *reference.get_or_insert(rate);
+                    println!(
+                        "option {label:<20} {:.2} of Fourtakas' particle-steps/s",
+                        rate / r
                     );
                 }
             }

@@ -132,13 +132,14 @@ fn largest_force_jump(rec: &Recording, window: f64) -> f64 {
 
 #[test]
 fn refined_wedge30_matches_uniform_at_the_finest_spacing() {
-    // Half scene of cases/wedge30_constant_speed_2d.json.
-    let mut uniform =
-        Case::from_json(include_str!("../cases/wedge30_constant_speed_2d.json")).unwrap();
-    uniform.tank.min[0] = 0.0;
-    uniform.fluid.blocks[0].min[0] = 0.0;
-    uniform.symmetry = Some(splashdown::config::SymmetrySpec { plane_x: 0.0 });
-    uniform.particle_spacing = 0.005;
+    // The damped half scene (cases/wedge30_constant_speed_damped_2d.json, dp = 5 mm), whose
+    // force tests/validate_damping.rs holds to the 1.3 m tank's; until this session the test ran
+    // the half scene in that larger tank, at four times the particles.
+    let uniform = Case::from_json(include_str!(
+        "../cases/wedge30_constant_speed_damped_2d.json"
+    ))
+    .unwrap();
+    assert_eq!(uniform.particle_spacing, 0.005);
     let mut refined = uniform.clone();
     refined.particle_spacing = 0.01;
     refined.refinement = vec![splashdown::config::RefinementSpec {

@@ -14,46 +14,21 @@
 //!   with one level the largest speed over 2 s below 0.5 % of sqrt(gH) (every step), at the
 //!   artificial viscosity of the slamming cases (α = 0.1, the case file says why).
 
-use splashdown::io::record::McapRecorder;
+mod recorded;
+
+use recorded::metric;
 use splashdown::io::replay::Recording;
 use splashdown::post::compare::{compare, Comparison};
-use splashdown::run::{run_case, RunOptions};
 use splashdown::sph::kernel::{pair_h, KernelKind};
 use splashdown::sph::particles::Kind;
 use splashdown::{Case, Simulation};
-use std::path::Path;
 
 /// Runs a case to a recording and measures it against `reference` with `compare`.
 fn run_and_compare(name: &str, case: &Case, reference: &str) -> (Recording, Comparison) {
-    let mut case = case.clone();
-    case.output.snapshots = false;
-    let text = serde_json::to_string(&case).unwrap();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("refined_{name}.mcap"));
-    let mut recorder = McapRecorder::create(&out).unwrap();
-    let t = std::time::Instant::now();
-    run_case(
-        &case,
-        &text,
-        &mut recorder,
-        &RunOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap();
-    let wall = t.elapsed().as_secs_f64();
-    let rec = Recording::read(&out).unwrap();
-    assert_eq!(rec.damage, None);
+    let (rec, wall) = recorded::record(&format!("refined_{name}"), case);
     let c = compare(&rec, reference, None).unwrap();
     print!("{name} ({wall:.1} s): {c}");
     (rec, c)
-}
-
-fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
-    let m = c
-        .metrics
-        .iter()
-        .find(|m| m.name == name)
-        .unwrap_or_else(|| panic!("no metric {name}"));
-    (m.value, m.reference)
 }
 
 #[test]

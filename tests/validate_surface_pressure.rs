@@ -14,31 +14,17 @@
 //! on the body" gives the figures): Cp_max (+32 % of 6.927 here) and the force noise (10 %
 //! rms against 3 %). They are printed.
 
+mod recorded;
+
+use recorded::metric;
 use splashdown::io::export::write_history;
-use splashdown::io::record::McapRecorder;
 use splashdown::io::replay::Recording;
 use splashdown::post::analysis::linear_fit;
-use splashdown::post::compare::{compare, Comparison};
-use splashdown::run::{run_case, RunOptions};
+use splashdown::post::compare::compare;
 use splashdown::Case;
-use std::path::Path;
 
 fn run(name: &str, text: &str) -> Recording {
-    let mut case = Case::from_json(text).unwrap();
-    case.output.snapshots = false;
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("surface_{name}.mcap"));
-    let mut recorder = McapRecorder::create(&out).unwrap();
-    run_case(
-        &case,
-        text,
-        &mut recorder,
-        &RunOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap();
-    let rec = Recording::read(&out).unwrap();
-    assert_eq!(rec.damage, None);
-    rec
+    recorded::record(&format!("surface_{name}"), &Case::from_json(text).unwrap()).0
 }
 
 /// (s, x, y, normal y, pressure, wet) of each point of a pressure message.
@@ -120,15 +106,6 @@ fn submerged_box_reads_the_hydrostatic_pressure() {
         100.0 * worst,
         100.0 * worst_fluid
     );
-}
-
-fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
-    let m = c
-        .metrics
-        .iter()
-        .find(|m| m.name == name)
-        .unwrap_or_else(|| panic!("no metric {name}"));
-    (m.value, m.reference)
 }
 
 #[test]

@@ -13,42 +13,18 @@
 //! similarity value and below Wagner's; the apparent contact time t₀ within 0.5·dp/V of the
 //! geometric one (a wall model that leaves a gap of about h in front of the body fails this).
 
-use splashdown::io::record::McapRecorder;
-use splashdown::io::replay::Recording;
-use splashdown::post::compare::{compare, Comparison};
-use splashdown::run::{run_case, RunOptions};
-use splashdown::Case;
-use std::path::Path;
+mod recorded;
 
-fn metric(c: &Comparison, name: &str) -> (f64, Option<f64>) {
-    let m = c
-        .metrics
-        .iter()
-        .find(|m| m.name == name)
-        .unwrap_or_else(|| panic!("no metric {name}"));
-    (m.value, m.reference)
-}
+use recorded::metric;
+use splashdown::post::compare::compare;
+use splashdown::Case;
 
 /// Runs a constant-speed wedge case, checks C against the similarity value at its deadrise
 /// (within 10 %, below Wagner's) and the contact offset t₀ (within 0.5·dp/V).
 fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) {
-    let mut case = Case::from_json(text).unwrap();
     // The histories are what is measured; particle snapshots (hundreds of MB here) are
     // checked by tests/readers.rs.
-    case.output.snapshots = false;
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("validate_{name}.mcap"));
-    let mut recorder = McapRecorder::create(&out).unwrap();
-    run_case(
-        &case,
-        text,
-        &mut recorder,
-        &RunOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap();
-
-    let rec = Recording::read(&out).unwrap();
-    assert_eq!(rec.damage, None);
+    let (rec, _) = recorded::record(&format!("validate_{name}"), &Case::from_json(text).unwrap());
     let c = compare(&rec, "wedge_constant_speed", None).unwrap();
     print!("{c}");
     let (coefficient, similarity) = metric(&c, "force coefficient C vs similarity solution");
@@ -71,7 +47,7 @@ fn check_constant_speed_wedge(name: &str, text: &str, similarity_expected: f64) 
     );
 
     // The figure for the report.
-    let png = out.with_extension("png");
+    let png = rec.path.with_extension("png");
     splashdown::post::plot::plot(&c, &png).unwrap();
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[1..4], b"PNG");

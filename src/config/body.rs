@@ -116,6 +116,14 @@ impl ShapeSpec {
     }
 }
 
+/// Extent of a hull's points along axis `k` (m).
+fn hull_extent(points: &[Vec<Real>], k: usize) -> Real {
+    let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
+        (lo.min(p[k]), hi.max(p[k]))
+    });
+    hi - lo
+}
+
 /// How a body moves.
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -460,12 +468,7 @@ impl BodySpec {
             }
             ShapeSpec::Box { half_extents } => Some(half_extents[0] / v),
             ShapeSpec::Sphere { radius } | ShapeSpec::Cylinder { radius, .. } => Some(radius / v),
-            ShapeSpec::ConvexHull { points } => {
-                let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
-                    (lo.min(p[0]), hi.max(p[0]))
-                });
-                Some(0.5 * (hi - lo) / v)
-            }
+            ShapeSpec::ConvexHull { points } => Some(0.5 * hull_extent(points, 0) / v),
             ShapeSpec::Mesh { .. } => None,
         }
     }
@@ -481,12 +484,7 @@ impl BodySpec {
             | ShapeSpec::Sphere { radius }
             | ShapeSpec::Cylinder { radius, .. } => Some(*radius),
             ShapeSpec::Box { half_extents } => Some(half_extents[0]),
-            ShapeSpec::ConvexHull { points } => {
-                let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
-                    (lo.min(p[0]), hi.max(p[0]))
-                });
-                Some(0.5 * (hi - lo))
-            }
+            ShapeSpec::ConvexHull { points } => Some(0.5 * hull_extent(points, 0)),
             ShapeSpec::Mesh { .. } => None,
         }
     }
@@ -522,14 +520,9 @@ impl BodySpec {
                 let beta = self.shape.cone_deadrise_deg()?;
                 Some((radius * beta.to_radians().tan()).min(2.0 * radius))
             }
-            ShapeSpec::ConvexHull { points } => (0..dim)
-                .map(|k| {
-                    let (lo, hi) = points.iter().fold((Real::MAX, Real::MIN), |(lo, hi), p| {
-                        (lo.min(p[k]), hi.max(p[k]))
-                    });
-                    hi - lo
-                })
-                .reduce(Real::min),
+            ShapeSpec::ConvexHull { points } => {
+                (0..dim).map(|k| hull_extent(points, k)).reduce(Real::min)
+            }
             ShapeSpec::Mesh { .. } => None,
         }
     }

@@ -60,6 +60,24 @@ pub fn plot(c: &Comparison, out: &Path) -> Result<(), Error> {
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The legend every panel draws, upper left on a light box.
+fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> Result<(), Box<dyn std::error::Error>> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 15))
+        .draw()?;
+    Ok(())
+}
+
 /// Pressure along the body, p/(½ρV²) against z/(Vt), one curve per instant (they collapse
 /// onto one in the self-similar phase), and the similarity solution's peak (z_max/(Vt), Cp_max)
 /// as a cross.
@@ -106,14 +124,7 @@ fn profile_panel(
             .label(format!("similarity peak, Cp = {cp:.2} at {z:.3}"))
             .legend(move |(x, y)| Cross::new((x + 10, y), 6, style));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()?;
-    Ok(())
+    legend(&mut chart)
 }
 
 fn panel(
@@ -193,12 +204,5 @@ fn panel(
                 .legend(move |(x, y)| Circle::new((x + 10, y), 4, style.filled()));
         }
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .draw()?;
-    Ok(())
+    legend(&mut chart)
 }

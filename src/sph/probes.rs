@@ -27,20 +27,32 @@ pub fn interpolate_pressure<const D: usize, K: KernelShape>(
     x: &Vect<D>,
     p: View<'_, D>,
 ) -> Option<Real> {
+    let (num, den) = shepard_sums(kernel, cells, x, p, |f| eos.pressure(p.rho[f]));
+    (den > 0.0).then(|| num / den)
+}
+
+/// The two sums of a Shepard interpolation at x over fluid neighbours,
+/// (Σ_f φ_f V_f W(x − r_f, h_f), Σ_f V_f W(x − r_f, h_f)), φ_f = `value(f)`.
+fn shepard_sums<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    x: &Vect<D>,
+    p: View<'_, D>,
+    value: impl Fn(usize) -> Real,
+) -> (Real, Real) {
     let (mut num, mut den) = (0.0, 0.0);
     for f in cells.ranges_at(x).candidates() {
         if !p.kind[f].is_fluid() {
             continue;
         }
-        let r2 = (x - p.pos[f]).norm_squared();
-        let w = kernel.w_pair(r2, p.h[f], p.h[f]);
+        let w = kernel.w_pair((x - p.pos[f]).norm_squared(), p.h[f], p.h[f]);
         if w != 0.0 {
             let vw = p.mass[f] / p.rho[f] * w;
-            num += eos.pressure(p.rho[f]) * vw;
+            num += value(f) * vw;
             den += vw;
         }
     }
-    (den > 0.0).then(|| num / den)
+    (num, den)
 }
 
 /// How far outside the surface the readout point is, in the body's particle spacing.
@@ -87,18 +99,9 @@ pub fn surface_pressure<const D: usize, K: KernelShape>(
     x_r: &Vect<D>,
     g_minus_a: &Vect<D>,
 ) -> (Real, Real) {
-    let (mut num, mut den) = (0.0, 0.0);
-    for f in cells.ranges_at(x_r).candidates() {
-        if !p.kind[f].is_fluid() {
-            continue;
-        }
-        let w = kernel.w_pair((x_r - p.pos[f]).norm_squared(), p.h[f], p.h[f]);
-        if w != 0.0 {
-            let vw = p.mass[f] / p.rho[f] * w;
-            num += (eos.pressure(p.rho[f]) + p.rho[f] * g_minus_a.dot(&(x_s - p.pos[f]))) * vw;
-            den += vw;
-        }
-    }
+    let (num, den) = shepard_sums(kernel, cells, x_r, p, |f| {
+        eos.pressure(p.rho[f]) + p.rho[f] * g_minus_a.dot(&(x_s - p.pos[f]))
+    });
     if den > 0.0 {
         (num / den, den)
     } else {

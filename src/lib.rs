@@ -10,7 +10,8 @@
 //! ```
 //!
 //! `sph` knows no case file, rapier or recording; `post` needs no rapier type (a recording
-//! holds the body extents its metrics use).
+//! holds the body extents its metrics use). [`geometry`] (polygon sections) uses only `sph`'s
+//! scalar type and serves `config`, `bodies` and `post`.
 //!
 //! - [`sph`]: the fluid core, written once for 2D and 3D (`Simulation<2>`, `Simulation<3>`):
 //!   kernels, equation of state, the particle store, neighbour search, the pair loop and its
@@ -28,6 +29,7 @@
 pub mod bodies;
 pub mod config;
 pub mod error;
+pub mod geometry;
 pub mod io;
 pub mod post;
 pub mod run;

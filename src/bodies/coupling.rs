@@ -78,6 +78,12 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
             vertices,
             triangles,
             bounds: shape.bounds(),
+            section: shape.polygon().map_or_else(Vec::new, |p| {
+                p.points()
+                    .iter()
+                    .map(|q| Vector3::new(q[0], q[1], 0.0))
+                    .collect()
+            }),
         };
         states.push(BodyState {
             name: spec.name.clone(),

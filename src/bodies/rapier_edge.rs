@@ -7,6 +7,7 @@
 
 use crate::config::body::{mesh_format, BodySpec, Dof, MeshFormat, MotionSpec, ShapeSpec};
 use crate::error::CaseError;
+use crate::geometry::polygon::Polygon;
 use crate::sph::math::Real;
 use crate::sph::rigid::BodyPose;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
@@ -36,6 +37,9 @@ pub enum ShapeError {
     /// The points of a hull (or a wedge) span no volume.
     #[error("the shape is degenerate (its points span no area or volume)")]
     Degenerate,
+    /// A polygon that is not simple and counter-clockwise.
+    #[error("{0}")]
+    Polygon(#[from] crate::geometry::polygon::PolygonError),
     /// A mesh file that is missing, unreadable, empty, open or wrongly oriented.
     #[error("mesh file {}: {message}", file.display())]
     Mesh {
@@ -49,6 +53,9 @@ impl ShapeError {
     pub fn at(&self, shape_path: &str) -> CaseError {
         match self {
             ShapeError::Degenerate => CaseError::new(shape_path, self.to_string()),
+            ShapeError::Polygon(_) => {
+                CaseError::new(format!("{shape_path}.points"), self.to_string())
+            }
             ShapeError::Mesh { .. } => {
                 CaseError::new(format!("{shape_path}.file"), self.to_string())
             }
@@ -62,6 +69,10 @@ pub struct BodyShape {
     /// Pose of the parry shape in the body frame (a cylinder's axis is y in parry, z here; a
     /// cone's apex is up in parry, down here).
     local: rapier3d_f64::prelude::Pose,
+    /// A `polygon` section: its queries are answered exactly in 2D, and it is seeded by
+    /// [`crate::geometry::polygon`]; the parry shape is its extruded prism (a closed triangle
+    /// mesh, which rapier weighs as a solid).
+    polygon: Option<Polygon>,
 }
 
 impl BodyShape {
@@ -147,6 +158,15 @@ impl BodyShape {
                 };
                 (hull(&pts)?, identity)
             }
+            ShapeSpec::Polygon { ref points } => {
+                let poly = crate::config::body::polygon_of(points)?;
+                let shape = prism(&poly)?;
+                return Ok(Self {
+                    shape,
+                    local: identity,
+                    polygon: Some(poly),
+                });
+            }
             ShapeSpec::Mesh { ref file, scale } => {
                 let path = base_dir.join(file);
                 let shape =
@@ -157,11 +177,24 @@ impl BodyShape {
                 (shape, identity)
             }
         };
-        Ok(Self { shape, local })
+        Ok(Self {
+            shape,
+            local,
+            polygon: None,
+        })
+    }
+
+    /// The section of a `polygon` body.
+    pub fn polygon(&self) -> Option<&Polygon> {
+        self.polygon.as_ref()
     }
 
     /// Depth below the surface of a point in the body frame, or None outside.
     pub fn depth(&self, p: &Vector3<Real>) -> Option<Real> {
+        if let Some(poly) = &self.polygon {
+            let d = poly.depth([p.x, p.y]);
+            return (d > 0.0).then_some(d);
+        }
         let pg = self.local.inverse_transform_point(to_glam(p));
         let proj = self.shape.project_local_point(pg, false);
         proj.is_inside.then(|| (proj.point - pg).length())
@@ -169,6 +202,10 @@ impl BodyShape {
 
     /// The point of the surface closest to `p` (body frame, inside or outside).
     pub fn closest_surface_point(&self, p: &Vector3<Real>) -> Vector3<Real> {
+        if let Some(poly) = &self.polygon {
+            let q = poly.closest([p.x, p.y]).0;
+            return Vector3::new(q[0], q[1], p.z);
+        }
         let pg = self.local.inverse_transform_point(to_glam(p));
         let proj = self.shape.project_local_point(pg, false);
         from_glam(self.local.transform_point(proj.point))
@@ -176,6 +213,9 @@ impl BodyShape {
 
     /// Distance from a point outside the body to its surface (0 inside).
     pub fn outside_distance(&self, p: &Vector3<Real>) -> Real {
+        if let Some(poly) = &self.polygon {
+            return (-poly.depth([p.x, p.y])).max(0.0);
+        }
         let pg = self.local.inverse_transform_point(to_glam(p));
         let proj = self.shape.project_local_point(pg, false);
         if proj.is_inside {
@@ -203,6 +243,28 @@ impl BodyShape {
                 .transform_point(self.shape.mass_properties(1.0).local_com),
         )
     }
+}
+
+/// A polygon extruded over z ∈ [−½, ½] m as a closed triangle mesh with outward normals: the
+/// caps triangulated by ear clipping, two triangles per side.
+fn prism(poly: &Polygon) -> Result<SharedShape, ShapeError> {
+    let pts = poly.points();
+    let n = pts.len() as u32;
+    let mut vertices: Vec<DVec3> = pts.iter().map(|p| DVec3::new(p[0], p[1], -0.5)).collect();
+    vertices.extend(pts.iter().map(|p| DVec3::new(p[0], p[1], 0.5)));
+    let mut indices = Vec::new();
+    for t in poly.triangulate() {
+        let [a, b, c] = t.map(|i| i as u32);
+        indices.push([n + a, n + b, n + c]);
+        indices.push([c, b, a]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        indices.push([i, j, n + j]);
+        indices.push([i, n + j, n + i]);
+    }
+    let flags = TriMeshFlags::ORIENTED | TriMeshFlags::HALF_EDGE_TOPOLOGY;
+    SharedShape::trimesh_with_flags(vertices, indices, flags).map_err(|_| ShapeError::Degenerate)
 }
 
 /// Convex hull of points; an error when they span no volume (parry builds a flat hull of

@@ -1,5 +1,7 @@
 //! Seeding a body with boundary particles, `layers` layers inside its surface.
 //!
+//! A `polygon` section is seeded by [`crate::geometry::polygon`] (iso-depth curves, watertight at
+//! concave corners, thin parts filled).
 //! In 2D (convex sections) the layers follow the surface: layer k is the curve at depth
 //! (k + ½)dp, sampled at equal arc length as close to dp as the curve's length allows, so each
 //! layer holds perimeter/dp particles and the body's surface is smooth at the particle scale.
@@ -21,6 +23,16 @@ pub struct Seed {
 
 /// Boundary particles of a body (see the module doc).
 pub fn seed(shape: &BodyShape, dim: usize, dp: Real, layers: usize) -> Vec<Seed> {
+    if let Some(poly) = shape.polygon() {
+        return poly
+            .seed_layers(dp, layers)
+            .into_iter()
+            .map(|(p, layer)| Seed {
+                local: Vector3::new(p[0], p[1], 0.0),
+                layer,
+            })
+            .collect();
+    }
     if dim == 2 {
         if let Some(s) = seed_conforming_2d(shape, dp, layers) {
             return s;
@@ -117,8 +129,13 @@ pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) 
     let s = if dim == 2 {
         let (lo, hi) = shape.bounds();
         let c = (lo + hi) * 0.5;
-        let angle = |x: &Vector3<Real>| (x.y - c.y).atan2(x.x - c.x);
-        pts.sort_by(|a, b| angle(&a.0).total_cmp(&angle(&b.0)));
+        // Round the outline: a polygon's by arc length along it (it need not be star-shaped),
+        // a convex section's by angle about the centre of its bounds.
+        let along = |x: &Vector3<Real>| match shape.polygon() {
+            Some(poly) => poly.closest([x.x, x.y]).2,
+            None => (x.y - c.y).atan2(x.x - c.x),
+        };
+        pts.sort_by(|a, b| along(&a.0).total_cmp(&along(&b.0)));
         arc_length_from_keel(&pts.iter().map(|p| p.0).collect::<Vec<_>>())
     } else {
         pts.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));

@@ -2,6 +2,7 @@
 //! read) by [`crate::bodies`], once, when the scene is set up.
 
 use crate::error::CaseError;
+use crate::geometry::polygon::PolygonError;
 use crate::sph::math::Real;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -90,6 +91,12 @@ pub enum ShapeSpec {
     /// Convex hull of `points` in the body frame (m): `[x, y]` pairs in 2D (the section,
     /// extruded 1 m along z), `[x, y, z]` in 3D.
     ConvexHull { points: Vec<Vec<Real>> },
+    /// A 2D section (2D cases only): any simple polygon, `[x, y]` vertices in the body frame
+    /// (m) listed counter-clockwise (the interior on the left), at least 3, extruded 1 m along
+    /// z like every 2D shape. Concave corners (chines, a catamaran's wet-deck) are seeded
+    /// without gaps and parts thinner than the layers are filled
+    /// ([`crate::geometry::polygon`]). Clockwise or self-intersecting outlines are refused.
+    Polygon { points: Vec<Vec<Real>> },
     /// A closed, consistently oriented triangle mesh (3D cases only), read from `file`: a path
     /// relative to the directory of the case file (or absolute), format from the extension,
     /// `.obj` (Wavefront, faces triangulated) or `.stl` (ASCII or binary). Vertices are in the
@@ -114,6 +121,21 @@ impl ShapeSpec {
             _ => None,
         }
     }
+}
+
+/// The polygon through `[x, y]` points (a point with fewer components is taken as NaN and
+/// refused).
+pub fn polygon_of(points: &[Vec<Real>]) -> Result<crate::geometry::polygon::Polygon, PolygonError> {
+    let pts: Vec<[Real; 2]> = points
+        .iter()
+        .map(|p| {
+            [
+                *p.first().unwrap_or(&Real::NAN),
+                *p.get(1).unwrap_or(&Real::NAN),
+            ]
+        })
+        .collect();
+    crate::geometry::polygon::Polygon::new(&pts)
 }
 
 /// Extent of a hull's points along axis `k` (m).
@@ -325,11 +347,28 @@ impl BodySpec {
                     len(&format!("shape.points[{i}]"), p, dim)?;
                 }
             }
+            ShapeSpec::Polygon { points } => {
+                if dim != 2 {
+                    return Err(CaseError::new(
+                        format!("{path}.shape"),
+                        "a polygon is a 2D section; in a 3D case give a `mesh` (or a `convex_hull` of [x, y, z] points)",
+                    ));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    len(&format!("shape.points[{i}]"), p, 2)?;
+                }
+                self.polygon().map_err(|e| {
+                    CaseError::new(
+                        format!("{path}.shape.points"),
+                        format!("body {:?}: {e}", self.name),
+                    )
+                })?;
+            }
             ShapeSpec::Mesh { file, scale } => {
                 if dim != 3 {
                     return Err(CaseError::new(
                         format!("{path}.shape"),
-                        "a mesh is a 3D body; in a 2D case give its section as a `convex_hull` of [x, y] points (or a wedge, box, sphere, cylinder or cone)",
+                        "a mesh is a 3D body; in a 2D case give its section as a `polygon` of [x, y] points (or a convex_hull, wedge, box, sphere, cylinder or cone)",
                     ));
                 }
                 if mesh_format(file).is_none() {
@@ -383,6 +422,15 @@ impl BodySpec {
         Ok(())
     }
 
+    /// The section of a `polygon` body, checked (simple, counter-clockwise); None for other
+    /// shapes.
+    pub fn polygon(&self) -> Result<Option<crate::geometry::polygon::Polygon>, PolygonError> {
+        match &self.shape {
+            ShapeSpec::Polygon { points } => polygon_of(points).map(Some),
+            _ => Ok(None),
+        }
+    }
+
     /// Degrees of freedom, with the default for the dimension.
     pub fn dof(&self, dim: usize) -> Dof {
         self.dof
@@ -402,6 +450,18 @@ impl BodySpec {
                 v,
                 "Wagner contact-point speed (π/2)V/tanβ",
             ),
+            // The flattest face that faces down throws the fastest jet when it enters; faces
+            // flatter than the model's ground (5°) are flat impacts, whose speed is V.
+            (ShapeSpec::Polygon { points }, _) => match polygon_of(points).ok().and_then(|p| {
+                p.flattest_bottom_deadrise_deg(crate::config::derive::MIN_DEADRISE_DEG)
+            }) {
+                Some(beta) => wagner_or_entry(
+                    wagner_contact_speed_2d(v, beta),
+                    v,
+                    "Wagner contact-point speed (π/2)V/tanβ, β of the flattest face facing down",
+                ),
+                None => (v, "entry speed"),
+            },
             (_, Some(beta)) if dim == 2 => wagner_or_entry(
                 wagner_contact_speed_2d(v, beta),
                 v,
@@ -468,7 +528,9 @@ impl BodySpec {
             }
             ShapeSpec::Box { half_extents } => Some(half_extents[0] / v),
             ShapeSpec::Sphere { radius } | ShapeSpec::Cylinder { radius, .. } => Some(radius / v),
-            ShapeSpec::ConvexHull { points } => Some(0.5 * hull_extent(points, 0) / v),
+            ShapeSpec::ConvexHull { points } | ShapeSpec::Polygon { points } => {
+                Some(0.5 * hull_extent(points, 0) / v)
+            }
             ShapeSpec::Mesh { .. } => None,
         }
     }
@@ -484,7 +546,9 @@ impl BodySpec {
             | ShapeSpec::Sphere { radius }
             | ShapeSpec::Cylinder { radius, .. } => Some(*radius),
             ShapeSpec::Box { half_extents } => Some(half_extents[0]),
-            ShapeSpec::ConvexHull { points } => Some(0.5 * hull_extent(points, 0)),
+            ShapeSpec::ConvexHull { points } | ShapeSpec::Polygon { points } => {
+                Some(0.5 * hull_extent(points, 0))
+            }
             ShapeSpec::Mesh { .. } => None,
         }
     }
@@ -523,14 +587,17 @@ impl BodySpec {
             ShapeSpec::ConvexHull { points } => {
                 (0..dim).map(|k| hull_extent(points, k)).reduce(Real::min)
             }
+            ShapeSpec::Polygon { points } => polygon_of(points).ok().map(|p| p.min_thickness()),
             ShapeSpec::Mesh { .. } => None,
         }
     }
 
-    /// The deadrise of a wedge or cone (degrees), None for other shapes.
+    /// The deadrise of a wedge or cone, or of a polygon at its lowest vertex (degrees; 0 for
+    /// a flat bottom), None for other shapes.
     pub fn deadrise_deg(&self) -> Option<Real> {
         match &self.shape {
             ShapeSpec::Wedge { deadrise_deg, .. } => Some(*deadrise_deg),
+            ShapeSpec::Polygon { points } => polygon_of(points).ok().map(|p| p.keel_deadrise_deg()),
             _ => self.shape.cone_deadrise_deg(),
         }
     }

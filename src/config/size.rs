@@ -146,7 +146,7 @@ pub fn shape_extent(shape: &ShapeSpec, dim: usize) -> Option<Vec<Real>> {
             let beta = shape.cone_deadrise_deg().unwrap_or(45.0);
             vec![2.0 * radius, radius * beta.to_radians().tan(), 2.0 * radius]
         }
-        ShapeSpec::ConvexHull { points } => (0..dim)
+        ShapeSpec::ConvexHull { points } | ShapeSpec::Polygon { points } => (0..dim)
             .map(|k| {
                 let (lo, hi) = points
                     .iter()

@@ -268,7 +268,8 @@ fn encode(m: &impl Encode) -> Vec<u8> {
 }
 
 /// The body's surface in its own frame: in 3D its triangles; in 2D the outline of the section
-/// z = 0 (a line loop) and its filled polygon (the sections are convex: a fan).
+/// z = 0 (a line loop) and its filled polygon (a `polygon` body's own outline and cap
+/// triangles; other sections are convex: a fan).
 fn shape_update(name: &str, surface: &Surface, dim: usize) -> SceneUpdate {
     let (vertices, indices) = (&surface.vertices, &surface.triangles);
     let color = Some(Color {
@@ -299,15 +300,35 @@ fn shape_update(name: &str, surface: &Surface, dim: usize) -> SceneUpdate {
             ..Default::default()
         });
     } else {
-        let outline = section_outline(vertices);
+        // A polygon's own outline, filled by its prism's top cap; a convex section's outline
+        // from the vertices, filled by a fan.
+        let outline = if surface.section.is_empty() {
+            section_outline(vertices)
+        } else {
+            surface.section.clone()
+        };
         if outline.len() >= 3 {
             let c = outline.iter().sum::<nalgebra::Vector3<Real>>() / outline.len() as Real;
             let n = outline.len();
+            let flat = |v: &nalgebra::Vector3<Real>| Point3 {
+                x: v.x,
+                y: v.y,
+                z: 0.0,
+            };
+            let points = if surface.section.is_empty() {
+                (0..n)
+                    .flat_map(|k| [point(&c), point(&outline[k]), point(&outline[(k + 1) % n])])
+                    .collect()
+            } else {
+                indices
+                    .iter()
+                    .filter(|t| t.iter().all(|&i| vertices[i as usize].z > 0.0))
+                    .flat_map(|t| t.iter().map(|&i| flat(&vertices[i as usize])))
+                    .collect()
+            };
             entity.triangles.push(TriangleListPrimitive {
                 pose: Some(identity()),
-                points: (0..n)
-                    .flat_map(|k| [point(&c), point(&outline[k]), point(&outline[(k + 1) % n])])
-                    .collect(),
+                points,
                 color,
                 ..Default::default()
             });

@@ -478,14 +478,19 @@ fn wedge_constant_speed(
         .iter()
         .find(|b| b.name == run.body)
         .expect("found before");
-    let ShapeSpec::Wedge {
-        deadrise_deg: beta,
-        half_breadth,
-        ..
-    } = spec.shape
-    else {
+    // A wedge, or a polygon whose keel is a symmetric vee (the faces up to its knuckles).
+    let vee = match &spec.shape {
+        ShapeSpec::Wedge {
+            deadrise_deg,
+            half_breadth,
+            ..
+        } => Some((*deadrise_deg, *half_breadth)),
+        ShapeSpec::Polygon { .. } => spec.polygon().ok().flatten().and_then(|p| p.keel_vee()),
+        _ => None,
+    };
+    let Some((beta, half_breadth)) = vee else {
         return Err(CompareError::Run(format!(
-            "body '{}' is not a wedge",
+            "body '{}' is not a wedge (nor a polygon with a symmetric vee at its keel)",
             run.body
         )));
     };

@@ -45,6 +45,9 @@ pub struct Surface {
     pub triangles: Vec<[u32; 3]>,
     /// Lower and upper corners of the shape's bounding box in the body frame (m).
     pub bounds: (Vector3<Real>, Vector3<Real>),
+    /// The outline of a `polygon` section, counter-clockwise at z = 0 (m, body frame); empty
+    /// for other shapes (a viewer draws their convex section from the triangles).
+    pub section: Vec<Vector3<Real>>,
 }
 
 /// Where the body-surface pressure readout samples a body ([`crate::sph::probes::surface_pressure`]):

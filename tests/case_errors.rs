@@ -222,3 +222,50 @@ fn refinement_errors_name_the_field() {
     ));
     assert_eq!(path, "refinement[0].margin");
 }
+
+/// Issue 14: a clockwise or self-intersecting polygon is a case error naming the body and its
+/// points; a polygon in a 3D case is refused; the shipped catamaran section is accepted.
+#[test]
+fn polygon_errors_name_the_body() {
+    let cat = include_str!("../cases/hard/catamaran_drop_2d.json");
+    Case::from_json(cat).unwrap();
+    let with = |points: serde_json::Value| {
+        let mut v: serde_json::Value = serde_json::from_str(cat).unwrap();
+        v["bodies"][0]["shape"]["points"] = points;
+        v.to_string()
+    };
+    let (path, msg) = error_of(&with(json!([
+        [0.0, 0.0],
+        [0.0, 0.1],
+        [0.1, 0.1],
+        [0.1, 0.0]
+    ])));
+    assert_eq!(path, "bodies[0].shape.points");
+    assert!(
+        msg.contains("body \"catamaran\"") && msg.contains("clockwise"),
+        "{msg}"
+    );
+    let (path, msg) = error_of(&with(json!([
+        [0.0, 0.0],
+        [0.1, 0.1],
+        [0.1, 0.0],
+        [0.0, 0.1]
+    ])));
+    assert_eq!(path, "bodies[0].shape.points");
+    assert!(
+        msg.contains("body \"catamaran\"")
+            && msg.contains("crosses itself")
+            && msg.contains("points[0]–points[1]")
+            && msg.contains("points[2]–points[3]"),
+        "{msg}"
+    );
+    let (path, msg) = error_of(&with(json!([[0.0, 0.0], [0.1, 0.0, 0.2], [0.1, 0.1]])));
+    assert_eq!(path, "bodies[0].shape.points[1]");
+    assert!(msg.contains("expected 2 finite components"), "{msg}");
+    let mut v: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/cone30_entry_3d.json")).unwrap();
+    v["bodies"][0]["shape"] = json!({"type": "polygon", "points": [[0, 0], [1, 0], [0, 1]]});
+    let (path, msg) = error_of(&v.to_string());
+    assert_eq!(path, "bodies[0].shape");
+    assert!(msg.contains("2D section"), "{msg}");
+}

@@ -287,7 +287,12 @@ fn refined_still_water_one_level() {
     check_still_water(1, Speed::Issue);
 }
 
+/// Opt-in (`cargo test --release --test validate_refinement -- --ignored`): about 2.5 min on
+/// two cores, the longest test of the suite, and it checks the uniform tank's criterion, not
+/// the issue's; the one-level test covers the same code in the suite. Its last run's figures
+/// are in the README ("Checks") and below.
 #[test]
+#[ignore = "2.5 min; cargo test --release --test validate_refinement -- --ignored"]
 fn refined_still_water_two_levels() {
     // Two levels: the pressure, mass and kernel-sum checks hold, and the uniform tank's speed
     // criterion; the issue's is not met (0.0227 m/s over 2 s, at 1.9 s in the finest box's h

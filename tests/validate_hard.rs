@@ -1,0 +1,224 @@
+//! Hard cases (issue 14, `cases/hard/`): scenes where WCSPH with rigid bodies is known to break,
+//! each asserting its physics from the recording. The README's "Hard cases" table holds the
+//! figures these print, and the cases the suite does not hold yet.
+//!
+//! - Non-convex sections: a `polygon` tracing the 30° wedge gives the `wedge` shape's force
+//!   coefficient within 2 % (issue 14's limit; the two differ only in how the section is seeded);
+//!   a catamaran section and a bow-flare section dropped into still water run to their end, and
+//!   their total energy never rises above its start by more than 0.5 % of the body's initial
+//!   kinetic energy (issue 14's light-body bound: with fixed walls, absorbing layers and free
+//!   bodies the total may only fall).
+//! - High speed: the 30° wedge at 30 m/s, C within 3 % of the similarity solution's 14.139
+//!   (Zhao & Faltinsen 1993, Table 1, `cases/reference/zhao_faltinsen_1993_similarity_table.csv`;
+//!   issue 14's limit).
+//! - Asymmetric entry: the 30° wedge driven at (2, −5) m/s reports both force components; the
+//!   horizontal one opposes the motion, and the total less the work done never rises by more
+//!   than 0.5 % of that work. The wedge heeled 10° and dropped free in roll: the change of its
+//!   angular velocity equals ∫τ dt / I_zz within 1 % (issue 14's limit), I_zz computed here
+//!   from the section (the polygon formula, independent of rapier's), and the total energy
+//!   obeys the same 0.5 % bound.
+
+mod recorded;
+
+use recorded::metric;
+use splashdown::io::replay::Recording;
+use splashdown::post::compare::compare;
+use splashdown::Case;
+
+/// Similarity solution's force coefficient for 30° (Zhao & Faltinsen 1993, Table 1).
+const C_SIMILARITY_30: f64 = 14.139;
+
+fn run(file: &str, text: &str) -> (Recording, f64) {
+    recorded::record(&format!("hard_{file}"), &Case::from_json(text).unwrap())
+}
+
+fn series(rec: &Recording, topic: &str, column: &str) -> Vec<(f64, f64)> {
+    rec.history(topic)
+        .unwrap_or_else(|| panic!("no topic {topic}"))
+        .series(column)
+}
+
+/// The force coefficient C = F/(ρV³t) from `compare --reference wedge_constant_speed`.
+fn force_coefficient(rec: &Recording) -> f64 {
+    let c = compare(rec, "wedge_constant_speed", None).unwrap();
+    metric(&c, "force coefficient C vs similarity solution").0
+}
+
+/// The largest rise of the recorded total energy above its start (J/m).
+fn energy_rise(rec: &Recording) -> f64 {
+    let total = series(rec, "/energy", "total");
+    total
+        .iter()
+        .map(|(_, e)| e - total[0].1)
+        .fold(f64::MIN, f64::max)
+}
+
+/// The run reached its end time: the last energy sample is within a step of it.
+fn reached_end(rec: &Recording, end: f64) -> f64 {
+    let last = series(rec, "/energy", "total").last().unwrap().0;
+    assert!(
+        last > end * (1.0 - 1e-3),
+        "the run stopped at {last} s of {end} s"
+    );
+    last
+}
+
+#[test]
+fn polygon_tracing_the_wedge_gives_the_wedge_shapes_force() {
+    let (poly, wall) = run(
+        "wedge30_polygon",
+        include_str!("../cases/hard/wedge30_polygon_damped_2d.json"),
+    );
+    let (shape, _) = run(
+        "wedge30_shape",
+        include_str!("../cases/wedge30_constant_speed_damped_2d.json"),
+    );
+    let (cp, cw) = (force_coefficient(&poly), force_coefficient(&shape));
+    let diff = cp / cw - 1.0;
+    println!(
+        "polygon C {cp:.3}, wedge shape C {cw:.3}: {:+.2} % ({wall:.1} s)",
+        100.0 * diff
+    );
+    assert!(diff.abs() < 0.02, "{:+.2} %", 100.0 * diff);
+}
+
+#[test]
+fn wedge30_at_30_m_s_keeps_the_similarity_force() {
+    let (rec, wall) = run(
+        "wedge30_30ms",
+        include_str!("../cases/hard/wedge30_30ms_damped_2d.json"),
+    );
+    let c = force_coefficient(&rec);
+    let err = c / C_SIMILARITY_30 - 1.0;
+    println!(
+        "30 m/s: C {c:.3} ({:+.2} % of {C_SIMILARITY_30}), {wall:.1} s",
+        100.0 * err
+    );
+    assert!(err.abs() < 0.03, "{:+.2} %", 100.0 * err);
+}
+
+/// A free drop of a polygon section: it runs to its end and creates no energy.
+fn drop_creates_no_energy(file: &str, text: &str, body: &str) {
+    let case = Case::from_json(text).unwrap();
+    let (rec, wall) = run(file, text);
+    let end = reached_end(&rec, case.end_time);
+    let ke = series(&rec, "/energy", &format!("bodies.{body}.kinetic"));
+    let rise = energy_rise(&rec);
+    let total = series(&rec, "/energy", "total");
+    let fall = total[0].1 - total.last().unwrap().1;
+    let force = series(&rec, &format!("/bodies/{body}/wrench"), "force.y");
+    let peak = force.iter().fold(0.0f64, |m, f| m.max(f.1));
+    let v = series(&rec, &format!("/bodies/{body}/state"), "linear_velocity.y");
+    println!(
+        "{file}: to {end:.4} s in {wall:.1} s; peak force {peak:.0} N/m; speed {:.2} -> {:.2} m/s; \
+         total energy rose at most {rise:.3e} J/m ({:.4} % of the initial kinetic energy), fell {fall:.1} J/m",
+        -v[0].1,
+        -v.last().unwrap().1,
+        100.0 * rise / ke[0].1
+    );
+    assert!(rise <= 0.005 * ke[0].1, "rise {rise} J/m");
+    assert!(fall > 0.0 && peak > 0.0);
+}
+
+#[test]
+fn catamaran_drop_runs_to_its_end_without_creating_energy() {
+    drop_creates_no_energy(
+        "catamaran_drop",
+        include_str!("../cases/hard/catamaran_drop_2d.json"),
+        "catamaran",
+    );
+}
+
+#[test]
+fn bow_flare_drop_runs_to_its_end_without_creating_energy() {
+    drop_creates_no_energy(
+        "bow_flare_drop",
+        include_str!("../cases/hard/bow_flare_drop_2d.json"),
+        "bow",
+    );
+}
+
+#[test]
+fn oblique_entry_reports_both_force_components() {
+    let text = include_str!("../cases/hard/wedge30_oblique_2d.json");
+    let (rec, wall) = run("wedge30_oblique", text);
+    let fx = series(&rec, "/bodies/wedge/wrench", "force.x");
+    let fy = series(&rec, "/bodies/wedge/wrench", "force.y");
+    let mean = |s: &[(f64, f64)]| s.iter().map(|x| x.1).sum::<f64>() / s.len() as f64;
+    let (mx, my) = (mean(&fx), mean(&fy));
+    let c = force_coefficient(&rec);
+    let work = series(&rec, "/energy", "bodies.wedge.work_on_fluid");
+    let done = work.last().unwrap().1;
+    let rise = energy_rise(&rec);
+    println!(
+        "oblique (2, -5) m/s: mean force ({mx:.0}, {my:.0}) N/m, Fx/Fy {:.3}; vertical C {c:.3} ({:+.1} % of the \
+         vertical entry's {C_SIMILARITY_30}); work {done:.1} J/m, total rise {rise:.3e} J/m; {wall:.1} s",
+        mx / my,
+        100.0 * (c / C_SIMILARITY_30 - 1.0)
+    );
+    // The fluid resists the horizontal motion (+x): its force on the wedge points to −x.
+    assert!(mx < 0.0 && my > 0.0);
+    assert!(rise <= 0.005 * done, "rise {rise}");
+}
+
+/// Second moment of area of a counter-clockwise polygon about its centroid, J = Ixx + Iyy
+/// (m⁴ per metre of span): the shoelace sums of the polygon formula, moved to the centroid.
+fn polar_moment(pts: &[[f64; 2]]) -> (f64, f64) {
+    let n = pts.len();
+    let (mut a, mut cx, mut cy, mut ixx, mut iyy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        let ([x0, y0], [x1, y1]) = (pts[i], pts[(i + 1) % n]);
+        let c = x0 * y1 - x1 * y0;
+        a += c / 2.0;
+        cx += (x0 + x1) * c / 6.0;
+        cy += (y0 + y1) * c / 6.0;
+        ixx += (y0 * y0 + y0 * y1 + y1 * y1) * c / 12.0;
+        iyy += (x0 * x0 + x0 * x1 + x1 * x1) * c / 12.0;
+    }
+    let (cx, cy) = (cx / a, cy / a);
+    (a, ixx + iyy - a * (cx * cx + cy * cy))
+}
+
+#[test]
+fn heeled_wedge_turns_by_the_integral_of_its_torque() {
+    let text = include_str!("../cases/hard/wedge30_heeled_drop_2d.json");
+    let case = Case::from_json(text).unwrap();
+    let (rec, wall) = run("wedge30_heeled", text);
+    reached_end(&rec, case.end_time);
+    // The shipped wedge: half-breadth 0.25 m, 30°, sides 0.15 m; 100 kg/m, uniform.
+    let k = 0.25 * 30f64.to_radians().tan();
+    let section = [
+        [0.0, 0.0],
+        [0.25, k],
+        [0.25, k + 0.15],
+        [-0.25, k + 0.15],
+        [-0.25, k],
+    ];
+    let (area, j) = polar_moment(&section);
+    let inertia = case.bodies[0].mass.unwrap() / area * j;
+    let torque = series(&rec, "/bodies/wedge/wrench", "torque.z");
+    let omega = series(&rec, "/bodies/wedge/state", "angular_velocity.z");
+    // Each step rapier turns the body by dt·τⁿ/I with the torque of the last evaluation (the
+    // one recorded at tⁿ): the left sum over the recorded samples.
+    let integral: f64 = torque
+        .windows(2)
+        .map(|w| w[0].1 * (w[1].0 - w[0].0))
+        .sum::<f64>()
+        / inertia;
+    let change = omega.last().unwrap().1 - omega[0].1;
+    let err = integral / change - 1.0;
+    let ke = series(&rec, "/energy", "bodies.wedge.kinetic");
+    let rise = energy_rise(&rec);
+    println!(
+        "heeled 10°: I_zz {inertia:.4} kg m²/m; Δω {change:.4} rad/s, ∫τ/I {integral:.4} rad/s ({:+.3} %); \
+         total rise {rise:.3e} J/m ({:.4} % of the initial kinetic energy); {wall:.1} s",
+        100.0 * err,
+        100.0 * rise / ke[0].1
+    );
+    assert!(
+        change.abs() > 0.1,
+        "the heeled wedge barely turned: {change} rad/s"
+    );
+    assert!(err.abs() < 0.01, "{:+.3} %", 100.0 * err);
+    assert!(rise <= 0.005 * ke[0].1, "rise {rise}");
+}

@@ -222,3 +222,94 @@ fn heeled_wedge_turns_by_the_integral_of_its_torque() {
     assert!(err.abs() < 0.01, "{:+.3} %", 100.0 * err);
     assert!(rise <= 0.005 * ke[0].1, "rise {rise}");
 }
+
+/// Growth of the body's acceleration oscillation over the impact (from keel contact to the
+/// end, in quarters): per quarter, the rms of the acceleration about its 1 ms running mean
+/// (the acoustic ripple) and of its second difference a_{n+1} − 2aₙ + a_{n−1} (the
+/// step-to-step zigzag of an unstable explicit coupling), each relative to the quarter's mean
+/// |a|.
+fn oscillation_by_quarter(rec: &Recording, body: &str, mass: f64) -> Vec<(f64, f64)> {
+    let f = series(rec, &format!("/bodies/{body}/wrench"), "force.y");
+    let start = f.iter().position(|x| x.1 != 0.0).expect("contact");
+    let (t, a): (Vec<f64>, Vec<f64>) = f[start..].iter().map(|x| (x.0, x.1 / mass)).unzip();
+    let n = a.len();
+    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
+    let mut mean = vec![0.0; n];
+    for i in 0..n {
+        while hi < n && t[hi] <= t[i] + 0.5e-3 {
+            sum += a[hi];
+            hi += 1;
+        }
+        while t[lo] < t[i] - 0.5e-3 {
+            sum -= a[lo];
+            lo += 1;
+        }
+        mean[i] = sum / (hi - lo) as f64;
+    }
+    let q = n / 4;
+    (0..4)
+        .map(|k| {
+            let w = (k * q).max(1)..((k + 1) * q).min(n - 1);
+            let len = w.len() as f64;
+            let scale = w.clone().map(|i| mean[i].abs()).sum::<f64>() / len;
+            let ripple = (w.clone().map(|i| (a[i] - mean[i]).powi(2)).sum::<f64>() / len).sqrt();
+            let zigzag = (w
+                .map(|i| (a[i + 1] - 2.0 * a[i] + a[i - 1]).powi(2))
+                .sum::<f64>()
+                / len)
+                .sqrt();
+            (ripple / scale, zigzag / scale)
+        })
+        .collect()
+}
+
+/// The Zhao wedge dropped at `mass` kg/m: it runs to its end, creates no energy, and the
+/// oscillation of its acceleration does not grow (the last quarter's ripple and zigzag no
+/// larger than the first's: an unstable coupling's grows to the end).
+fn light_drop(mass: f64) {
+    let text = include_str!("../cases/hard/zhao1996_light_drop_damped_2d.json");
+    let mut case = Case::from_json(text).unwrap();
+    case.bodies[0].mass = Some(mass);
+    let (rec, wall) = recorded::record(&format!("hard_light_{mass}"), &case);
+    reached_end(&rec, case.end_time);
+    let ke = series(&rec, "/energy", "bodies.wedge.kinetic");
+    let rise = energy_rise(&rec);
+    let v = series(&rec, "/bodies/wedge/state", "linear_velocity.y");
+    let osc = oscillation_by_quarter(&rec, "wedge", mass);
+    let ratio = mass / (1000.0 * 0.25 * 0.25);
+    println!(
+        "Zhao wedge at {mass} kg/m (m/(ρb²) = {ratio:.4}): {:.2} -> {:.2} m/s; ripple|zigzag by quarter {}; \
+         total rise {rise:.3e} J/m ({:.4} % of the initial kinetic energy); {wall:.1} s",
+        -v[0].1,
+        -v.last().unwrap().1,
+        osc.iter()
+            .map(|(r, z)| format!("{r:.3}|{z:.4}"))
+            .collect::<Vec<_>>()
+            .join(" "),
+        100.0 * rise / ke[0].1
+    );
+    assert!(rise <= 0.005 * ke[0].1, "rise {rise}");
+    let (first, last) = (osc[0], osc[3]);
+    assert!(
+        last.0 <= first.0 && last.1 <= first.1,
+        "the oscillation grew: first quarter {first:?}, last {last:?}"
+    );
+}
+
+/// Light bodies: the issue's lightest, 6 kg/m, and the lightest this suite states stable,
+/// 0.1 kg/m (m/(ρb²) = 0.0016, b the half-breadth; `check` warns below it). The shipped 241 kg/m
+/// is tests/validate_zhao1996.rs's and tests/energy.rs's.
+#[test]
+fn light_wedge_drops_stay_stable() {
+    light_drop(6.0);
+    light_drop(0.1);
+}
+
+/// The issue's intermediate masses (opt-in, 25 s: `cargo test --release --test validate_hard --
+/// --ignored`); the README table holds their last run.
+#[test]
+#[ignore = "25 s; cargo test --release --test validate_hard -- --ignored"]
+fn light_wedge_drops_60_and_24_kg() {
+    light_drop(60.0);
+    light_drop(24.0);
+}

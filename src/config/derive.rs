@@ -172,10 +172,12 @@ impl Case {
     /// - a body thinner than the kernel support κh at its particles' spacing: the fluid on its
     ///   two sides interacts through it.
     ///
-    /// A body lighter than a stable mass ratio, and c₀ below the contact-line speed, are
-    /// warned about elsewhere or not yet: the second is the Mach warning of `check`
-    /// (v_ref counts the Wagner contact-point speed), the first waits for the hard-case
-    /// suite that measures the ratio.
+    /// - a free body lighter than [`LIGHTEST_STABLE_MASS_RATIO`] × ρ b^D (b its wetted
+    ///   half-width), the lightest the hard-case suite ran stable (tests/validate_hard.rs):
+    ///   below it the coupling is untested.
+    ///
+    /// c₀ below the contact-line speed is the Mach warning of `check` (v_ref counts the Wagner
+    /// contact-point speed).
     pub fn model_limit_warnings(&self) -> Vec<String> {
         let d = self.dim();
         let g = self.gravity_magnitude();
@@ -210,6 +212,16 @@ impl Case {
                         100.0 * c0 / WATER_SOUND_SPEED,
                         WATER_SOUND_SPEED,
                         1e-6 * rho * WATER_SOUND_SPEED * v
+                    ));
+                }
+            }
+            let free = matches!(b.motion, super::body::MotionSpec::Free { .. });
+            if let (true, Some(m), Some(half)) = (free, b.mass, b.wetted_half_width()) {
+                let ratio = m / (rho * half.powi(d as i32));
+                if ratio < LIGHTEST_STABLE_MASS_RATIO {
+                    out.push(format!(
+                        "body {}: mass ratio m/(ρb^{d}) = {ratio:.2e} (b = {half:.3} m) below {LIGHTEST_STABLE_MASS_RATIO},                          the lightest the hard-case suite ran stable (the Zhao wedge at 0.1 kg/m):                          the fluid-body coupling is untested this light",
+                        b.name
                     ));
                 }
             }
@@ -483,6 +495,12 @@ impl Case {
 /// Deadrise below which `check` warns that air cushioning governs the impact (degrees).
 pub const MIN_DEADRISE_DEG: Real = 5.0;
 
+/// The lightest body the hard-case suite ran stable, as m/(ρ b^D) with b the wetted
+/// half-width: the Zhao wedge (b = 0.25 m) at 0.1 kg/m in 2D, 6.13 m/s, dp = 5 mm
+/// (tests/validate_hard.rs: no energy created, its acceleration's oscillation decaying).
+/// Lighter, `check` warns.
+pub const LIGHTEST_STABLE_MASS_RATIO: Real = 0.0016;
+
 /// Speed of sound in water (m/s), for the physical water hammer ρ c V.
 pub const WATER_SOUND_SPEED: Real = 1480.0;
 
@@ -543,6 +561,16 @@ mod tests {
         let w = warnings(&slab);
         assert_eq!(w.len(), 1, "{w:?}");
         assert!(w[0].contains("flat impact") && w[0].contains("water hammer"));
+
+        let mut light = shipped("zhao1996_wedge30_drop_2d.json");
+        assert!(warnings(&light).is_empty(), "{:?}", warnings(&light));
+        light["bodies"][0]["mass"] = 0.05.into();
+        let w = warnings(&light);
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].contains("body wedge") && w[0].contains("mass ratio"),
+            "{w:?}"
+        );
 
         let mut thin = slab.clone();
         thin["bodies"][0]["shape"]["half_extents"] = serde_json::json!([0.25, 0.004]);

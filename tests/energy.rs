@@ -3,10 +3,8 @@
 //! - Still water at t = 0: the fluid's potential energy is ρ₀ g W H²/2 (to 1e-9: the lattice's
 //!   particles carry ρ₀dp² each at the cell centres, whose sum of heights is exact), no kinetic
 //!   energy, elastic energy ≥ 0; over 0.2 s the total does not rise beyond round-off.
-//! - The Zhao drop in free fall: before keel contact the body's kinetic plus potential energy is
-//!   constant (rapier's integrator, to 1e-6 of its kinetic energy); over the whole impact the
-//!   total never rises above its start by more than 0.5 % of the body's initial kinetic energy
-//!   (the light-body bound, applied here to the shipped drop), and it does fall.
+//! - The Zhao drop in free fall is checked in tests/validate_zhao1996.rs, which runs that
+//!   recording anyway (`free_fall_energy`, called by `zhao1996_free_fall_coupling_and_velocity`).
 //! - A prescribed wedge: the work it does on the fluid grows and the total (fluid less that
 //!   work) never rises by more than the same 0.5 % of the work done.
 
@@ -62,46 +60,6 @@ fn still_water_starts_with_the_lattice_potential_energy() {
     println!("total rises at most {rise:.3e} J/m over 0.2 s");
     // Still water has nothing to give: the total may not rise beyond round-off of its size.
     assert!(rise <= 1e-9 * total[0].1, "rise {rise}");
-}
-
-#[test]
-fn free_fall_keeps_the_body_energy_until_contact_and_the_total_falls() {
-    let case = Case::from_json(include_str!("../cases/zhao1996_wedge30_drop_2d.json")).unwrap();
-    let rec = record("zhao_free_fall", &case);
-    let ke = series(&rec, "bodies.wedge.kinetic");
-    let pe = series(&rec, "bodies.wedge.potential");
-    let force = rec
-        .history("/bodies/wedge/wrench")
-        .unwrap()
-        .series("force.y");
-    // Before the fluid pushes on it (force still zero), the body falls freely.
-    let contact = force.iter().find(|(_, f)| *f != 0.0).unwrap().0;
-    let e0 = ke[0].1 + pe[0].1;
-    let dry: Vec<f64> = ke
-        .iter()
-        .zip(&pe)
-        .filter(|((t, _), _)| *t < contact)
-        .map(|((_, k), (_, p))| k + p - e0)
-        .collect();
-    assert!(dry.len() > 10, "{} samples before contact", dry.len());
-    let drift = dry.iter().fold(0.0f64, |m, d| m.max(d.abs()));
-    println!(
-        "body energy before contact ({} samples) within {drift:.3e} J/m",
-        dry.len()
-    );
-    assert!(drift < 1e-6 * ke[0].1);
-    let total = series(&rec, "total");
-    let rise = total
-        .iter()
-        .map(|(_, e)| e - total[0].1)
-        .fold(f64::MIN, f64::max);
-    let fall = total[0].1 - total.last().unwrap().1;
-    println!(
-        "total: start {:.1}, largest rise {rise:.3e}, fallen by {fall:.1} J/m at the end",
-        total[0].1
-    );
-    assert!(rise <= 0.005 * ke[0].1, "rise {rise}");
-    assert!(fall > 0.0);
 }
 
 #[test]

@@ -58,6 +58,29 @@ fn heeled_floating_box_rights_itself() {
 /// Archimedes: draft = ρ_b/ρ_w · height (m).
 const ARCHIMEDES: f64 = 500.0 / 1000.0 * 0.1;
 
+/// Issue 14's light floating body (`cases/hard/floating_box_light_2d.json`): a 0.4 × 0.3 m
+/// box of density 100 kg/m³, draft ρ_b/ρ_w · height = 0.03 m (3 dp), within 3 % (the issue's
+/// limit) over the last second, and level (roll below 0.5°).
+#[test]
+fn light_floating_box_settles_at_archimedes_draft() {
+    let json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/hard/floating_box_light_2d.json")).unwrap();
+    let archimedes = 100.0 / 1000.0 * 0.3;
+    let s = settle_case(json, 0.15);
+    println!(
+        "light box: settled draft {:.5} m (Archimedes {archimedes} m, {:+.2} %), largest roll {:.4}°",
+        s.draft,
+        100.0 * (s.draft / archimedes - 1.0),
+        s.max_roll
+    );
+    assert!(
+        (s.draft / archimedes - 1.0).abs() < 0.03,
+        "draft {} m",
+        s.draft
+    );
+    assert!(s.max_roll < 0.5, "roll {}°", s.max_roll);
+}
+
 struct Settled {
     /// Mean draft over the last second (m).
     draft: f64,
@@ -78,9 +101,13 @@ fn settle(heel_deg: f64) -> Settled {
         // enough to see the roll decay; the draft needs the case's three.
         json["end_time"] = serde_json::json!(2.0);
     }
+    settle_case(json, 0.05)
+}
+
+/// Runs a floating-box case (its box `half_height` m tall above its centre) and measures it.
+fn settle_case(json: serde_json::Value, half_height: f64) -> Settled {
     let case = Case::from_json(&json.to_string()).unwrap();
     let dp = case.particle_spacing;
-    let half_height = 0.05;
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
     let (mut sum, mut roll_sum, mut n) = (0.0, 0.0, 0);
     let (mut max_roll, mut late_max_roll) = (0.0f64, 0.0f64);

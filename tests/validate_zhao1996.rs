@@ -156,6 +156,54 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         "wedge-particle pressure {} Pa",
         r.max_wall_pressure
     );
+    free_fall_energy(&r.rec);
+}
+
+/// The `/energy` topic of the drop (issue 14, item 1; moved here from tests/energy.rs so the
+/// main job runs once): before keel contact the body's kinetic plus potential energy is
+/// constant (rapier's integrator, to 1e-6 of its kinetic energy); over the whole impact the
+/// total never rises above its start by more than 0.5 % of the body's initial kinetic energy
+/// (the issue's light-body bound, applied to the shipped drop), and it does fall.
+fn free_fall_energy(rec: &Recording) {
+    let series = |column: &str| {
+        rec.history("/energy")
+            .expect("/energy topic")
+            .series(column)
+    };
+    let ke = series("bodies.wedge.kinetic");
+    let pe = series("bodies.wedge.potential");
+    let force = rec
+        .history("/bodies/wedge/wrench")
+        .unwrap()
+        .series("force.y");
+    // Before the fluid pushes on it (force still zero), the body falls freely.
+    let contact = force.iter().find(|(_, f)| *f != 0.0).unwrap().0;
+    let e0 = ke[0].1 + pe[0].1;
+    let dry: Vec<f64> = ke
+        .iter()
+        .zip(&pe)
+        .filter(|((t, _), _)| *t < contact)
+        .map(|((_, k), (_, p))| k + p - e0)
+        .collect();
+    assert!(dry.len() > 10, "{} samples before contact", dry.len());
+    let drift = dry.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    println!(
+        "  body energy before contact ({} samples) within {drift:.3e} J/m",
+        dry.len()
+    );
+    assert!(drift < 1e-6 * ke[0].1);
+    let total = series("total");
+    let rise = total
+        .iter()
+        .map(|(_, e)| e - total[0].1)
+        .fold(f64::MIN, f64::max);
+    let fall = total[0].1 - total.last().unwrap().1;
+    println!(
+        "  total energy: start {:.1}, largest rise {rise:.3e}, fallen by {fall:.1} J/m at the end",
+        total[0].1
+    );
+    assert!(rise <= 0.005 * ke[0].1, "rise {rise}");
+    assert!(fall > 0.0);
 }
 
 /// Regression bounds on the main job's figures as the README gives them (`splashdown compare`

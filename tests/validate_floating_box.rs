@@ -55,6 +55,35 @@ fn heeled_floating_box_rights_itself() {
     assert!(s.late_max_roll < 2.5, "roll amplitude {}°", s.late_max_roll);
 }
 
+/// Long run (issue 14): the shipped box for 20 s. Issue 14's limits: the draft over the last
+/// second within 2 % of Archimedes, and a horizontal drift under one dp over the whole run
+/// (the scene is symmetric: any drift is numerical). Opt-in (about 2.5 min: `cargo test
+/// --release --test validate_floating_box -- --ignored`); the README's "Hard cases" holds its
+/// last run.
+#[test]
+#[ignore = "2.5 min; cargo test --release --test validate_floating_box -- --ignored"]
+fn floating_box_twenty_seconds() {
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/floating_box_2d.json")).unwrap();
+    json["end_time"] = serde_json::json!(20.0);
+    let dp = json["particle_spacing"].as_f64().unwrap();
+    let s = settle_case(json, 0.05);
+    println!(
+        "20 s: draft over the last second {:.5} m ({:+.2} %), largest drift {:.2e} m ({:.3} dp), largest roll {:.4}°",
+        s.draft,
+        100.0 * (s.draft / ARCHIMEDES - 1.0),
+        s.drift,
+        s.drift / dp,
+        s.max_roll
+    );
+    assert!(
+        (s.draft / ARCHIMEDES - 1.0).abs() < 0.02,
+        "draft {} m",
+        s.draft
+    );
+    assert!(s.drift < dp, "drift {} m", s.drift);
+}
+
 /// Archimedes: draft = ρ_b/ρ_w · height (m).
 const ARCHIMEDES: f64 = 500.0 / 1000.0 * 0.1;
 
@@ -89,6 +118,8 @@ struct Settled {
     late_max_roll: f64,
     /// Mean roll over the last second (degrees).
     mean_roll: f64,
+    /// Largest horizontal displacement of the body from its start (m).
+    drift: f64,
 }
 
 /// Runs the shipped case with the box released at `heel_deg`.
@@ -109,11 +140,14 @@ fn settle_case(json: serde_json::Value, half_height: f64) -> Settled {
     let case = Case::from_json(&json.to_string()).unwrap();
     let dp = case.particle_spacing;
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let x0 = sim.bodies[0].pose.origin.x;
+    let mut drift = 0.0f64;
     let (mut sum, mut roll_sum, mut n) = (0.0, 0.0, 0);
     let (mut max_roll, mut late_max_roll) = (0.0f64, 0.0f64);
     while sim.time < case.end_time {
         sim.step().unwrap();
         let b = &sim.bodies[0];
+        drift = drift.max((b.pose.origin.x - x0).abs());
         let q = b.pose.rotation.quaternion();
         let roll = (2.0 * q.k.atan2(q.w)).to_degrees();
         max_roll = max_roll.max(roll.abs());
@@ -147,5 +181,6 @@ fn settle_case(json: serde_json::Value, half_height: f64) -> Settled {
         max_roll,
         late_max_roll,
         mean_roll: roll_sum / n as f64,
+        drift,
     }
 }

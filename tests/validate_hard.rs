@@ -408,3 +408,40 @@ fn flat_box_water_hammer_under_the_bottom() {
         "plateau {plateau} Pa against {hammer} Pa"
     );
 }
+
+/// A non-convex 3D hull mesh (`bodies/flare_hull.obj`, from tools/make_hull_mesh.py) entering
+/// still water at 2 m/s: it runs to its end; the flare loads it: the vertical force peaks
+/// after the keel's 45° vee (0.03 m deep) is under the undisturbed surface (15 ms of travel
+/// from the keel's start 5 mm up, 17.5 ms), at more than twice its mean over the 5 ms before
+/// that; and the total energy less the work done never rises by more than 0.5 % of that work.
+/// Opt-in (about 1 min: `cargo test --release --test validate_hard -- --ignored`); the README
+/// table holds its last run.
+#[test]
+#[ignore = "1.5 min; cargo test --release --test validate_hard -- --ignored"]
+fn non_convex_hull_mesh_enters_the_water() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("cases/hard/hull_mesh_entry_3d.json");
+    let case = Case::load(&path).unwrap();
+    let (rec, wall) = recorded::record("hard_hull_mesh", &case);
+    let end = reached_end(&rec, case.end_time);
+    let f = series(&rec, "/bodies/hull/wrench", "force.y");
+    let vee = 0.0175;
+    let before = window_mean(&f, vee - 0.005, vee);
+    let (t_peak, peak) = f
+        .iter()
+        .copied()
+        .fold((0.0, f64::MIN), |m, x| if x.1 > m.1 { x } else { m });
+    let work = series(&rec, "/energy", "bodies.hull.work_on_fluid");
+    let done = work.last().unwrap().1;
+    let rise = energy_rise(&rec);
+    println!(
+        "hull mesh: to {end:.4} s; mean vertical force {before:.1} N over the 5 ms before the vee is under, \
+         peak {peak:.1} N at {:.2} ms; work {done:.2} J, total rise {rise:.3e} J; {wall:.1} s",
+        1e3 * t_peak
+    );
+    assert!(
+        t_peak > vee && peak > 2.0 * before,
+        "peak {peak} N at {t_peak} s"
+    );
+    assert!(rise <= 0.005 * done, "rise {rise}");
+}

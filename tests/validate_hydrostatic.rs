@@ -70,3 +70,78 @@ fn hydrostatic_tank_dynamic_boundary_particles() {
     check(WallModel::Dynamic, Integrator::Symplectic);
     check(WallModel::Dynamic, Integrator::Leapfrog);
 }
+
+/// Long run (issue 14): the same tank for 10 s with the shipped options. Issue 14's limits:
+/// the largest speed below 0.1 % of sqrt(gH) and every probe within 1 % of ρ₀g(H − y). The
+/// speed is taken over the last second, after the start's transient has decayed (the
+/// lattice's first settling is a start-up effect, checked by the 2 s tests above); the
+/// largest speed over the whole run is printed.
+///
+/// Opt-in (35 s: `cargo test --release --test validate_hydrostatic -- --ignored`), and it
+/// FAILS on the probes, which is issue 14's open item. Last run: speed 0.00075 m/s (limit
+/// 0.00313) passes; the probes' means read +0.95 to +1.19 %. Not resolution: at dp = 1/80 m
+/// they read +0.83 to +1.32 %. The kernel is the suspect: on a lattice, Σ V_j y_j ∂W/∂y is
+/// −0.992 for Wendland at h = √2 dp (−0.974 at 1.3 dp, −0.997 at 1.5 dp), so the pressure
+/// gradient comes out about 1 % weak and still water stands on a steeper pressure; with
+/// `h_over_dp` = 1.5 the probes read +0.54 to +0.76 %. Pressure-gradient renormalisation
+/// would remove it for every h.
+#[test]
+#[ignore = "35 s; fails on the probes (+1.19 %): issue 14, long runs"]
+fn hydrostatic_tank_ten_seconds() {
+    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    let (rho0, g, depth) = (1000.0, 9.81, 1.0);
+    let (mut vmax_all, mut vmax_late) = (0.0f64, 0.0f64);
+    let mut by_second = Vec::new();
+    let mut worst_probe = 0.0f64;
+    let mut sums = vec![(0.0, 0usize); sim.probes.len()];
+    let mut p = Vec::new();
+    while sim.time < 10.0 {
+        sim.step().unwrap();
+        let v = sim.max_fluid_speed();
+        vmax_all = vmax_all.max(v);
+        if sim.time > 9.0 {
+            vmax_late = vmax_late.max(v);
+        }
+        if by_second.len() < sim.time as usize {
+            by_second.push(v);
+        }
+        if sim.time > 9.0 && sim.step_count.is_multiple_of(50) {
+            sim.probe_pressures(&mut p);
+            for (k, (probe, p)) in sim.probes.iter().zip(&p).enumerate() {
+                let exact = rho0 * g * (depth - probe.position[1]);
+                let p = p.expect("wet");
+                worst_probe = worst_probe.max((p - exact).abs() / exact);
+                sums[k].0 += p;
+                sums[k].1 += 1;
+            }
+        }
+    }
+    let limit = 0.001 * (g * depth).sqrt();
+    let means: Vec<(String, f64)> = sim
+        .probes
+        .iter()
+        .zip(&sums)
+        .map(|(probe, (sum, n))| {
+            let exact = rho0 * g * (depth - probe.position[1]);
+            (probe.name.clone(), (sum / *n as f64 - exact) / exact)
+        })
+        .collect();
+    println!(
+        "10 s: largest speed over the last second {vmax_late:.5} m/s (limit {limit:.5}), over the run \
+         {vmax_all:.5}; at each whole second {:?}; probes' mean error over the last second {:?}, \
+         worst single reading {:.3} %",
+        by_second.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>(),
+        means
+            .iter()
+            .map(|(n, e)| format!("{n} {:+.3} %", 100.0 * e))
+            .collect::<Vec<_>>(),
+        100.0 * worst_probe
+    );
+    assert!(vmax_late < limit, "speed {vmax_late} ≥ {limit}");
+    // A probe's reading is its mean over the last second: the single readings also carry the
+    // tank's acoustic oscillation (its lowest mode, period 4H/c₀ ≈ 0.06 s).
+    for (name, e) in &means {
+        assert!(e.abs() < 0.01, "probe {name}: {:+.3} %", 100.0 * e);
+    }
+}

@@ -36,6 +36,14 @@ pub enum GuardKind {
     DensityBand { rho: Real, lo: Real, hi: Real },
     /// The time step fell below the floor.
     TimeStepCollapse { dt: Real, floor: Real },
+    /// A fluid particle is inside a body thinner than the kernel support: the fluid passes
+    /// through it.
+    InsideThinBody {
+        body: String,
+        position: [Real; 3],
+        depth: Real,
+        thickness: Real,
+    },
 }
 
 impl std::fmt::Display for GuardKind {
@@ -53,6 +61,19 @@ impl std::fmt::Display for GuardKind {
             GuardKind::TimeStepCollapse { dt, floor } => {
                 write!(f, "time step {dt:.3e} s fell below the floor {floor:.3e} s")
             }
+            GuardKind::InsideThinBody {
+                body,
+                position,
+                depth,
+                thickness,
+            } => write!(
+                f,
+                "position ({:.4}, {:.4}, {:.4}) m is {depth:.2e} m inside body {body}, which is {thickness:.4} m thick: the fluid \
+                 is passing through it. Likely cause: a body thinner than the kernel support, across \
+                 which the fluid on its two sides interacts (`check` warns); make it thicker than the \
+                 support or refine dp around it",
+                position[0], position[1], position[2]
+            ),
         }
     }
 }

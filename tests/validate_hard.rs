@@ -445,3 +445,52 @@ fn non_convex_hull_mesh_enters_the_water() {
     );
     assert!(rise <= 0.005 * done, "rise {rise}");
 }
+
+/// The thin wall (issue 14): a plate dp/2 thick cannot hold 0.5 m of water against 0.25 m in
+/// this model (the fluid interacts through it), so the issue's alternative applies: the run
+/// stops through a guard within one step of the fault, naming the step, time, particle and
+/// body, the quantity (its position inside the plate) and the likely cause, and leaves a
+/// readable recording up to there.
+#[test]
+fn thin_wall_stops_through_the_leak_guard() {
+    use splashdown::error::{Error, GuardKind};
+    use splashdown::io::record::McapRecorder;
+    use splashdown::run::{run_case, RunOptions};
+    let text = include_str!("../cases/hard/thin_wall_2d.json");
+    let mut case = Case::from_json(text).unwrap();
+    case.output.snapshots = false;
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hard_thin_wall.mcap");
+    let mut recorder = McapRecorder::create(&out).unwrap();
+    let err = run_case(
+        &case,
+        text,
+        &mut recorder,
+        &RunOptions::default(),
+        &mut |_| {},
+    )
+    .expect_err("the fluid passes through the plate");
+    let message = err.to_string();
+    println!("thin wall: {message}");
+    match err {
+        Error::Guard {
+            step, time, what, ..
+        } => {
+            assert!(step > 0 && time > 0.0 && time < case.end_time);
+            match what {
+                GuardKind::InsideThinBody {
+                    body, thickness, ..
+                } => {
+                    assert_eq!(body, "plate");
+                    assert!((thickness - 0.005).abs() < 1e-12);
+                }
+                other => panic!("another guard: {other}"),
+            }
+        }
+        other => panic!("not a guard stop: {other}"),
+    }
+    assert!(message.contains("particle") && message.contains("Likely cause"));
+    // The recording up to the stop is complete and readable.
+    let rec = Recording::read(&out).unwrap();
+    assert_eq!(rec.damage, None);
+    assert!(!series(&rec, "/bodies/plate/wrench", "force.x").is_empty());
+}

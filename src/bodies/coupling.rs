@@ -30,6 +30,7 @@ const SUBDIVISIONS: u32 = 48;
 pub struct RapierBodies {
     world: World,
     specs: Vec<BodySpec>,
+    shapes: Vec<BodyShape>,
 }
 
 fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {
@@ -105,6 +106,7 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
             principal_inertia: mp.principal_inertia,
             principal_frame: mp.principal_frame,
             work_on_fluid: 0.0,
+            thin: None,
         });
         shapes.push(shape);
     }
@@ -180,12 +182,16 @@ pub fn seed_bodies<const D: usize>(
             particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
         }
         states[k].particles = seeds.len();
+        // Thinner than the kernel support at its particles' spacing: guarded against leaks.
+        let support = case.sph.kernel.kappa() * h;
+        states[k].thin = spec.min_thickness(D).filter(|&t| t < support);
         states[k].samples = Arc::new(seeding::surface_samples(shape, D, dp, &seeds));
     }
     Ok((
         RapierBodies {
             world,
             specs: case.bodies.clone(),
+            shapes,
         },
         states,
     ))
@@ -218,5 +224,9 @@ impl BodyDynamics for RapierBodies {
                 _ => world.pose(k),
             };
         }
+    }
+
+    fn depth(&self, k: usize, local: &Vector3<Real>) -> Option<Real> {
+        self.shapes[k].depth(local)
     }
 }

@@ -3,6 +3,7 @@
 
 use super::math::{to3, Real, Vect};
 use super::particles::Kind;
+use super::rigid::{BodyDynamics, BodyState};
 use crate::error::{Error, GuardKind};
 use rayon::prelude::*;
 
@@ -138,4 +139,53 @@ fn particle_fault<const D: usize>(
     } else {
         None
     }
+}
+
+/// The first fluid particle (in particle order) inside a thin body (one with
+/// [`BodyState::thin`]): the body's depth query is asked only for particles inside its bounds
+/// in its own frame, so the check costs one transform and box test per fluid particle and thin
+/// body. Allocates nothing.
+#[allow(clippy::too_many_arguments)]
+pub fn inside_thin_body<const D: usize>(
+    at: StepInfo,
+    bodies: &[BodyState],
+    dynamics: &dyn BodyDynamics,
+    id: &[u32],
+    kind: &[Kind],
+    pos: &[Vect<D>],
+) -> Result<(), Error> {
+    for (k, b) in bodies.iter().enumerate() {
+        let Some(thickness) = b.thin else { continue };
+        let (lo, hi) = b.surface.bounds;
+        let inv = b.pose.rotation.inverse();
+        let found = (0..kind.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .find_first(|&i| {
+                if !kind[i].is_fluid() {
+                    return false;
+                }
+                let x = to3(&pos[i]);
+                let local = inv * (nalgebra::Vector3::new(x[0], x[1], x[2]) - b.pose.origin);
+                (0..D).all(|a| local[a] > lo[a] && local[a] < hi[a])
+                    && dynamics.depth(k, &local).is_some()
+            });
+        if let Some(i) = found {
+            let x = to3(&pos[i]);
+            let local = inv * (nalgebra::Vector3::new(x[0], x[1], x[2]) - b.pose.origin);
+            return Err(Error::Guard {
+                step: at.step,
+                time: at.time,
+                particle: id[i],
+                kind: format!("{:?}", kind[i]).to_lowercase(),
+                what: GuardKind::InsideThinBody {
+                    body: b.name.clone(),
+                    position: x,
+                    depth: dynamics.depth(k, &local).unwrap_or(0.0),
+                    thickness,
+                },
+            });
+        }
+    }
+    Ok(())
 }

@@ -104,6 +104,10 @@ pub struct BodyState {
     /// Work the body has done on the fluid since the start (J; J/m in 2D), accumulated for
     /// prescribed and external bodies ([`BodyState::add_work_on_fluid`]); zero for the others.
     pub work_on_fluid: Real,
+    /// For a body thinner than the kernel support: its thickness (m). The fluid on its two
+    /// sides interacts through it and may pass through; a fluid particle inside it stops the
+    /// run ([`crate::sph::guards::inside_thin_body`]). None for other bodies.
+    pub thin: Option<Real>,
 }
 
 impl BodyState {
@@ -139,6 +143,10 @@ pub trait BodyDynamics: Send + Sync {
     /// Advances every body from `time` to `time + dt` with the wrench in its state (the
     /// fluid's force of the last evaluation) and writes the new poses into `states`.
     fn advance(&mut self, time: Real, dt: Real, states: &mut [BodyState]);
+
+    /// Depth (m) below the surface of body `k` of a point in its own frame, None outside.
+    /// Asked only for thin bodies' guard, for points inside their bounds.
+    fn depth(&self, k: usize, local: &Vector3<Real>) -> Option<Real>;
 }
 
 fn pad3<const D: usize>(v: &Vect<D>) -> Vector3<Real> {

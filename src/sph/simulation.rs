@@ -366,6 +366,20 @@ impl<const D: usize> Simulation<D> {
             &p.rho,
             &self.press,
         )?;
+        if let Some(dynamics) = self.dynamics.as_deref() {
+            guards::inside_thin_body(
+                StepInfo {
+                    step: self.step_count,
+                    time: self.time,
+                    dt: self.dt,
+                },
+                &self.bodies,
+                dynamics,
+                &p.id,
+                &p.kind,
+                &p.pos,
+            )?;
+        }
         Ok(dt)
     }
 

@@ -170,8 +170,7 @@ impl Case {
     ///   [`WATER_SOUND_SPEED`]), and the peak pressure and its duration scale with c₀, not with
     ///   anything physical;
     /// - a body thinner than the kernel support κh at its particles' spacing: the fluid on its
-    ///   two sides interacts through it.
-    ///
+    ///   two sides interacts through it;
     /// - a free body lighter than [`LIGHTEST_STABLE_MASS_RATIO`] × ρ b^D (b its wetted
     ///   half-width), the lightest the hard-case suite ran stable (tests/validate_hard.rs):
     ///   below it the coupling is untested.
@@ -220,7 +219,9 @@ impl Case {
                 let ratio = m / (rho * half.powi(d as i32));
                 if ratio < LIGHTEST_STABLE_MASS_RATIO {
                     out.push(format!(
-                        "body {}: mass ratio m/(ρb^{d}) = {ratio:.2e} (b = {half:.3} m) below {LIGHTEST_STABLE_MASS_RATIO},                          the lightest the hard-case suite ran stable (the Zhao wedge at 0.1 kg/m):                          the fluid-body coupling is untested this light",
+                        "body {}: mass ratio m/(ρb^{d}) = {ratio:.2e} (b = {half:.3} m) below \
+                         {LIGHTEST_STABLE_MASS_RATIO}, the lightest the hard-case suite ran stable \
+                         (the Zhao wedge at 0.1 kg/m): the fluid-body coupling is untested this light",
                         b.name
                     ));
                 }

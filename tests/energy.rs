@@ -8,27 +8,14 @@
 //! - A prescribed wedge: the work it does on the fluid grows and the total (fluid less that
 //!   work) never rises by more than the same 0.5 % of the work done.
 
-use splashdown::io::record::McapRecorder;
-use splashdown::io::replay::Recording;
-use splashdown::run::{run_case, RunOptions};
-use splashdown::Case;
-use std::path::Path;
+mod recorded;
 
+use splashdown::io::replay::Recording;
+use splashdown::Case;
+
+/// The case recorded (tests/recorded: without snapshots, read back undamaged).
 fn record(name: &str, case: &Case) -> Recording {
-    let mut case = case.clone();
-    case.output.snapshots = false;
-    let text = serde_json::to_string(&case).unwrap();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("energy_{name}.mcap"));
-    let mut recorder = McapRecorder::create(&out).unwrap();
-    run_case(
-        &case,
-        &text,
-        &mut recorder,
-        &RunOptions::default(),
-        &mut |_| {},
-    )
-    .unwrap();
-    Recording::read(&out).unwrap()
+    recorded::record(&format!("energy_{name}"), case).0
 }
 
 fn series(rec: &Recording, column: &str) -> Vec<(f64, f64)> {

@@ -16,20 +16,24 @@ use splashdown::{Case, Simulation};
 /// `lattice_row_half_a_spacing_under_a_face_is_kept` in tests/bodies.rs.
 #[test]
 fn floating_box_settles_at_archimedes_draft() {
-    let s = settle(0.0);
+    assert_settled("box", &settle(0.0), ARCHIMEDES, 0.02);
+}
+
+/// The settled draft within `tolerance` (relative) of `archimedes` (m) and the box level
+/// (largest roll below the 0.5°), printed under `label`.
+fn assert_settled(label: &str, s: &Settled, archimedes: f64, tolerance: f64) {
     println!(
-        "settled draft {:.5} m (Archimedes {} m, {:+.2} %), largest roll {:.4}°",
+        "{label}: settled draft {:.5} m (Archimedes {archimedes} m, {:+.2} %), largest roll {:.4}°",
         s.draft,
-        ARCHIMEDES,
-        100.0 * (s.draft / ARCHIMEDES - 1.0),
+        100.0 * (s.draft / archimedes - 1.0),
         s.max_roll
     );
     assert!(
-        (s.draft / ARCHIMEDES - 1.0).abs() < 0.02,
-        "draft {} m",
+        (s.draft / archimedes - 1.0).abs() < tolerance,
+        "{label}: draft {} m",
         s.draft
     );
-    assert!(s.max_roll < 0.5, "roll {}°", s.max_roll);
+    assert!(s.max_roll < 0.5, "{label}: roll {}°", s.max_roll);
 }
 
 /// The same box released 5° heeled: with GM = KB + BM − KG = 0.025 + 0.067 − 0.05 = 0.042 m
@@ -94,20 +98,12 @@ const ARCHIMEDES: f64 = 500.0 / 1000.0 * 0.1;
 fn light_floating_box_settles_at_archimedes_draft() {
     let json: serde_json::Value =
         serde_json::from_str(include_str!("../cases/hard/floating_box_light_2d.json")).unwrap();
-    let archimedes = 100.0 / 1000.0 * 0.3;
-    let s = settle_case(json, 0.15);
-    println!(
-        "light box: settled draft {:.5} m (Archimedes {archimedes} m, {:+.2} %), largest roll {:.4}°",
-        s.draft,
-        100.0 * (s.draft / archimedes - 1.0),
-        s.max_roll
+    assert_settled(
+        "light box",
+        &settle_case(json, 0.15),
+        100.0 / 1000.0 * 0.3,
+        0.03,
     );
-    assert!(
-        (s.draft / archimedes - 1.0).abs() < 0.03,
-        "draft {} m",
-        s.draft
-    );
-    assert!(s.max_roll < 0.5, "roll {}°", s.max_roll);
 }
 
 struct Settled {

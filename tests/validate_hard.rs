@@ -22,11 +22,9 @@ mod recorded;
 
 use recorded::metric;
 use splashdown::io::replay::Recording;
+use splashdown::post::analysis::{peak, smooth};
 use splashdown::post::compare::compare;
 use splashdown::Case;
-
-/// Similarity solution's force coefficient for 30° (Zhao & Faltinsen 1993, Table 1).
-const C_SIMILARITY_30: f64 = 14.139;
 
 fn run(file: &str, text: &str) -> (Recording, f64) {
     recorded::record(&format!("hard_{file}"), &Case::from_json(text).unwrap())
@@ -40,8 +38,32 @@ fn series(rec: &Recording, topic: &str, column: &str) -> Vec<(f64, f64)> {
 
 /// The force coefficient C = F/(ρV³t) from `compare --reference wedge_constant_speed`.
 fn force_coefficient(rec: &Recording) -> f64 {
+    similarity_coefficient(rec).0
+}
+
+/// C and the similarity solution's C for the body's deadrise, as `compare` reports them (the
+/// reference from Zhao & Faltinsen 1993, Table 1, shipped in
+/// `cases/reference/zhao_faltinsen_1993_similarity_table.csv`).
+fn similarity_coefficient(rec: &Recording) -> (f64, f64) {
     let c = compare(rec, "wedge_constant_speed", None).unwrap();
-    metric(&c, "force coefficient C vs similarity solution").0
+    let (value, reference) = metric(&c, "force coefficient C vs similarity solution");
+    (
+        value,
+        reference.expect("a deadrise in the similarity table"),
+    )
+}
+
+/// Runs a constant-speed wedge case and asserts C within `tolerance` (relative) of the
+/// similarity solution; prints C, the reference and the wall time under `label`.
+fn coefficient_within(file: &str, text: &str, label: &str, tolerance: f64) {
+    let (rec, wall) = run(file, text);
+    let (c, reference) = similarity_coefficient(&rec);
+    let err = c / reference - 1.0;
+    println!(
+        "{label}: C {c:.3} ({:+.2} % of {reference:.3}), {wall:.1} s",
+        100.0 * err
+    );
+    assert!(err.abs() < tolerance, "{label}: {:+.2} %", 100.0 * err);
 }
 
 /// The largest rise of the recorded total energy above its start (J/m).
@@ -84,17 +106,13 @@ fn polygon_tracing_the_wedge_gives_the_wedge_shapes_force() {
 
 #[test]
 fn wedge30_at_30_m_s_keeps_the_similarity_force() {
-    let (rec, wall) = run(
+    // Issue 14's limit, 3 %, against 14.139.
+    coefficient_within(
         "wedge30_30ms",
         include_str!("../cases/hard/wedge30_30ms_damped_2d.json"),
+        "30 m/s",
+        0.03,
     );
-    let c = force_coefficient(&rec);
-    let err = c / C_SIMILARITY_30 - 1.0;
-    println!(
-        "30 m/s: C {c:.3} ({:+.2} % of {C_SIMILARITY_30}), {wall:.1} s",
-        100.0 * err
-    );
-    assert!(err.abs() < 0.03, "{:+.2} %", 100.0 * err);
 }
 
 /// A free drop of a polygon section: it runs to its end and creates no energy.
@@ -107,7 +125,7 @@ fn drop_creates_no_energy(file: &str, text: &str, body: &str) {
     let total = series(&rec, "/energy", "total");
     let fall = total[0].1 - total.last().unwrap().1;
     let force = series(&rec, &format!("/bodies/{body}/wrench"), "force.y");
-    let peak = force.iter().fold(0.0f64, |m, f| m.max(f.1));
+    let (_, peak) = peak(&force).expect("a force history");
     let v = series(&rec, &format!("/bodies/{body}/state"), "linear_velocity.y");
     println!(
         "{file}: to {end:.4} s in {wall:.1} s; peak force {peak:.0} N/m; speed {:.2} -> {:.2} m/s; \
@@ -146,15 +164,15 @@ fn oblique_entry_reports_both_force_components() {
     let fy = series(&rec, "/bodies/wedge/wrench", "force.y");
     let mean = |s: &[(f64, f64)]| s.iter().map(|x| x.1).sum::<f64>() / s.len() as f64;
     let (mx, my) = (mean(&fx), mean(&fy));
-    let c = force_coefficient(&rec);
+    let (c, reference) = similarity_coefficient(&rec);
     let work = series(&rec, "/energy", "bodies.wedge.work_on_fluid");
     let done = work.last().unwrap().1;
     let rise = energy_rise(&rec);
     println!(
         "oblique (2, -5) m/s: mean force ({mx:.0}, {my:.0}) N/m, Fx/Fy {:.3}; vertical C {c:.3} ({:+.1} % of the \
-         vertical entry's {C_SIMILARITY_30}); work {done:.1} J/m, total rise {rise:.3e} J/m; {wall:.1} s",
+         vertical entry's {reference}); work {done:.1} J/m, total rise {rise:.3e} J/m; {wall:.1} s",
         mx / my,
-        100.0 * (c / C_SIMILARITY_30 - 1.0)
+        100.0 * (c / reference - 1.0)
     );
     // The fluid resists the horizontal motion (+x): its force on the wedge points to −x.
     assert!(mx < 0.0 && my > 0.0);
@@ -231,21 +249,10 @@ fn heeled_wedge_turns_by_the_integral_of_its_torque() {
 fn oscillation_by_quarter(rec: &Recording, body: &str, mass: f64) -> Vec<(f64, f64)> {
     let f = series(rec, &format!("/bodies/{body}/wrench"), "force.y");
     let start = f.iter().position(|x| x.1 != 0.0).expect("contact");
-    let (t, a): (Vec<f64>, Vec<f64>) = f[start..].iter().map(|x| (x.0, x.1 / mass)).unzip();
+    let acc: Vec<(f64, f64)> = f[start..].iter().map(|x| (x.0, x.1 / mass)).collect();
+    let a: Vec<f64> = acc.iter().map(|x| x.1).collect();
+    let mean: Vec<f64> = smooth(&acc, 1e-3).into_iter().map(|x| x.1).collect();
     let n = a.len();
-    let (mut lo, mut hi, mut sum) = (0usize, 0usize, 0.0);
-    let mut mean = vec![0.0; n];
-    for i in 0..n {
-        while hi < n && t[hi] <= t[i] + 0.5e-3 {
-            sum += a[hi];
-            hi += 1;
-        }
-        while t[lo] < t[i] - 0.5e-3 {
-            sum -= a[lo];
-            lo += 1;
-        }
-        mean[i] = sum / (hi - lo) as f64;
-    }
     let q = n / 4;
     (0..4)
         .map(|k| {
@@ -321,17 +328,12 @@ fn light_wedge_drops_60_and_24_kg() {
 #[test]
 #[ignore = "50 s; cargo test --release --test validate_hard -- --ignored"]
 fn small_deadrise_7p5_degrees() {
-    let (rec, wall) = run(
+    coefficient_within(
         "wedge7p5",
         include_str!("../cases/hard/wedge7p5_constant_speed_refined_2d.json"),
+        "7.5°",
+        0.05,
     );
-    let c = force_coefficient(&rec);
-    let err = c / 399.816 - 1.0;
-    println!(
-        "7.5°: C {c:.2} ({:+.2} % of 399.816), {wall:.1} s",
-        100.0 * err
-    );
-    assert!(err.abs() < 0.05, "{:+.2} %", 100.0 * err);
 }
 
 /// 4°, below the model's ground (`check` warns: air cushioning governs): reported, against
@@ -340,17 +342,12 @@ fn small_deadrise_7p5_degrees() {
 #[test]
 #[ignore = "55 s; cargo test --release --test validate_hard -- --ignored"]
 fn small_deadrise_4_degrees_reported() {
-    let (rec, wall) = run(
+    coefficient_within(
         "wedge4",
         include_str!("../cases/hard/wedge4_constant_speed_refined_2d.json"),
+        "4°",
+        0.10,
     );
-    let c = force_coefficient(&rec);
-    let err = c / 1503.638 - 1.0;
-    println!(
-        "4°: C {c:.2} ({:+.2} % of 1503.638), {wall:.1} s",
-        100.0 * err
-    );
-    assert!(err.abs() < 0.10, "{:+.2} %", 100.0 * err);
 }
 
 /// Mean of a series over [t0, t1].
@@ -427,10 +424,7 @@ fn non_convex_hull_mesh_enters_the_water() {
     let f = series(&rec, "/bodies/hull/wrench", "force.y");
     let vee = 0.0175;
     let before = window_mean(&f, vee - 0.005, vee);
-    let (t_peak, peak) = f
-        .iter()
-        .copied()
-        .fold((0.0, f64::MIN), |m, x| if x.1 > m.1 { x } else { m });
+    let (t_peak, peak) = peak(&f).expect("a force history");
     let work = series(&rec, "/energy", "bodies.hull.work_on_fluid");
     let done = work.last().unwrap().1;
     let rise = energy_rise(&rec);

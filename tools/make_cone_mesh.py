@@ -54,12 +54,14 @@ def write_stl(path, name, verts, tris):
         f.write(f"endsolid {name}\n")
 
 
-def write_obj(path, name, verts, tris):
+def write_obj(path, name, verts, tris, tool="tools/make_cone_mesh.py", digits=12):
+    """Wavefront OBJ of a triangle mesh (also used by tools/make_hull_mesh.py)."""
+    v = "v {0:.{d}f} {1:.{d}f} {2:.{d}f}\n"
     with open(path, "w", newline="\n") as f:
-        f.write(f"# {name}: written by tools/make_cone_mesh.py (metres, outward winding)\n")
+        f.write(f"# {name}: written by {tool} (metres, outward winding)\n")
         f.write(f"o {name}\n")
         for p in verts:
-            f.write("v {:.12f} {:.12f} {:.12f}\n".format(*p))
+            f.write(v.format(*p, d=digits))
         for t in tris:
             f.write("f {} {} {}\n".format(*(i + 1 for i in t)))
 

@@ -18,8 +18,9 @@ extruded along z over 0.2 m (z from -0.1 to 0.1) and narrowed towards the bow (z
   counter-clockwise seen from outside (outward normals), every edge is shared by two triangles:
   a closed solid, as splashdown's mesh loader requires. Units: metres.
 """
-import math
 import os
+
+from make_cone_mesh import write_obj
 
 HALF_SECTION = [(0.0, 0.0), (0.03, 0.03), (0.06, 0.05), (0.1, 0.06), (0.1, 0.09)]
 LENGTH = 0.2
@@ -105,23 +106,13 @@ def volume(verts, tris):
     return v
 
 
-def write_obj(path, name, verts, tris):
-    with open(path, "w", newline="\n") as f:
-        f.write(f"# {name}: written by tools/make_hull_mesh.py (metres, outward winding)\n")
-        f.write(f"o {name}\n")
-        for p in verts:
-            f.write("v {:.9f} {:.9f} {:.9f}\n".format(*p))
-        for t in tris:
-            f.write("f {} {} {}\n".format(*(i + 1 for i in t)))
-
-
 def main():
     verts, tris = hull()
     v = volume(verts, tris)
     assert v > 0.0, "triangles must wind outward"
     out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "bodies")
     path = os.path.normpath(os.path.join(out, "flare_hull.obj"))
-    write_obj(path, "flare_hull", verts, tris)
+    write_obj(path, "flare_hull", verts, tris, tool="tools/make_hull_mesh.py", digits=9)
     print(f"{path}: {len(verts)} vertices, {len(tris)} triangles, volume {v:.6e} m^3")
 
 

@@ -10,6 +10,7 @@
 //! inside within `layers`·dp of the surface.
 
 use super::rapier_edge::BodyShape;
+use crate::geometry::polygon::{lowest, resample_closed};
 use crate::sph::math::Real;
 use crate::sph::rigid::SurfaceSamples;
 use nalgebra::Vector3;
@@ -75,23 +76,12 @@ fn seed_conforming_2d(shape: &BodyShape, dp: Real, layers: usize) -> Option<Vec<
                 c + u * inside
             })
             .collect();
-        let seg: Vec<Real> = (0..rays)
-            .map(|r| (curve[(r + 1) % rays] - curve[r]).norm())
-            .collect();
-        let length: Real = seg.iter().sum();
-        let n = (length / dp).round().max(1.0) as usize;
-        let step = length / n as Real;
-        // Walk the closed polyline, dropping a particle every `step` of arc length.
-        let (mut r, mut along) = (0usize, 0.0);
-        for k in 0..n {
-            let target = (k as Real + 0.5) * step;
-            while along + seg[r] < target {
-                along += seg[r];
-                r += 1;
-            }
-            let t = (target - along) / seg[r];
-            let p = curve[r] + (curve[(r + 1) % rays] - curve[r]) * t;
-            out.push(Seed { local: p, layer });
+        let flat: Vec<[Real; 2]> = curve.iter().map(|p| [p.x, p.y]).collect();
+        for p in resample_closed(&flat, dp) {
+            out.push(Seed {
+                local: Vector3::new(p[0], p[1], 0.0),
+                layer,
+            });
         }
     }
     Some(out)
@@ -155,11 +145,7 @@ pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) 
 /// where the sum starts.
 fn arc_length_from_keel(pts: &[Vector3<Real>]) -> Vec<Real> {
     let n = pts.len();
-    let Some(keel) = (0..n).min_by(|&a, &b| {
-        (pts[a].y, pts[a].x.abs())
-            .partial_cmp(&(pts[b].y, pts[b].x.abs()))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    }) else {
+    let Some(keel) = lowest(n, |i| [pts[i].x, pts[i].y]) else {
         return Vec::new();
     };
     let step = |i: usize| (pts[(i + 1) % n] - pts[i]).norm();
@@ -312,21 +298,10 @@ mod tests {
             // The perimeter of the polygon at depth (layer + ½)dp inside the surface.
             let d = (layer as Real + 0.5) * dp;
             let outer = 2.0 * b / beta.cos() + 2.0 * side + 2.0 * b;
-            // Inset of a convex polygon by d: the perimeter shrinks by 2d Σ tan(φ_i/2), φ_i the
-            // exterior (turning) angle π − interior angle at each corner.
-            let corners = [
-                std::f64::consts::PI - 2.0 * beta,
-                std::f64::consts::FRAC_PI_2 + beta,
-                std::f64::consts::FRAC_PI_2,
-                std::f64::consts::FRAC_PI_2,
-                std::f64::consts::FRAC_PI_2 + beta,
-            ];
-            let shrink: Real = corners
-                .iter()
-                .map(|a| ((std::f64::consts::PI - a) / 2.0).tan())
-                .sum::<Real>()
-                * 2.0
-                * d;
+            let shrink = crate::geometry::polygon::inset_perimeter_shrink(
+                &crate::geometry::polygon::wedge_interior_angles(beta),
+                d,
+            );
             let expected = (outer - shrink) / dp;
             let n = seeds.iter().filter(|s| s.layer == layer).count() as Real;
             assert!(

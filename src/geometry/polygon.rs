@@ -70,6 +70,17 @@ fn norm(a: P2) -> Real {
     dot(a, a).sqrt()
 }
 
+/// The index of the lowest of `n` points (`at(i)` gives point i; ties: the one nearest x = 0),
+/// the keel of a section; None when there are none.
+pub fn lowest(n: usize, at: impl Fn(usize) -> P2) -> Option<usize> {
+    (0..n).min_by(|&a, &b| {
+        let (p, q) = (at(a), at(b));
+        (p[1], p[0].abs())
+            .partial_cmp(&(q[1], q[0].abs()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    })
+}
+
 /// Orientation of c about the line a→b: > 0 left, < 0 right, 0 on it.
 fn orient(a: P2, b: P2, c: P2) -> Real {
     cross(sub(b, a), sub(c, a))
@@ -282,13 +293,7 @@ impl Polygon {
 
     /// The lowest vertex (ties: the one nearest x = 0).
     fn lowest_vertex(&self) -> usize {
-        (0..self.pts.len())
-            .min_by(|&a, &b| {
-                (self.pts[a][1], self.pts[a][0].abs())
-                    .partial_cmp(&(self.pts[b][1], self.pts[b][0].abs()))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-            })
-            .unwrap_or(0)
+        lowest(self.pts.len(), |i| self.pts[i]).unwrap_or(0)
     }
 
     /// The narrowest distance across (m): the smallest distance between two edges that share
@@ -669,13 +674,7 @@ impl DepthField {
                     segments[seg][0]
                 };
             }
-            let low = (0..curve.len())
-                .min_by(|&a, &b| {
-                    (curve[a][1], curve[a][0].abs())
-                        .partial_cmp(&(curve[b][1], curve[b][0].abs()))
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                })
-                .unwrap_or(0);
+            let low = lowest(curve.len(), |i| curve[i]).unwrap_or(0);
             curve.rotate_left(low);
             curves.push(curve);
         }
@@ -685,8 +684,9 @@ impl DepthField {
 
 /// Points at equal arc length round a closed polyline, as close to `dp` apart as its length
 /// allows, the first half a step after its first vertex (so a curve symmetric about that
-/// vertex gets symmetric points).
-fn resample_closed(curve: &[P2], dp: Real) -> Vec<P2> {
+/// vertex gets symmetric points). Also the walk of the ray-traced layers of convex sections
+/// (`bodies::seeding`).
+pub fn resample_closed(curve: &[P2], dp: Real) -> Vec<P2> {
     let m = curve.len();
     if m < 2 {
         return Vec::new();
@@ -718,6 +718,33 @@ fn resample_closed(curve: &[P2], dp: Real) -> Vec<P2> {
             [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
         })
         .collect()
+}
+
+/// How much insetting a convex polygon by d shortens its perimeter: 2d Σ tan(φᵢ/2), φᵢ = π −
+/// (interior angle i) the turning angle at each corner (angles in radians). For the tests of
+/// both seedings.
+#[cfg(test)]
+pub(crate) fn inset_perimeter_shrink(interior_angles: &[Real], d: Real) -> Real {
+    interior_angles
+        .iter()
+        .map(|a| ((std::f64::consts::PI - a) / 2.0).tan())
+        .sum::<Real>()
+        * 2.0
+        * d
+}
+
+/// The interior angles of the wedge section (keel, knuckle, deck corner, deck corner,
+/// knuckle) of deadrise β (radians), for [`inset_perimeter_shrink`].
+#[cfg(test)]
+pub(crate) fn wedge_interior_angles(beta: Real) -> [Real; 5] {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    [
+        PI - 2.0 * beta,
+        FRAC_PI_2 + beta,
+        FRAC_PI_2,
+        FRAC_PI_2,
+        FRAC_PI_2 + beta,
+    ]
 }
 
 #[cfg(test)]
@@ -842,19 +869,7 @@ mod tests {
         let seeds = Polygon::layered(&field, dp, 3);
         for layer in 0..3 {
             let d = (layer as Real + 0.5) * dp;
-            let corners = [
-                std::f64::consts::PI - 2.0 * beta,
-                std::f64::consts::FRAC_PI_2 + beta,
-                std::f64::consts::FRAC_PI_2,
-                std::f64::consts::FRAC_PI_2,
-                std::f64::consts::FRAC_PI_2 + beta,
-            ];
-            let shrink: Real = corners
-                .iter()
-                .map(|a| ((std::f64::consts::PI - a) / 2.0).tan())
-                .sum::<Real>()
-                * 2.0
-                * d;
+            let shrink = inset_perimeter_shrink(&wedge_interior_angles(beta), d);
             let expected = (p.perimeter() - shrink) / dp;
             let n = seeds.iter().filter(|s| s.1 == layer).count() as Real;
             assert!(

@@ -158,21 +158,21 @@ pub fn inside_thin_body<const D: usize>(
         let Some(thickness) = b.thin else { continue };
         let (lo, hi) = b.surface.bounds;
         let inv = b.pose.rotation.inverse();
+        let local = |i: usize| inv * (nalgebra::Vector3::from(to3(&pos[i])) - b.pose.origin);
         let found = (0..kind.len())
             .into_par_iter()
             .with_min_len(4096)
-            .find_first(|&i| {
+            .find_map_first(|i| {
                 if !kind[i].is_fluid() {
-                    return false;
+                    return None;
                 }
-                let x = to3(&pos[i]);
-                let local = inv * (nalgebra::Vector3::new(x[0], x[1], x[2]) - b.pose.origin);
-                (0..D).all(|a| local[a] > lo[a] && local[a] < hi[a])
-                    && dynamics.depth(k, &local).is_some()
+                let x = local(i);
+                if !(0..D).all(|a| x[a] > lo[a] && x[a] < hi[a]) {
+                    return None;
+                }
+                dynamics.depth(k, &x).map(|depth| (i, depth))
             });
-        if let Some(i) = found {
-            let x = to3(&pos[i]);
-            let local = inv * (nalgebra::Vector3::new(x[0], x[1], x[2]) - b.pose.origin);
+        if let Some((i, depth)) = found {
             return Err(Error::Guard {
                 step: at.step,
                 time: at.time,
@@ -180,8 +180,8 @@ pub fn inside_thin_body<const D: usize>(
                 kind: format!("{:?}", kind[i]).to_lowercase(),
                 what: GuardKind::InsideThinBody {
                     body: b.name.clone(),
-                    position: x,
-                    depth: dynamics.depth(k, &local).unwrap_or(0.0),
+                    position: to3(&pos[i]),
+                    depth,
                     thickness,
                 },
             });

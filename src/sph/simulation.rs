@@ -352,13 +352,14 @@ impl<const D: usize> Simulation<D> {
         }
         // 8. Guards.
         let p = &self.particles;
+        let at = StepInfo {
+            step: self.step_count,
+            time: self.time,
+            dt: self.dt,
+        };
         guards::check(
             &self.params.guards,
-            StepInfo {
-                step: self.step_count,
-                time: self.time,
-                dt: self.dt,
-            },
+            at,
             &p.id,
             &p.kind,
             &p.pos,
@@ -367,18 +368,7 @@ impl<const D: usize> Simulation<D> {
             &self.press,
         )?;
         if let Some(dynamics) = self.dynamics.as_deref() {
-            guards::inside_thin_body(
-                StepInfo {
-                    step: self.step_count,
-                    time: self.time,
-                    dt: self.dt,
-                },
-                &self.bodies,
-                dynamics,
-                &p.id,
-                &p.kind,
-                &p.pos,
-            )?;
+            guards::inside_thin_body(at, &self.bodies, dynamics, &p.id, &p.kind, &p.pos)?;
         }
         Ok(dt)
     }

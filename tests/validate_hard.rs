@@ -363,12 +363,19 @@ fn window_mean(s: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
 
 /// The flat box at 1 m/s: the water hammer ρc₀V of the model's sound speed (acoustic theory;
 /// Tait's nonlinearity adds about 6 % at V/c₀ = 2.9 %), on its plateau between the wave's
-/// arrival and the edge relief, within 10 % (issue 14's tolerance) 0.1 m under the bottom
-/// centre. The issue asks it of the bottom centre itself: the body-surface readout there is
-/// printed, and fails (+36 % when measured): the fluid next to the body keeps the extra
-/// compression of the kernel-scale approach. The README table says so.
+/// arrival and the edge relief, within 10 % (issue 14's tolerance):
+/// - at the bottom centre, as the load, the normal traction the body receives there
+///   (`sph::probes::surface_loads`; measured +3.6 %);
+/// - 0.1 m under it, the fluid's pressure at the probe (measured +3.7 %).
+///
+/// The vertical force the load integrates to (−Σ q n_y ds over the points) is the recorded one
+/// within 1 % at every sample from contact on (measured 0.69 %): on a flat bottom there is no
+/// tangential part, and what is left is the kernel estimate's smoothing at the bottom's ends.
+/// The fluid's own pressure next to the bottom (the `pressure` readout, one dp out) is printed:
+/// it holds the extra compression of the kernel-scale approach, which the wall term passes on
+/// to the body only in part (+32 % when measured; README, "Pressure on the body").
 #[test]
-fn flat_box_water_hammer_under_the_bottom() {
+fn flat_box_water_hammer() {
     let text = include_str!("../cases/hard/flat_box_entry_2d.json");
     let case = Case::from_json(text).unwrap();
     let (rec, wall) = run("flat_box", text);
@@ -377,33 +384,59 @@ fn flat_box_water_hammer_under_the_bottom() {
     let probe = series(&rec, "/probes/under_centre", "pressure");
     let still = window_mean(&probe, 0.0, 0.008);
     let plateau = window_mean(&probe, 0.016, 0.036) - still;
-    // The surface point at the bottom centre (the sample nearest x = 0 on the bottom face).
-    let mut surface = Vec::new();
+    // The surface point at the bottom centre (the bottom's sample nearest x = 0).
+    let (mut load, mut pressure, mut integral_gap) = (Vec::new(), Vec::new(), 0.0f64);
+    let wrench = series(&rec, "/bodies/box/wrench", "force.y");
     for (t, v) in &rec.history("/bodies/box/pressure").unwrap().messages {
-        let centre = v["points"]
-            .as_array()
-            .unwrap()
+        let pts = v["points"].as_array().unwrap();
+        let field = |p: &serde_json::Value, k: &str| p[k].as_f64().unwrap();
+        let centre = pts
             .iter()
-            .filter(|p| p["normal"]["y"].as_f64().unwrap() < -0.9)
+            .filter(|p| field(&p["normal"], "y") < -0.9)
             .min_by(|a, b| {
-                let x = |p: &serde_json::Value| p["position"]["x"].as_f64().unwrap().abs();
+                let x = |p: &serde_json::Value| field(&p["position"], "x").abs();
                 x(a).total_cmp(&x(b))
             })
-            .map(|p| p["pressure"].as_f64().unwrap())
             .unwrap();
-        surface.push((*t, centre));
+        load.push((*t, field(centre, "load")));
+        pressure.push((*t, field(centre, "pressure")));
+        if *t >= 0.010 {
+            // −Σ q n_y ds, ds from the neighbours' arc lengths (the points run round the box).
+            let mut f = 0.0;
+            for k in 0..pts.len() {
+                let s = |i: usize| field(&pts[i], "s");
+                let (lo, hi) = (s(k.saturating_sub(1)), s((k + 1).min(pts.len() - 1)));
+                let ds = if (hi - lo).abs() < 4.0 * case.particle_spacing {
+                    0.5 * (hi - lo).abs()
+                } else {
+                    case.particle_spacing // where s jumps, at the keel's far side
+                };
+                f -= field(&pts[k], "load") * field(&pts[k]["normal"], "y") * ds;
+            }
+            let recorded = wrench[wrench.partition_point(|x| x.0 < t - 1e-9)].1;
+            integral_gap = integral_gap.max((f / recorded - 1.0).abs());
+        }
     }
-    let at_body = window_mean(&surface, 0.016, 0.030);
+    let at_body = window_mean(&load, 0.016, 0.030);
+    let fluid_next_to_it = window_mean(&pressure, 0.016, 0.030);
     println!(
-        "flat box: ρc₀V {hammer:.0} Pa; plateau 0.1 m under the bottom centre {plateau:.0} Pa ({:+.1} %); \
-         body-surface readout at the bottom centre {at_body:.0} Pa ({:+.1} %); {wall:.1} s",
+        "flat box: ρc₀V {hammer:.0} Pa; load at the bottom centre {at_body:.0} Pa ({:+.1} %); \
+         plateau 0.1 m under it {plateau:.0} Pa ({:+.1} %); fluid's pressure next to the bottom \
+         {fluid_next_to_it:.0} Pa ({:+.1} %); force from the load within {:.2} % of the pair loop's; {wall:.1} s",
+        100.0 * (at_body / hammer - 1.0),
         100.0 * (plateau / hammer - 1.0),
-        100.0 * (at_body / hammer - 1.0)
+        100.0 * (fluid_next_to_it / hammer - 1.0),
+        100.0 * integral_gap
+    );
+    assert!(
+        (at_body / hammer - 1.0).abs() < 0.10,
+        "load at the bottom centre {at_body} Pa against {hammer} Pa"
     );
     assert!(
         (plateau / hammer - 1.0).abs() < 0.10,
         "plateau {plateau} Pa against {hammer} Pa"
     );
+    assert!(integral_gap < 0.01, "force from the load: {integral_gap}");
 }
 
 /// A non-convex 3D hull mesh (`bodies/flare_hull.obj`, from tools/make_hull_mesh.py) entering

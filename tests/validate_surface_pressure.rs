@@ -8,7 +8,11 @@
 //!   `cases/reference/zhao_faltinsen_1993_similarity_table.csv`; issue 12's limit), C within 2 %
 //!   of 14.139 (issue 12), and the vertical force integrated from the surface pressure within
 //!   5 % of the force the pair loop hands the body (two measures of one force; measured −3 %);
-//!   the topic exports as a long CSV table.
+//!   the topic exports as a long CSV table;
+//! - the load (`sph::probes::surface_loads`, the normal traction the body receives): ρ₀ g depth
+//!   within 2 % on the submerged boxes' faces beyond 2h of their corners and edges, and on the wedge the
+//!   vertical force it integrates to within 0 to 10 % below the pair loop's (the tangential
+//!   part it leaves out).
 //!
 //! Not asserted, because the run does not reach issue 12's limits yet (the README's "Pressure
 //! on the body" gives the figures): Cp_max (+32 % of 6.927 here) and the force noise (10 %
@@ -29,6 +33,11 @@ fn run(name: &str, text: &str) -> Recording {
 
 /// (s, x, y, normal y, pressure, wet) of each point of a pressure message.
 fn points(msg: &serde_json::Value) -> Vec<(f64, f64, f64, f64, f64, bool)> {
+    field_points(msg, "pressure")
+}
+
+/// The same with the load in place of the pressure.
+fn field_points(msg: &serde_json::Value, field: &str) -> Vec<(f64, f64, f64, f64, f64, bool)> {
     msg["points"]
         .as_array()
         .unwrap()
@@ -39,11 +48,27 @@ fn points(msg: &serde_json::Value) -> Vec<(f64, f64, f64, f64, f64, bool)> {
                 p["position"]["x"].as_f64().unwrap(),
                 p["position"]["y"].as_f64().unwrap(),
                 p["normal"]["y"].as_f64().unwrap(),
-                p["pressure"].as_f64().unwrap(),
+                p[field].as_f64().unwrap(),
                 p["wet"].as_bool().unwrap(),
             )
         })
         .collect()
+}
+
+/// Vertical force from a surface field, F_y = −∫ q n_y ds over the points (trapezoid in s),
+/// doubled for a half scene.
+fn vertical_force(pts: &[(f64, f64, f64, f64, f64, bool)], half: bool) -> f64 {
+    let mut f = 0.0;
+    for k in 0..pts.len() {
+        let lo = pts[k.saturating_sub(1)].0;
+        let hi = pts[(k + 1).min(pts.len() - 1)].0;
+        f -= pts[k].4 * pts[k].3 * 0.5 * (hi - lo);
+    }
+    if half {
+        2.0 * f
+    } else {
+        f
+    }
 }
 
 #[test]
@@ -67,12 +92,31 @@ fn submerged_box_reads_the_hydrostatic_pressure() {
     // The fluid's own level: the probe 0.25 m below the still-water surface, beside the box.
     let probe = rec.history("/probes/y075").unwrap().series("pressure");
     let (rho0, g, surface) = (1000.0, 9.81, 1.0);
-    let (mut worst, mut worst_fluid): (f64, f64) = (0.0, 0.0);
+    let (mut worst, mut worst_fluid, mut worst_load, mut worst_corner) =
+        (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut sums = std::collections::BTreeMap::new();
     for (t, msg) in h.messages.iter().filter(|m| m.0 >= 1.0) {
         let pts = points(msg);
         assert!(!pts.is_empty());
         let p75 = probe[probe.partition_point(|p| p.0 < t - 1e-9)].1;
+        // The load on the faces, beyond the kernel's reach (2h = 2√2 dp) of the corners:
+        // within that the pair loop's forces point between the faces and the load reads low
+        // (−16 % at the point next to a corner, where the pair loop's force itself is 20 % low;
+        // printed below and in the README).
+        let (x0, x1, y0, y1, reach) = (0.35, 0.65, 0.35, 0.55, 2.0 * 2f64.sqrt() * 0.025);
+        let corners = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)];
+        for &(_, x, y, _, q, _) in &field_points(msg, "load") {
+            if corners.iter().any(|c| (c.0 - x).hypot(c.1 - y) < reach) {
+                worst_corner = worst_corner.max((q / (rho0 * g * (surface - y)) - 1.0).abs());
+                continue;
+            }
+            let exact = rho0 * g * (surface - y);
+            worst_load = worst_load.max((q / exact - 1.0).abs());
+            assert!(
+                (q / exact - 1.0).abs() < 0.02,
+                "t = {t}: ({x:.3}, {y:.3}) load {q:.1} Pa, hydrostatic {exact:.1} Pa"
+            );
+        }
         for &(s, x, y, _, p, wet) in &pts {
             assert!(wet, "t = {t}: point s = {s} at ({x}, {y}) dry");
             let exact = rho0 * g * (surface - y);
@@ -102,9 +146,11 @@ fn submerged_box_reads_the_hydrostatic_pressure() {
         }
     }
     println!(
-        "submerged box: largest deviation from rho0 g depth {:.2} % (limit 2 %), time-mean from the fluid's own hydrostatic field at most {:.2} %",
+        "submerged box: largest deviation from rho0 g depth {:.2} % (limit 2 %), time-mean from the fluid's own hydrostatic field at most {:.2} %; load on the faces {:.2} %, within 2h of a corner {:.1} %",
         100.0 * worst,
-        100.0 * worst_fluid
+        100.0 * worst_fluid,
+        100.0 * worst_load,
+        100.0 * worst_corner
     );
 }
 
@@ -138,16 +184,7 @@ fn wedge30_surface_pressure_peak_height_and_integrated_force() {
     let integrated: Vec<(f64, f64)> = h
         .messages
         .iter()
-        .map(|(t, msg)| {
-            let pts = points(msg);
-            let mut f = 0.0;
-            for k in 0..pts.len() {
-                let lo = pts[k.saturating_sub(1)].0;
-                let hi = pts[(k + 1).min(pts.len() - 1)].0;
-                f -= pts[k].4 * pts[k].3 * 0.5 * (hi - lo);
-            }
-            (*t, 2.0 * f)
-        })
+        .map(|(t, msg)| (*t, vertical_force(&points(msg), true)))
         .collect();
     let wrench = rec
         .history("/bodies/wedge/wrench")
@@ -160,6 +197,31 @@ fn wedge30_surface_pressure_peak_height_and_integrated_force() {
     println!("slope of the force from the surface pressure / of the pair-loop force: {ratio:.4}");
     assert!((ratio - 1.0).abs() < 0.05, "ratio {ratio}");
 
+    // The load is the normal part of the pair loop's force spread over the surface. It leaves
+    // out the tangential part: on the face the artificial viscosity's drag of the jet running
+    // up it (α = 0.1 at c₀ = 136 m/s), and at the keel, a corner, the part of the keel
+    // particles' force that is not along the face's normal. So the vertical force from the
+    // load is 0 to 10 % below the recorded one over the window (measured −7.5 %; early, when
+    // the keel is most of the wetted surface, down to −18 %). The flat box's bottom, with
+    // neither, checks the integral to 1 % (validate_hard).
+    let from_load: Vec<(f64, f64)> = h
+        .messages
+        .iter()
+        .map(|(t, msg)| (*t, vertical_force(&field_points(msg, "load"), true)))
+        .collect();
+    let at = |s: &[(f64, f64)], t: f64| s[s.partition_point(|x| x.0 < t - 1e-9)].1;
+    let window: Vec<(f64, f64, f64)> = from_load
+        .iter()
+        .filter(|x| x.0 >= t1 && x.0 <= t2)
+        .map(|&(t, f)| (t, f, at(&wrench, t)))
+        .collect();
+    let ratio = window.iter().map(|x| x.1).sum::<f64>() / window.iter().map(|x| x.2).sum::<f64>();
+    let lowest = window.iter().map(|x| x.1 / x.2).fold(f64::MAX, f64::min);
+    println!(
+        "force from the load / the pair loop's: {ratio:.4} over the window, lowest single sample {lowest:.4}"
+    );
+    assert!(ratio > 0.90 && ratio <= 1.0, "ratio {ratio}");
+
     // The long table: one row per point and sample.
     let mut csv = Vec::new();
     write_history(h, 2, &mut csv).unwrap();
@@ -168,9 +230,9 @@ fn wedge30_surface_pressure_peak_height_and_integrated_force() {
     assert_eq!(rows, expected);
 }
 
-/// The same readout in 3D: a fixed cube 0.08 m across, its top 0.16 m deep, in a tank of water
+/// The same readout in 3D: a fixed cube 0.16 m across, its top 0.12 m deep, in a tank of water
 /// 0.4 m deep (dp = 20 mm), reads ρ₀ g (depth) within 2 % on every face after 0.3 s, as the
-/// 2D box does.
+/// 2D box does; and the load, within 2 % where the kernel's reach (2h) of the edges ends.
 #[test]
 fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
     let text = r#"{
@@ -179,7 +241,7 @@ fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
         "tank": { "min": [0.0, 0.0, 0.0], "max": [0.4, 0.6, 0.4], "layers": 3, "open_top": true },
         "sph": { "kernel": "wendland", "sound_speed": { "rule": "still_water", "coef": 20.0 },
                  "viscosity_alpha": 0.02, "density_diffusion": { "model": "fourtakas", "delta": 0.1 } },
-        "bodies": [ { "name": "cube", "shape": { "type": "box", "half_extents": [0.04, 0.04, 0.04] },
+        "bodies": [ { "name": "cube", "shape": { "type": "box", "half_extents": [0.08, 0.08, 0.08] },
                       "position": [0.2, 0.2, 0.2], "motion": { "type": "fixed" } } ],
         "output": { "snapshots": false }
     }"#;
@@ -187,7 +249,7 @@ fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
     let mut sim = splashdown::Simulation::<3>::from_case(&case).unwrap();
     sim.refresh_cells();
     let mut points = Vec::new();
-    let mut worst: f64 = 0.0;
+    let (mut worst, mut worst_load, mut worst_edge) = (0.0f64, 0.0f64, 0.0f64);
     let mut next = 0.3;
     while sim.time < 0.4 {
         sim.step().unwrap();
@@ -198,6 +260,24 @@ fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
             for p in &points {
                 assert!(p.wet, "t = {}: {} dry", sim.time, p.position);
                 let exact = 1000.0 * 9.81 * (0.4 - p.position.y);
+                // Within 2h of an edge the pair loop's forces point between the faces and the
+                // load reads low (down to −34 % on the edge; README): printed.
+                let (x, y, z) = (p.position.x, p.position.y, p.position.z);
+                let mut d =
+                    [x - 0.12, 0.28 - x, y - 0.12, 0.28 - y, z - 0.12, 0.28 - z].map(f64::abs);
+                d.sort_by(f64::total_cmp);
+                if d[1] < 2.0 * 2f64.sqrt() * 0.02 {
+                    worst_edge = worst_edge.max((p.load / exact - 1.0).abs());
+                    continue;
+                }
+                worst_load = worst_load.max((p.load / exact - 1.0).abs());
+                assert!(
+                    (p.load / exact - 1.0).abs() < 0.02,
+                    "t = {}: {} load {} Pa, hydrostatic {exact} Pa",
+                    sim.time,
+                    p.position,
+                    p.load
+                );
                 let err = p.pressure / exact - 1.0;
                 worst = worst.max(err.abs());
                 assert!(
@@ -211,8 +291,11 @@ fn submerged_box_reads_the_hydrostatic_pressure_in_3d() {
         }
     }
     println!(
-        "3D submerged cube: {} points, largest deviation from rho0 g depth {:.2} %",
+        "3D submerged cube: {} points, largest deviation from rho0 g depth {:.2} %, of the load {:.2} % (within 2h of an edge {:.1} %)",
         points.len(),
-        100.0 * worst
+        100.0 * worst,
+        100.0 * worst_load,
+        100.0 * worst_edge
     );
+    assert!(worst_load > 0.0, "some points are beyond 2h of the edges");
 }

@@ -185,7 +185,15 @@ pub fn seed_bodies<const D: usize>(
         // Thinner than the kernel support at its particles' spacing: guarded against leaks.
         let support = case.sph.kernel.kappa() * h;
         states[k].thin = spec.min_thickness(D).filter(|&t| t < support);
-        states[k].samples = Arc::new(seeding::surface_samples(shape, D, dp, &seeds));
+        states[k].samples = Arc::new(seeding::surface_samples(
+            shape,
+            D,
+            dp,
+            h,
+            &seeds,
+            &states[k].surface,
+            case.symmetry.is_some(),
+        ));
     }
     Ok((
         RapierBodies {

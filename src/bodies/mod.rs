@@ -1,5 +1,6 @@
 //! Rigid bodies in the fluid: shapes and meshes ([`rapier_edge::BodyShape`], loaded once per
-//! body), seeding with boundary particles ([`seeding`]), the rapier world and the coupling with
+//! body), seeding with boundary particles ([`seeding`]) and the spreading of their forces over the
+//! surface for the load readout ([`load_spread`]), the rapier world and the coupling with
 //! the fluid each step ([`coupling`]). All rapier/parry/glam code lives in [`rapier_edge`].
 //!
 //! A body's boundary particles keep body-frame coordinates; each step they are placed from the
@@ -7,5 +8,6 @@
 //! to rapier, which moves the body.
 
 pub mod coupling;
+pub mod load_spread;
 pub mod rapier_edge;
 pub mod seeding;

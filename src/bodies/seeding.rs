@@ -9,10 +9,11 @@
 //! points of a lattice of spacing dp in the body frame, at (i + ½)dp on every axis, that lie
 //! inside within `layers`·dp of the surface.
 
+use super::load_spread::load_spread;
 use super::rapier_edge::BodyShape;
 use crate::geometry::polygon::{lowest, resample_closed};
 use crate::sph::math::Real;
-use crate::sph::rigid::SurfaceSamples;
+use crate::sph::rigid::{Surface, SurfaceSamples};
 use nalgebra::Vector3;
 
 /// A seeded particle: body-frame position and layer (0 at the surface).
@@ -94,7 +95,19 @@ fn seed_conforming_2d(shape: &BodyShape, dp: Real, layers: usize) -> Option<Vec<
 /// section by angle about the centre of its bounds and `s` is the signed arc length from the
 /// keel (the lowest point; positive towards +x); in 3D `s` is the distance from the body origin
 /// and orders them.
-pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) -> SurfaceSamples {
+///
+/// The samples also carry the load readout's spreading ([`super::load_spread`]) of the seeds'
+/// forces and of `surface`'s area, at the seeds' smoothing length `h`; `half` for a body cut by
+/// a symmetry plane at x = 0 (only its x ≥ 0 part is seeded).
+pub fn surface_samples(
+    shape: &BodyShape,
+    dim: usize,
+    dp: Real,
+    h: Real,
+    seeds: &[Seed],
+    surface: &Surface,
+    half: bool,
+) -> SurfaceSamples {
     // The outermost layer present: a lattice whose rows fall a whole spacing inside a face
     // (a box an odd number of spacings across) has no particle in layer 0 there.
     let outer = seeds.iter().map(|s| s.layer).min().unwrap_or(0);
@@ -131,11 +144,15 @@ pub fn surface_samples(shape: &BodyShape, dim: usize, dp: Real, seeds: &[Seed]) 
         pts.sort_by(|a, b| a.0.norm().total_cmp(&b.0.norm()));
         pts.iter().map(|p| p.0.norm()).collect()
     };
+    let local: Vec<Vector3<Real>> = pts.iter().map(|p| p.0).collect();
+    let normal: Vec<Vector3<Real>> = pts.iter().map(|p| p.1).collect();
+    let spread = load_spread(dim, dp, h, seeds, &local, &normal, surface, half);
     SurfaceSamples {
-        local: pts.iter().map(|p| p.0).collect(),
-        normal: pts.iter().map(|p| p.1).collect(),
+        local,
+        normal,
         s,
         spacing: dp,
+        spread,
     }
 }
 
@@ -244,7 +261,14 @@ mod tests {
         };
         let shape = BodyShape::new(&wedge, 2, std::path::Path::new("")).unwrap();
         let seeds = seed(&shape, 2, dp, 3);
-        let samples = surface_samples(&shape, 2, dp, &seeds);
+        let (vertices, triangles) = shape.surface_mesh(48);
+        let surface = Surface {
+            vertices,
+            triangles,
+            ..Surface::default()
+        };
+        let h = 2f64.sqrt() * dp;
+        let samples = surface_samples(&shape, 2, dp, h, &seeds, &surface, false);
         assert_eq!(samples.len(), seeds.iter().filter(|s| s.layer == 0).count());
         for i in 0..samples.len() {
             let (x, n) = (samples.local[i], samples.normal[i]);
@@ -275,9 +299,29 @@ mod tests {
         }
         // A half section (x ≥ 0, a symmetric scene): s from 0 at the keel upwards.
         let half: Vec<Seed> = seeds.iter().copied().filter(|s| s.local.x >= 0.0).collect();
-        let hs = surface_samples(&shape, 2, dp, &half);
+        let hs = surface_samples(&shape, 2, dp, h, &half, &surface, true);
         assert!(hs.s.iter().all(|&s| s >= 0.0));
         assert!(hs.s.windows(2).all(|w| w[1] > w[0]));
+        // The load readout's weights: every seed lies under a sample; on the face, a sample's
+        // weighted area is the spacing times the profile's integral over the samples' spacing
+        // (the same at every sample along a straight face).
+        for (set, spread) in [(&seeds, &samples.spread), (&half, &hs.spread)] {
+            for s in set.iter() {
+                assert!(!spread.weights(&s.local).is_empty(), "{}", s.local);
+            }
+        }
+        let mid: Vec<usize> = (0..hs.len())
+            .filter(|&i| hs.local[i].x > 0.05 && hs.local[i].x < 0.2 && hs.normal[i].y < -0.5)
+            .collect();
+        let a0 = hs.spread.area[mid[0]];
+        for &i in &mid {
+            assert!(
+                (hs.spread.area[i] / a0 - 1.0).abs() < 0.02,
+                "{}: {} vs {a0}",
+                hs.local[i],
+                hs.spread.area[i]
+            );
+        }
     }
 
     /// Each layer holds perimeter/dp particles within 5 % (the seeding criterion), for

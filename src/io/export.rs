@@ -106,11 +106,11 @@ pub fn write_history(h: &History, dim: usize, out: &mut impl Write) -> std::io::
 }
 
 /// Writes a body-surface pressure history as a long table, one row per point and sample:
-/// time, s, position, pressure, wet.
+/// time, s, position, normal, pressure, load, wet.
 fn write_surface_pressure(h: &History, out: &mut impl Write) -> std::io::Result<()> {
     writeln!(
         out,
-        "time [s],s [m],x [m],y [m],z [m],normal.x [-],normal.y [-],normal.z [-],pressure [Pa],wet [1 = wet]"
+        "time [s],s [m],x [m],y [m],z [m],normal.x [-],normal.y [-],normal.z [-],pressure [Pa],load [Pa],wet [1 = wet]"
     )?;
     for (t, v) in &h.messages {
         let Some(points) = v.get("points").and_then(Value::as_array) else {
@@ -126,6 +126,7 @@ fn write_surface_pressure(h: &History, out: &mut impl Write) -> std::io::Result<
                 "normal.y",
                 "normal.z",
                 "pressure",
+                "load",
                 "wet",
             ]
             .iter()
@@ -205,7 +206,7 @@ mod tests {
 
     #[test]
     fn surface_pressure_csv_is_a_long_table() {
-        let point = |s: f64, p: f64| json!({"s": s, "position": {"x": s, "y": 0.5, "z": 0}, "normal": {"x": 0, "y": -1, "z": 0}, "pressure": p, "wet": p > 0.0});
+        let point = |s: f64, p: f64| json!({"s": s, "position": {"x": s, "y": 0.5, "z": 0}, "normal": {"x": 0, "y": -1, "z": 0}, "pressure": p, "load": 0.5 * p, "wet": p > 0.0});
         let h = History {
             topic: "/bodies/w/pressure".into(),
             schema: "splashdown.SurfacePressure".into(),
@@ -226,8 +227,8 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines.len(), 5, "{text}");
         assert!(lines[0].starts_with("time [s],s [m],x [m]"), "{}", lines[0]);
-        assert_eq!(lines[4], "0.1,0.01,0.01,0.5,0,0,-1,0,3.0,1");
-        assert_eq!(lines[2], "0,0.01,0.01,0.5,0,0,-1,0,0.0,0");
+        assert_eq!(lines[4], "0.1,0.01,0.01,0.5,0,0,-1,0,3.0,1.5,1");
+        assert_eq!(lines[2], "0,0.01,0.01,0.5,0,0,-1,0,0.0,0.0,0");
     }
 
     #[test]

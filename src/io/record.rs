@@ -409,13 +409,14 @@ pub fn surface_pressure_schema() -> Value {
                     "s": {"type": "number", "description": "2D: signed arc length from the keel, positive towards +x (m); 3D: distance from the body origin (m)"},
                     "position": vector3_schema(),
                     "normal": vector3_schema(),
-                    "pressure": {"type": "number", "description": "pressure at the surface (Pa), 0 where dry"},
+                    "pressure": {"type": "number", "description": "pressure of the fluid at the surface (Pa), 0 where dry"},
+                    "load": {"type": "number", "description": "normal traction the fluid exerts on the body here (Pa): the pair loop's force on the body's particles spread over the surface; integrates to the body's normal force"},
                     "wet": {"type": "boolean"}
                 },
-                "required": ["s", "position", "normal", "pressure", "wet"]
+                "required": ["s", "position", "normal", "pressure", "load", "wet"]
             }}
         },
-        "description": "pressure along the body surface, one point per first-layer boundary particle, read from the fluid one particle spacing outside and carried to the surface along the hydrostatic and body-acceleration gradient (sph::probes::surface_pressure)",
+        "description": "pressure along the body surface, one point per first-layer boundary particle: `pressure` read from the fluid one particle spacing outside and carried to the surface along the hydrostatic and body-acceleration gradient (sph::probes::surface_pressure); `load` the normal traction the body receives, its particles' pair-loop forces spread over the surface (sph::probes::surface_loads)",
         "required": ["timestamp", "time", "points"]
     })
 }
@@ -438,7 +439,7 @@ pub fn surface_pressure_message(
     for (i, p) in points.iter().enumerate() {
         let _ = write!(
             out,
-            r#"{}{{"s":{},"position":{{"x":{},"y":{},"z":{}}},"normal":{{"x":{},"y":{},"z":{}}},"pressure":{},"wet":{}}}"#,
+            r#"{}{{"s":{},"position":{{"x":{},"y":{},"z":{}}},"normal":{{"x":{},"y":{},"z":{}}},"pressure":{},"load":{},"wet":{}}}"#,
             if i == 0 { "" } else { "," },
             json_number(p.s),
             json_number(p.position.x),
@@ -448,6 +449,7 @@ pub fn surface_pressure_message(
             json_number(p.normal.y),
             json_number(p.normal.z),
             json_number(p.pressure),
+            json_number(p.load),
             p.wet
         );
     }

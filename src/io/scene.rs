@@ -207,8 +207,8 @@ impl SceneRecorder {
 }
 
 /// The `/bodies/<name>/pressure_cloud` message (3D): the body-surface points of one pressure
-/// sample as a `foxglove.PointCloud` in the world frame, `x, y, z, pressure` (float32) and
-/// `wet` (uint8), for colouring the surface by pressure in the 3D panel.
+/// sample as a `foxglove.PointCloud` in the world frame, `x, y, z, pressure, load` (float32)
+/// and `wet` (uint8), for colouring the surface by pressure or load in the 3D panel.
 pub fn pressure_cloud(
     time: Real,
     points: &[crate::sph::probes::SurfacePoint],
@@ -217,7 +217,7 @@ pub fn pressure_cloud(
 ) {
     data.clear();
     for p in points {
-        for v in [p.position.x, p.position.y, p.position.z, p.pressure] {
+        for v in [p.position.x, p.position.y, p.position.z, p.pressure, p.load] {
             data.extend_from_slice(&(v as f32).to_le_bytes());
         }
         data.push(p.wet as u8);
@@ -231,13 +231,14 @@ pub fn pressure_cloud(
         timestamp: stamp(time),
         frame_id: "world".into(),
         pose: Some(identity()),
-        point_stride: 17,
+        point_stride: 21,
         fields: vec![
             f("x", 0, NumericType::Float32),
             f("y", 4, NumericType::Float32),
             f("z", 8, NumericType::Float32),
             f("pressure", 12, NumericType::Float32),
-            f("wet", 16, NumericType::Uint8),
+            f("load", 16, NumericType::Float32),
+            f("wet", 20, NumericType::Uint8),
         ],
         data: bytes::Bytes::copy_from_slice(data),
     };

@@ -358,7 +358,7 @@ fn zhao1996(run: &RunData, rec: &Recording) -> Comparison {
         ));
     }
     if let Some(h) = rec.history(&format!("/bodies/{}/pressure", run.body)) {
-        let peaks = surface_peaks(h, run.contact);
+        let peaks = surface_peaks(h, run.contact, "pressure");
         let largest = |after: f64| {
             peaks
                 .iter()
@@ -382,6 +382,23 @@ fn zhao1996(run: &RunData, rec: &Recording) -> Comparison {
                 "largest surface pressure after the first 0.5 ms",
                 "kPa",
                 1e-3 * p.pressure,
+            ));
+        }
+        let loads = surface_peaks(h, run.contact, "load");
+        if let Some(p) = loads
+            .iter()
+            .filter(|p| p.time >= ZHAO1996_PRESSURE_SETTLING)
+            .max_by(|a, b| a.pressure.total_cmp(&b.pressure))
+        {
+            m.push(Metric::plain(
+                "largest surface load after the first 0.5 ms",
+                "kPa",
+                1e-3 * p.pressure,
+            ));
+            m.push(Metric::plain(
+                "time of largest surface load",
+                "ms",
+                1e3 * p.time,
             ));
         }
     }
@@ -435,13 +452,13 @@ struct SurfacePeak {
     s: f64,
 }
 
-/// The peak of each sample of a `/bodies/<name>/pressure` history (samples with no wet point
-/// are left out); times from `contact`.
-fn surface_peaks(h: &crate::io::replay::History, contact: f64) -> Vec<SurfacePeak> {
+/// The peak of `field` ("pressure" or "load") at each sample of a `/bodies/<name>/pressure`
+/// history, over its wet points (samples with none are left out); times from `contact`.
+fn surface_peaks(h: &crate::io::replay::History, contact: f64, field: &str) -> Vec<SurfacePeak> {
     h.messages
         .iter()
         .filter_map(|(t, msg)| {
-            surface_points(msg)
+            surface_points(msg, field)
                 .filter(|p| p.3)
                 .max_by(|a, b| a.2.total_cmp(&b.2))
                 .map(|(s, y, pressure, _)| SurfacePeak {
@@ -454,16 +471,24 @@ fn surface_peaks(h: &crate::io::replay::History, contact: f64) -> Vec<SurfacePea
         .collect()
 }
 
-/// (s, y, pressure, wet) of each point of a surface pressure message.
-fn surface_points(msg: &serde_json::Value) -> impl Iterator<Item = (f64, f64, f64, bool)> + '_ {
-    msg["points"].as_array().into_iter().flatten().map(|p| {
-        (
-            p["s"].as_f64().unwrap_or(0.0),
-            p["position"]["y"].as_f64().unwrap_or(0.0),
-            p["pressure"].as_f64().unwrap_or(0.0),
-            p["wet"].as_bool().unwrap_or(false),
-        )
-    })
+/// (s, y, value, wet) of each point of a surface pressure message, the value its `field`
+/// ("pressure" or "load").
+fn surface_points<'a>(
+    msg: &'a serde_json::Value,
+    field: &'a str,
+) -> impl Iterator<Item = (f64, f64, f64, bool)> + 'a {
+    msg["points"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .map(move |p| {
+            (
+                p["s"].as_f64().unwrap_or(0.0),
+                p["position"]["y"].as_f64().unwrap_or(0.0),
+                p[field].as_f64().unwrap_or(0.0),
+                p["wet"].as_bool().unwrap_or(false),
+            )
+        })
 }
 
 /// Constant-speed wedge: C fitted over [0.1, 0.85] of the time the jet takes (Wagner) to reach
@@ -577,10 +602,38 @@ fn wedge_constant_speed(
         // Similarity variables from the apparent contact t0: z/(V(t − t0)).
         let scale = |t: f64| v * (t - t0);
         let q = 0.5 * rho * v * v;
-        let peaks: Vec<SurfacePeak> = surface_peaks(h, run.contact)
-            .into_iter()
-            .filter(|p| p.time >= t1 && p.time <= t2)
-            .collect();
+        let in_window = |field: &str| -> Vec<SurfacePeak> {
+            surface_peaks(h, run.contact, field)
+                .into_iter()
+                .filter(|p| p.time >= t1 && p.time <= t2)
+                .collect()
+        };
+        let loads = in_window("load");
+        if !loads.is_empty() {
+            let n = loads.len() as f64;
+            let cp = loads.iter().map(|p| p.pressure / q).sum::<f64>() / n;
+            let z = loads
+                .iter()
+                .map(|p| (p.y - swl) / scale(p.time))
+                .sum::<f64>()
+                / n;
+            let name = "Cp_max of the surface load (window mean)";
+            match reference::similarity_cp_max(beta) {
+                Some(r) => m.push(Metric::against(
+                    &format!("{name} vs similarity"),
+                    "-",
+                    cp,
+                    r,
+                )),
+                None => m.push(Metric::plain(name, "-", cp)),
+            }
+            let name = "z_max/(Vt) of the load peak (window mean)";
+            match reference::similarity_z_max(beta) {
+                Some(r) => m.push(Metric::against(&format!("{name} vs similarity"), "-", z, r)),
+                None => m.push(Metric::plain(name, "-", z)),
+            }
+        }
+        let peaks = in_window("pressure");
         if !peaks.is_empty() {
             let n = peaks.len() as f64;
             let cp = peaks.iter().map(|p| p.pressure / q).sum::<f64>() / n;
@@ -622,7 +675,7 @@ fn wedge_constant_speed(
                     continue;
                 };
                 let tc = t - run.contact;
-                let points: Vec<(f64, f64)> = surface_points(msg)
+                let points: Vec<(f64, f64)> = surface_points(msg, "pressure")
                     .filter(|p| p.0 >= 0.0 && p.3)
                     .map(|p| ((p.1 - swl) / scale(tc), p.2 / q))
                     .filter(|p| p.0 <= 1.5)

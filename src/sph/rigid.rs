@@ -6,6 +6,7 @@
 use super::math::{Real, Vect};
 use super::particles::Kind;
 use nalgebra::{UnitQuaternion, Vector3};
+use std::collections::HashMap;
 use std::sync::Arc;
 
 /// A body's pose and velocity.
@@ -64,6 +65,64 @@ pub struct SurfaceSamples {
     pub s: Vec<Real>,
     /// Spacing of the body's particles (m): the readout samples the fluid this far outside.
     pub spacing: Real,
+    /// How the fluid's force on the body's particles is spread over the samples for the load
+    /// readout ([`crate::sph::probes::surface_loads`]).
+    pub spread: LoadSpread,
+}
+
+/// What the surface-load readout ([`crate::sph::probes::surface_loads`]) weighs: for each
+/// boundary particle of a body the samples it lies under with their kernel factors, and for
+/// each sample the kernel-weighted surface area about it.
+#[derive(Debug, Clone, Default)]
+pub struct LoadSpread {
+    /// Each boundary particle's body-frame coordinates (their bits) → its index in `start`.
+    seed_of: HashMap<[u64; 3], u32>,
+    /// Particle j's samples are `entries[start[j]..start[j + 1]]`.
+    start: Vec<u32>,
+    /// (sample, f(t/h)), t the particle's distance from the sample along the surface.
+    entries: Vec<(u32, Real)>,
+    /// Σ_k f(t_ks/h) a_k max(0, n_k·n_s) over the surface pieces (m²; m² per metre of span in
+    /// 2D): the area the kernel estimate divides by.
+    pub area: Vec<Real>,
+}
+
+/// A boundary particle's body-frame position and the samples it lies under, with their kernel
+/// factors ([`LoadSpread::new`]).
+pub type ParticleSamples = (Vector3<Real>, Vec<(u32, Real)>);
+
+/// The key of a body-frame point in [`LoadSpread`]: its coordinates' bits (−0 taken as 0).
+fn point_key(x: &Vector3<Real>) -> [u64; 3] {
+    [0, 1, 2].map(|k| (x[k] + 0.0).to_bits())
+}
+
+impl LoadSpread {
+    /// From each particle's (body-frame position, samples with their kernel factors) and the
+    /// samples' weighted areas.
+    pub fn new(particles: Vec<ParticleSamples>, area: Vec<Real>) -> Self {
+        let mut spread = Self {
+            area,
+            start: vec![0],
+            ..Self::default()
+        };
+        for (j, (x, weights)) in particles.into_iter().enumerate() {
+            spread.seed_of.insert(point_key(&x), j as u32);
+            spread.entries.extend(weights);
+            spread.start.push(spread.entries.len() as u32);
+        }
+        spread
+    }
+
+    /// The samples within reach of the particle at body-frame position `local`, with their
+    /// kernel factors; empty for a position that is not one of the body's particles.
+    pub fn weights(&self, local: &Vector3<Real>) -> &[(u32, Real)] {
+        match self.seed_of.get(&point_key(local)) {
+            Some(&j) => {
+                let j = j as usize;
+                &self.entries[self.start[j] as usize..self.start[j + 1] as usize]
+            }
+            None => &[],
+        }
+    }
 }
 
 impl SurfaceSamples {

@@ -491,7 +491,8 @@ impl<const D: usize> Simulation<D> {
 
     /// The pressure along the surface of body `k` ([`probes::surface_pressure`] at each of
     /// its [`rigid::SurfaceSamples`]), in the order of the samples' `s`; dry points
-    /// ([`probes::WET_FRACTION`]) read 0.
+    /// ([`probes::WET_FRACTION`]) read 0. With it the load, the normal traction the body
+    /// receives there from the last pair loop ([`probes::surface_loads`]).
     pub fn surface_pressures(&self, k: usize, out: &mut Vec<probes::SurfacePoint>) {
         out.clear();
         let b = &self.bodies[k];
@@ -499,6 +500,21 @@ impl<const D: usize> Simulation<D> {
         let g_minus_a = self.params.gravity - self.body_acc[k];
         let p = &self.particles;
         let cut = |v: &nalgebra::Vector3<Real>| Vect::<D>::from_fn(|i, _| v[i]);
+        let (mut pressing, mut loads) = (Vec::new(), Vec::new());
+        let rates = &self.rates;
+        let inverse = b.pose.rotation.inverse();
+        probes::surface_loads(
+            &samples.spread,
+            &samples.normal,
+            k,
+            &p.kind,
+            &p.local,
+            &p.mass,
+            |i| rates.get(i).map_or(Vect::<D>::zeros(), |r| r.acc),
+            |f| inverse * f,
+            &mut pressing,
+            &mut loads,
+        );
         with_kernel!(self.params.kernel, K => {
             let kernel = KernelFn::<K>::new(self.params.h, D);
             for i in 0..samples.len() {
@@ -515,6 +531,7 @@ impl<const D: usize> Simulation<D> {
                     position: x,
                     normal: n,
                     pressure: if wet { pressure } else { 0.0 },
+                    load: loads.get(i).copied().unwrap_or(0.0),
                     wet,
                 });
             }

@@ -84,7 +84,12 @@ fn hydrostatic_tank_dynamic_boundary_particles() {
 /// −0.992 for Wendland at h = √2 dp (−0.974 at 1.3 dp, −0.997 at 1.5 dp), so the pressure
 /// gradient comes out about 1 % weak and still water stands on a steeper pressure; with
 /// `h_over_dp` = 1.5 the probes read +0.54 to +0.76 %. Pressure-gradient renormalisation
-/// would remove it for every h.
+/// would remove it for every h. Measured for h/dp from 1.2 to 2.0, the error grows with depth
+/// as (1/that sum − 1) plus 0.55 %; the 0.55 % falls to 0.15 % at twice c₀, or with each
+/// particle's mass set to ρ(y)dp^D of its hydrostatic density instead of ρ₀dp^D (so that
+/// m/ρ is its lattice cell): the probes then read +0.84 to +0.90 % at 10 s and pass, but the
+/// floating box's 20 s draft (`validate_floating_box`) goes from −1.94 % to −2.60 % and fails
+/// (particles of unequal mass make the fluid inhomogeneous once they mix), so it is not in.
 #[test]
 #[ignore = "35 s; fails on the probes (+1.19 %): issue 14, long runs"]
 fn hydrostatic_tank_ten_seconds() {

@@ -10,19 +10,20 @@
 //! not count at the next face's samples across an edge, nor the far side of the body.
 
 use super::seeding::Seed;
+use crate::sph::kernel::{KernelShape, Wendland};
 use crate::sph::math::Real;
 use crate::sph::rigid::{LoadSpread, Surface};
 use nalgebra::Vector3;
 use std::collections::HashMap;
 
-/// The spreading profile: Wendland C2's shape (1 − q/2)⁴(2q + 1), q = t/h < 2 [Wendland 1995];
-/// unnormalised (the load is a ratio of two sums weighted with it).
+/// The spreading profile: Wendland C2's shape f(q), q = t/h < 2 ([`Wendland`]); unnormalised
+/// (the load is a ratio of two sums weighted with it).
 fn spread_weight(t: Real, h: Real) -> Real {
     let q = t / h;
-    if q >= 2.0 {
+    if q >= Wendland::KAPPA {
         0.0
     } else {
-        (1.0 - 0.5 * q).powi(4) * (2.0 * q + 1.0)
+        Wendland::f(q)
     }
 }
 

@@ -608,33 +608,8 @@ fn wedge_constant_speed(
                 .filter(|p| p.time >= t1 && p.time <= t2)
                 .collect()
         };
-        let loads = in_window("load");
-        if !loads.is_empty() {
-            let n = loads.len() as f64;
-            let cp = loads.iter().map(|p| p.pressure / q).sum::<f64>() / n;
-            let z = loads
-                .iter()
-                .map(|p| (p.y - swl) / scale(p.time))
-                .sum::<f64>()
-                / n;
-            let name = "Cp_max of the surface load (window mean)";
-            match reference::similarity_cp_max(beta) {
-                Some(r) => m.push(Metric::against(
-                    &format!("{name} vs similarity"),
-                    "-",
-                    cp,
-                    r,
-                )),
-                None => m.push(Metric::plain(name, "-", cp)),
-            }
-            let name = "z_max/(Vt) of the load peak (window mean)";
-            match reference::similarity_z_max(beta) {
-                Some(r) => m.push(Metric::against(&format!("{name} vs similarity"), "-", z, r)),
-                None => m.push(Metric::plain(name, "-", z)),
-            }
-        }
-        let peaks = in_window("pressure");
-        if !peaks.is_empty() {
+        // Cp_max and z_max/(Vt) of a readout's per-sample peaks, each the mean over the window.
+        let peak_metrics = |peaks: &[SurfacePeak], cp_name: &str, z_name: &str| {
             let n = peaks.len() as f64;
             let cp = peaks.iter().map(|p| p.pressure / q).sum::<f64>() / n;
             let z = peaks
@@ -642,22 +617,32 @@ fn wedge_constant_speed(
                 .map(|p| (p.y - swl) / scale(p.time))
                 .sum::<f64>()
                 / n;
+            let against = |name: &str, value: f64, r: Option<f64>| match r {
+                Some(r) => Metric::against(&format!("{name} vs similarity"), "-", value, r),
+                None => Metric::plain(name, "-", value),
+            };
+            [
+                against(cp_name, cp, reference::similarity_cp_max(beta)),
+                against(z_name, z, reference::similarity_z_max(beta)),
+            ]
+        };
+        let loads = in_window("load");
+        if !loads.is_empty() {
+            m.extend(peak_metrics(
+                &loads,
+                "Cp_max of the surface load (window mean)",
+                "z_max/(Vt) of the load peak (window mean)",
+            ));
+        }
+        let peaks = in_window("pressure");
+        if !peaks.is_empty() {
+            let n = peaks.len() as f64;
             let s_max = peaks.iter().map(|p| p.s.abs()).sum::<f64>() / n;
-            let name = "Cp_max along the surface (window mean)";
-            match reference::similarity_cp_max(beta) {
-                Some(r) => m.push(Metric::against(
-                    &format!("{name} vs similarity"),
-                    "-",
-                    cp,
-                    r,
-                )),
-                None => m.push(Metric::plain(name, "-", cp)),
-            }
-            let name = "z_max/(Vt) of the surface peak (window mean)";
-            match reference::similarity_z_max(beta) {
-                Some(r) => m.push(Metric::against(&format!("{name} vs similarity"), "-", z, r)),
-                None => m.push(Metric::plain(name, "-", z)),
-            }
+            m.extend(peak_metrics(
+                &peaks,
+                "Cp_max along the surface (window mean)",
+                "z_max/(Vt) of the surface peak (window mean)",
+            ));
             m.push(Metric::plain(
                 "arc length of the surface peak from the keel (window mean)",
                 "m",

@@ -443,6 +443,13 @@ fn check_dim<const D: usize>(
         p.h / p.dp,
         p.kernel
     );
+    if p.gradient_scale != 1.0 {
+        println!(
+            "gradient        ∇W × {:.5} (lattice correction: the kernel's second moment on the lattice is {:.5})",
+            p.gradient_scale,
+            1.0 / p.gradient_scale
+        );
+    }
     let ss = &p.sound_speed;
     println!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule);
     println!(

@@ -201,6 +201,10 @@ impl<const D: usize> Simulation<D> {
             h_min,
             refinement,
             kernel: case.sph.kernel,
+            gradient_scale: case
+                .sph
+                .gradient_correction
+                .scale(case.sph.kernel, D, h / dp),
             eos,
             sound_speed,
             viscosity_alpha: case.sph.viscosity_alpha,

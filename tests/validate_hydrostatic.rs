@@ -77,21 +77,19 @@ fn hydrostatic_tank_dynamic_boundary_particles() {
 /// lattice's first settling is a start-up effect, checked by the 2 s tests above); the
 /// largest speed over the whole run is printed.
 ///
-/// Opt-in (35 s: `cargo test --release --test validate_hydrostatic -- --ignored`), and it
-/// FAILS on the probes, which is issue 14's open item. Last run: speed 0.00075 m/s (limit
-/// 0.00313) passes; the probes' means read +0.95 to +1.19 %. Not resolution: at dp = 1/80 m
-/// they read +0.83 to +1.32 %. The kernel is the suspect: on a lattice, Σ V_j y_j ∂W/∂y is
-/// −0.992 for Wendland at h = √2 dp (−0.974 at 1.3 dp, −0.997 at 1.5 dp), so the pressure
-/// gradient comes out about 1 % weak and still water stands on a steeper pressure; with
-/// `h_over_dp` = 1.5 the probes read +0.54 to +0.76 %. Pressure-gradient renormalisation
-/// would remove it for every h. Measured for h/dp from 1.2 to 2.0, the error grows with depth
-/// as (1/that sum − 1) plus 0.55 %; the 0.55 % falls to 0.15 % at twice c₀, or with each
-/// particle's mass set to ρ(y)dp^D of its hydrostatic density instead of ρ₀dp^D (so that
-/// m/ρ is its lattice cell): the probes then read +0.84 to +0.90 % at 10 s and pass, but the
-/// floating box's 20 s draft (`validate_floating_box`) goes from −1.94 % to −2.60 % and fails
-/// (particles of unequal mass make the fluid inhomogeneous once they mix), so it is not in.
+/// 28 s. Last run: speed over the last second 0.00052 m/s (limit 0.00313); the probes' means
+/// over the last second +0.19 to +0.44 %, no single reading beyond 0.44 %.
+///
+/// What broke: without the case's `gradient_correction: lattice` the probes read +0.95 to
+/// +1.19 % and fail. The bias is the kernel's, not the resolution's (+0.83 to +1.32 % at
+/// dp = 1/80 m): on the lattice, the Wendland second moment κ_L = −Σ_j V_j F x_j² is 0.9922 at
+/// h = √2 dp, so the SPH pressure gradient is κ_L times the true one and still water stands
+/// on a gradient 1/κ_L too steep (+0.78 %). The rest, growing with depth, is a
+/// compressibility term: the deep particles' volumes m/ρ are short of their lattice cells
+/// by ρ/ρ₀ − 1 (0.2 % at the bottom); it falls with a larger c₀. Masses set from the
+/// hydrostatic density instead (m/ρ = the cell) were tried: +0.84 to +0.90 % here, but the
+/// floating box's 20 s draft went from −1.94 % to −2.60 %, so they are not in.
 #[test]
-#[ignore = "35 s; fails on the probes (+1.19 %): issue 14, long runs"]
 fn hydrostatic_tank_ten_seconds() {
     let case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
     let mut sim = Simulation::<2>::from_case(&case).unwrap();

@@ -14,7 +14,7 @@ pub(crate) use validate::check_topic_name;
 
 use crate::error::{CaseError, Error};
 use crate::sph::integrator::Integrator;
-use crate::sph::kernel::KernelKind;
+use crate::sph::kernel::{GradientCorrection, KernelKind};
 use crate::sph::math::Real;
 use crate::sph::physics::density_diffusion::DensityDiffusion;
 pub use crate::sph::simulation::SoundSpeedChoice;
@@ -318,6 +318,11 @@ pub struct SphSpec {
     pub thermal_energy: bool,
     #[serde(default)]
     pub wall_model: WallModel,
+    /// Correction of the kernel gradient: `none` (default) or `lattice`, ∇W divided by the
+    /// kernel's second moment on the initial lattice so that still water stands on ρ₀g
+    /// ([`GradientCorrection::Lattice`]).
+    #[serde(default)]
+    pub gradient_correction: GradientCorrection,
 }
 
 fn default_gamma() -> Real {
@@ -343,6 +348,7 @@ impl Default for SphSpec {
             xsph_epsilon: None,
             shepard_every: None,
             thermal_energy: false,
+            gradient_correction: GradientCorrection::default(),
             wall_model: WallModel::default(),
         }
     }

@@ -157,6 +157,9 @@ pub struct KernelFn<K: KernelShape> {
     pub support2: Real,
     /// α_D h^D, the normalisation without h, for pairs at another smoothing length.
     alpha_hd: Real,
+    /// α_D h^D times the gradient's scale ([`KernelFn::with_gradient_scale`]), for the
+    /// gradient of pairs at another smoothing length.
+    alpha_hd_grad: Real,
     dim: usize,
     _k: std::marker::PhantomData<K>,
 }
@@ -171,9 +174,18 @@ impl<K: KernelShape> KernelFn<K> {
             grad_scale: alpha / (h * h),
             support2: (K::KAPPA * h).powi(2),
             alpha_hd: K::alpha_hd(dim),
+            alpha_hd_grad: K::alpha_hd(dim),
             dim,
             _k: std::marker::PhantomData,
         }
+    }
+    /// The same kernel with its gradient F multiplied by `c` (W itself unchanged): the
+    /// lattice correction of [`GradientCorrection::Lattice`] passes c = 1/κ_L. With c = 1 every
+    /// value is bit-identical to [`KernelFn::new`]'s.
+    pub fn with_gradient_scale(mut self, c: Real) -> Self {
+        self.grad_scale *= c;
+        self.alpha_hd_grad *= c;
+        self
     }
     /// (1/h)^D for a pair's own smoothing length (variable resolution).
     #[inline(always)]
@@ -195,7 +207,11 @@ impl<K: KernelShape> KernelFn<K> {
     /// support test.
     #[inline(always)]
     pub fn grad_factor_at<T: Num>(&self, r: T, inv_h: T) -> T {
-        T::splat(self.alpha_hd) * self.inv_h_pow_d(inv_h) * inv_h * inv_h * K::df_over_q(r * inv_h)
+        T::splat(self.alpha_hd_grad)
+            * self.inv_h_pow_d(inv_h)
+            * inv_h
+            * inv_h
+            * K::df_over_q(r * inv_h)
     }
     /// W of a pair at squared distance `r2` whose particles have smoothing lengths `hi` and
     /// `hj`, zero beyond the pair's support κh_ij, h_ij = [`pair_h`]. A pair at this kernel's own
@@ -286,6 +302,65 @@ impl KernelKind {
             KernelKind::Gaussian => Gaussian::KAPPA,
         }
     }
+}
+
+/// A correction of the kernel gradient a case selects.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum GradientCorrection {
+    /// ∇W as the kernel gives it. The default.
+    #[default]
+    None,
+    /// ∇W divided by the kernel's second moment on the case's square (cubic) lattice,
+    /// κ_L = −Σ_j dp^D F(r_j) x_j² ([`lattice_moment`]), so that on that lattice the SPH
+    /// gradient of a linear field is exact: Σ_j V_j (φ_j − φ_i) ∇_i W_ij = ∇φ. Without it the
+    /// pressure gradient and the velocity divergence both come out κ_L times the true ones
+    /// (Wendland at its default h: κ_L = 0.9922 in 2D at √2 dp, 0.9975 in 3D at √3 dp), and still water stands on a
+    /// pressure gradient 1/κ_L too steep: a hydrostatic tank's probes read about +0.8 % and a
+    /// floating body rides high. It is the constant, lattice value of the first-order
+    /// correction matrix of Bonet & Lok (1999, CMAME 180:97, eq. 47); a constant keeps every
+    /// pair term antisymmetric, so momentum is still conserved exactly and the force on a
+    /// body is still the negated fluid–boundary term. It costs nothing in the step (the factor
+    /// is folded into the kernel's gradient constant).
+    Lattice,
+}
+
+impl GradientCorrection {
+    /// The factor on ∇W for a kernel at `h_over_dp` in dimension `dim`.
+    pub fn scale(self, kind: KernelKind, dim: usize, h_over_dp: Real) -> Real {
+        match self {
+            GradientCorrection::None => 1.0,
+            GradientCorrection::Lattice => 1.0 / lattice_moment(kind, dim, h_over_dp),
+        }
+    }
+}
+
+/// The kernel's second moment on a square (2D) or cubic (3D) lattice of unit spacing at
+/// h = `h_over_dp`, κ_L = −Σ_{j≠0} F(r_j) x_j², the lattice points j within the support. The
+/// continuous integral −∫F x² dV is ∫W dV = 1 for every kernel that vanishes at its support
+/// (the truncated Gaussian's jump at q = 3 takes a surface term off it: 0.9989 in 2D); the
+/// lattice sum differs from it by the quadrature error of a few points per h.
+pub fn lattice_moment(kind: KernelKind, dim: usize, h_over_dp: Real) -> Real {
+    crate::with_kernel!(kind, K => {
+        let k = KernelFn::<K>::new(h_over_dp, dim);
+        let n = (K::KAPPA * h_over_dp).ceil() as i64;
+        let nz = if dim == 3 { n } else { 0 };
+        let mut sum = 0.0;
+        for i in -n..=n {
+            for j in -n..=n {
+                for l in -nz..=nz {
+                    let (x, y, z) = (i as Real, j as Real, l as Real);
+                    let r2 = x * x + y * y + z * z;
+                    if r2 > 0.0 && r2 < k.support2 {
+                        sum -= k.grad_factor(r2.sqrt()) * x * x;
+                    }
+                }
+            }
+        }
+        sum
+    })
 }
 
 /// Runs `$body` with `$K` bound to the kernel type chosen at run time by `$kind`.
@@ -461,6 +536,74 @@ mod tests {
                     assert!((dwdr - f).abs() < 1e-5 * (1.0 + dwdr.abs()) / 0.04, "{kind:?}: r={r} {dwdr} vs {f}");
                 }
             })
+        }
+    }
+
+    /// κ_L against an independent sum (Python, the same lattice): Wendland 0.99224 in 2D at
+    /// h = √2 dp and 0.99746 in 3D at √3 dp, the cubic spline 0.99079 in 2D at 1.2 dp; and the
+    /// lattice sum tends to the continuous integral, 1, as h/dp grows.
+    #[test]
+    fn lattice_moment_values() {
+        let cases = [
+            (KernelKind::Wendland, 2, 2f64.sqrt(), 0.99224),
+            (KernelKind::Wendland, 3, 3f64.sqrt(), 0.99746),
+            (KernelKind::CubicSpline, 2, 1.2, 0.99079),
+        ];
+        for (kind, dim, r, want) in cases {
+            let k = lattice_moment(kind, dim, r);
+            assert!((k - want).abs() < 1e-5, "{kind:?} {dim}D h/dp {r}: {k}");
+        }
+        // The continuous moment is 1 for the compact kernels that are smooth at q = 0 (the
+        // quadratic one has a cusp there, and the truncated Gaussian's jump at q = 3 adds a
+        // surface term, 1 − 9πα₂e⁻⁹ = 0.9989 in 2D).
+        for kind in [KernelKind::Wendland, KernelKind::CubicSpline] {
+            let k = lattice_moment(kind, 2, 6.0);
+            assert!((k - 1.0).abs() < 1e-4, "{kind:?} at h/dp = 6: {k}");
+        }
+    }
+
+    /// With the lattice correction the SPH gradient of a linear field on the lattice,
+    /// Σ_j V_j (φ_j − φ_i) ∇_i W_ij, is the field's gradient to round-off, for every kernel at
+    /// its default h in 2D and 3D; without it, κ_L times it. And a scale of 1 changes nothing.
+    #[test]
+    fn lattice_correction_makes_linear_gradients_exact() {
+        let grad = [0.3, -1.7, 0.9];
+        for kind in ALL {
+            for dim in [2usize, 3] {
+                let r = kind.default_h_over_dp(dim);
+                let c = GradientCorrection::Lattice.scale(kind, dim, r);
+                crate::with_kernel!(kind, K => {
+                    let plain = KernelFn::<K>::new(r, dim);
+                    let same = plain.with_gradient_scale(1.0);
+                    let k = plain.with_gradient_scale(c);
+                    let n = (K::KAPPA * r).ceil() as i64;
+                    let nz = if dim == 3 { n } else { 0 };
+                    let (mut g, mut g_plain) = ([0.0; 3], [0.0; 3]);
+                    for i in -n..=n {
+                        for j in -n..=n {
+                            for l in -nz..=nz {
+                                let x = [i as Real, j as Real, l as Real];
+                                let r2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+                                if r2 == 0.0 || r2 >= k.support2 {
+                                    continue;
+                                }
+                                let rr = r2.sqrt();
+                                assert_eq!(same.grad_factor(rr), plain.grad_factor(rr));
+                                let dphi: Real = (0..3).map(|a| grad[a] * x[a]).sum();
+                                // ∇_i W_ij = F r_ij with r_ij = x_i − x_j = −x.
+                                for a in 0..dim {
+                                    g[a] -= dphi * k.grad_factor(rr) * x[a];
+                                    g_plain[a] -= dphi * plain.grad_factor(rr) * x[a];
+                                }
+                            }
+                        }
+                    }
+                    for a in 0..dim {
+                        assert!((g[a] - grad[a]).abs() < 1e-12, "{kind:?} {dim}D axis {a}: {}", g[a]);
+                        assert!((g_plain[a] - grad[a] / c).abs() < 1e-12);
+                    }
+                })
+            }
         }
     }
 }

@@ -44,6 +44,9 @@ pub struct Params<const D: usize> {
     /// Refinement regions; None for a uniform run, which then costs nothing of it.
     pub refinement: Option<Refinement<D>>,
     pub kernel: KernelKind,
+    /// Factor on the kernel gradient: 1/κ_L with `gradient_correction: lattice`
+    /// ([`crate::sph::kernel::GradientCorrection`]), else 1.
+    pub gradient_scale: Real,
     pub eos: Tait,
     /// How c₀ was chosen.
     pub sound_speed: SoundSpeedChoice,
@@ -213,8 +216,13 @@ impl<const D: usize> Simulation<D> {
         rayon::scope(|_| with_kernel!(self.params.kernel, K => self.step_with::<K>()))
     }
 
+    /// The run's kernel at h, its gradient scaled by `params.gradient_scale`.
+    fn kernel<K: KernelShape>(&self) -> KernelFn<K> {
+        KernelFn::<K>::new(self.params.h, D).with_gradient_scale(self.params.gradient_scale)
+    }
+
     fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
-        let kernel = KernelFn::<K>::new(self.params.h, D);
+        let kernel = self.kernel::<K>();
         // 0. Refinement.
         self.refine();
         let dt = self.dt;
@@ -480,7 +488,7 @@ impl<const D: usize> Simulation<D> {
         out.clear();
         let p = &self.particles;
         with_kernel!(self.params.kernel, K => {
-            let kernel = KernelFn::<K>::new(self.params.h, D);
+            let kernel = self.kernel::<K>();
             for probe in &self.probes {
                 out.push(probes::interpolate_pressure(
                     &kernel, &self.cells, &self.params.eos, &probe.position, p.view(),
@@ -516,7 +524,7 @@ impl<const D: usize> Simulation<D> {
             &mut loads,
         );
         with_kernel!(self.params.kernel, K => {
-            let kernel = KernelFn::<K>::new(self.params.h, D);
+            let kernel = self.kernel::<K>();
             for i in 0..samples.len() {
                 let x = b.pose.origin + b.pose.rotation * samples.local[i];
                 let n = b.pose.rotation * samples.normal[i];

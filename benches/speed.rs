@@ -19,7 +19,8 @@
 //! (no setup, no recording). A pair interaction is one ordered pair (i, j ≠ i) within the
 //! kernel support, counted every 50 steps outside the timed region and integrated over steps;
 //! "evaluated" counts every pass of the pair loop (two a step for the symplectic integrator).
-//! Bytes per particle are the simulation's buffers (`Simulation::heap_bytes`) over particles.
+//! Bytes per particle are the simulation's buffers (`Simulation::heap_bytes`) over particles;
+//! with `SPLASHDOWN_BYTES=1` each benchmark also prints them by buffer.
 
 use splashdown::sph::integrator::Integrator;
 use splashdown::{Case, Simulation};
@@ -89,6 +90,15 @@ fn measure<const D: usize>(
         }
         wall += t0.elapsed().as_secs_f64();
         pairs = sim.count_pairs();
+    }
+    if std::env::var_os("SPLASHDOWN_BYTES").is_some() {
+        let n = sim.particles.len().max(1);
+        for (what, bytes) in sim.heap_breakdown() {
+            println!(
+                "bytes {name}: {what:<22} {:>6.1} per particle",
+                bytes as f64 / n as f64
+            );
+        }
     }
     Figure {
         name: name.to_string(),

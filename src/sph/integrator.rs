@@ -46,7 +46,7 @@ pub enum Integrator {
     Leapfrog,
 }
 use crate::sph::math::{Real, Vect};
-use crate::sph::particles::Kind;
+use crate::sph::particles::{gather, Kind, PermuteScratch};
 use rayon::prelude::*;
 
 /// State at the start of the step, kept for the corrector.
@@ -59,6 +59,18 @@ pub struct SavedState<const D: usize> {
 }
 
 impl<const D: usize> SavedState<D> {
+    /// Reorders the saved velocities, densities and energies with the particles (new slot k
+    /// holds old particle perm[k]); positions are saved only by the predictor–corrector, which
+    /// never sorts within a step.
+    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
+        debug_assert!(self.pos.is_empty());
+        gather(&mut self.vel, perm, &mut scratch.vect);
+        gather(&mut self.rho, perm, &mut scratch.real);
+        if !self.energy.is_empty() {
+            gather(&mut self.energy, perm, &mut scratch.real);
+        }
+    }
+
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
         use crate::sph::particles::capacity_bytes as b;
@@ -180,8 +192,12 @@ pub fn corrector<const D: usize>(
     }
 }
 
-/// Leapfrog, first half: kick by ½dt with the rates of the last step, then drift by dt.
-pub fn leapfrog_kick_drift<const D: usize>(
+/// Leapfrog, first half, in one pass: kick by ½dt with the rates of the last step, keep
+/// (v^{n+½}, ρ^{n+½}, u^{n+½}) in `saved`, drift by dt, and predict v and ρ to n+1 with the same
+/// half kick for the velocity-dependent terms of the evaluation. The rates are not needed after
+/// it, so a re-sort of the particles that follows carries `saved` instead of them.
+#[allow(clippy::too_many_arguments)]
+pub fn leapfrog_kick_drift_predict<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
@@ -190,40 +206,43 @@ pub fn leapfrog_kick_drift<const D: usize>(
     vel: &mut [Vect<D>],
     rho: &mut [Real],
     energy: &mut [Real],
-) {
-    let half = 0.5 * dt;
-    (pos, vel, rho, kind, rates)
-        .into_par_iter()
-        .with_min_len(512)
-        .for_each(|(r, v, d, k, rt)| {
-            half_kick(half, opt, k, rt, v, d);
-            if k.is_fluid() {
-                *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
-            }
-        });
-    half_kick_energy(half, rates, energy);
-}
-
-/// Leapfrog, before the evaluation: keeps (v^{n+½}, ρ^{n+½}) in `saved` and predicts v and ρ to
-/// n+1 with the last rates, for the velocity-dependent terms of the evaluation.
-#[allow(clippy::too_many_arguments)]
-pub fn leapfrog_predict<const D: usize>(
-    dt: Real,
-    opt: &StepOptions,
-    kind: &[Kind],
-    rates: &[Rates<D>],
-    vel: &mut [Vect<D>],
-    rho: &mut [Real],
-    energy: &mut [Real],
     saved: &mut SavedState<D>,
 ) {
     let half = 0.5 * dt;
-    saved.save(vel, rho, energy);
-    (vel, rho, kind, rates)
+    let n = vel.len();
+    saved.pos.clear();
+    saved.vel.resize(n, Vect::<D>::zeros());
+    saved.rho.resize(n, 0.0);
+    (
+        pos,
+        vel,
+        rho,
+        kind,
+        rates,
+        &mut saved.vel[..],
+        &mut saved.rho[..],
+    )
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(v, d, k, rt)| half_kick(half, opt, k, rt, v, d));
-    half_kick_energy(half, rates, energy);
+        .for_each(|(r, v, d, k, rt, v_half, d_half)| {
+            half_kick(half, opt, k, rt, v, d);
+            *v_half = *v;
+            *d_half = *d;
+            if k.is_fluid() {
+                *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
+            }
+            half_kick(half, opt, k, rt, v, d);
+        });
+    saved.energy.resize(energy.len(), 0.0);
+    if !energy.is_empty() {
+        (energy, rates, &mut saved.energy[..])
+            .into_par_iter()
+            .for_each(|(u, rt, u_half)| {
+                *u += half * rt.du;
+                *u_half = *u;
+                *u += half * rt.du;
+            });
+    }
 }
 
 /// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.

@@ -47,8 +47,7 @@ pub struct CellList<const D: usize> {
     fluid_before: Vec<u32>,
     /// Permutation found by the last [`CellList::sort`]: new slot k holds old particle perm[k].
     pub perm: Vec<u32>,
-    counts: Vec<u32>,
-    fluid_counts: Vec<u32>,
+    /// Cell of each particle in the order before the sort (scratch of the sort).
     cell_tmp: Vec<u32>,
 }
 
@@ -132,14 +131,12 @@ impl<const D: usize> CellList<D> {
             cell_of: Vec::new(),
             fluid_before: vec![0; stride + 1],
             perm: Vec::new(),
-            counts: vec![0; stride],
-            fluid_counts: vec![0; stride],
             cell_tmp: Vec::new(),
         }
     }
 
     pub fn cell_count(&self) -> usize {
-        self.counts.len()
+        self.cell_start.len() - 1
     }
 
     /// Heap bytes held by the grid and the per-particle arrays (capacities).
@@ -148,8 +145,6 @@ impl<const D: usize> CellList<D> {
             + self.cell_of.capacity()
             + self.fluid_before.capacity()
             + self.perm.capacity()
-            + self.counts.capacity()
-            + self.fluid_counts.capacity()
             + self.cell_tmp.capacity())
             + self.reach_of.capacity()
             + 8 * (self.blocks.hmax.capacity()
@@ -185,31 +180,31 @@ impl<const D: usize> CellList<D> {
             .with_min_len(4096)
             .for_each(|(c, p)| *c = self.cell_index(p) as u32);
         self.cell_tmp = tmp;
-        self.counts.fill(0);
-        self.fluid_counts.fill(0);
+        // Histograms of particles and of fluid, cell c counted at c + 1, then inclusive prefix
+        // sums in place: cell_start[c + 1] is where cell c ends, fluid_before[c + 1] the fluid
+        // up to its end.
+        self.cell_start.fill(0);
+        self.fluid_before.fill(0);
         for (i, &c) in self.cell_tmp.iter().enumerate() {
-            self.counts[c as usize] += 1;
-            self.fluid_counts[c as usize] += is_fluid(i) as u32;
+            self.cell_start[c as usize + 1] += 1;
+            self.fluid_before[c as usize + 1] += is_fluid(i) as u32;
         }
-        // One pass over the cells: starts, fluid prefix, and the insertion cursors (in counts).
-        let (mut acc, mut fluid) = (0u32, 0u32);
-        for c in 0..self.counts.len() {
-            self.cell_start[c] = acc;
-            self.fluid_before[c] = fluid;
-            acc += self.counts[c];
-            fluid += self.fluid_counts[c];
-            self.counts[c] = self.cell_start[c];
+        for c in 1..self.cell_start.len() {
+            self.cell_start[c] += self.cell_start[c - 1];
+            self.fluid_before[c] += self.fluid_before[c - 1];
         }
-        let nc = self.counts.len();
-        self.cell_start[nc] = acc;
-        self.fluid_before[nc] = fluid;
-        // Stable scatter, then the cell of each sorted slot.
+        // Stable scatter from the back: each particle, last first, takes the last free slot of
+        // its cell, which moves cell_start[c + 1] down to where cell c starts. Shifting the
+        // array down by one then gives the starts, and n at the end.
         self.perm.resize(n, 0);
-        for (i, &c) in self.cell_tmp.iter().enumerate() {
-            let slot = &mut self.counts[c as usize];
-            self.perm[*slot as usize] = i as u32;
-            *slot += 1;
+        for (i, &c) in self.cell_tmp.iter().enumerate().rev() {
+            let end = &mut self.cell_start[c as usize + 1];
+            *end -= 1;
+            self.perm[*end as usize] = i as u32;
         }
+        let nc = self.cell_start.len() - 1;
+        self.cell_start.copy_within(1.., 0);
+        self.cell_start[nc] = n as u32;
         self.cell_of.resize(n, 0);
         let tmp = &self.cell_tmp;
         self.cell_of

@@ -185,8 +185,10 @@ impl<const D: usize> Default for PairData<D> {
 pub const PAD: usize = 8;
 
 impl<const D: usize> PairData<D> {
-    /// Resizes for `n` particles plus padding (allocates only when `n` grows).
-    pub fn resize(&mut self, n: usize) {
+    /// Resizes for `n` particles plus padding (allocates only when `n` grows); the optional
+    /// arrays only when they are used: `rho_h` with the Fourtakas term, `h` and `level` with
+    /// variable resolution (otherwise they stay empty and are never read).
+    fn resize(&mut self, n: usize, rho_h: bool, variable_h: bool) {
         let len = n + PAD;
         for k in 0..D {
             self.pos[k].resize(len, 0.0);
@@ -198,12 +200,20 @@ impl<const D: usize> PairData<D> {
             &mut self.vol,
             &mut self.p_over_rho2,
             &mut self.cs,
-            &mut self.rho_h,
             &mut self.fluid,
-            &mut self.h,
-            &mut self.level,
         ] {
             v.resize(len, 0.0);
+        }
+        for (v, used) in [
+            (&mut self.rho_h, rho_h),
+            (&mut self.h, variable_h),
+            (&mut self.level, variable_h),
+        ] {
+            if used {
+                v.resize(len, 0.0);
+            } else {
+                *v = Vec::new();
+            }
         }
         // Inert padding: far away, massless, not fluid, finite everywhere.
         for p in n..len {
@@ -216,17 +226,22 @@ impl<const D: usize> PairData<D> {
             self.vol[p] = 0.0;
             self.p_over_rho2[p] = 0.0;
             self.cs[p] = 0.0;
-            self.rho_h[p] = 0.0;
             self.fluid[p] = 0.0;
-            // Any positive h keeps 1/h_ij finite on padding lanes (they are masked).
-            self.h[p] = 1.0;
-            self.level[p] = 0.0;
+            if rho_h {
+                self.rho_h[p] = 0.0;
+            }
+            if variable_h {
+                // Any positive h keeps 1/h_ij finite on padding lanes (they are masked).
+                self.h[p] = 1.0;
+                self.level[p] = 0.0;
+            }
         }
     }
 
     /// Fills the arrays from the particle state and this evaluation's pressures; the sound
-    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). `rho_h` may be empty (no Fourtakas term),
-    /// `h` and `level` too (uniform resolution).
+    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). With `hydrostatic` = (g, still-water
+    /// level) it also computes each particle's hydrostatic density for the Fourtakas term
+    /// ([`density_diffusion::hydrostatic_density`]); `h` and `level` are empty in a uniform run.
     #[allow(clippy::too_many_arguments)]
     pub fn fill(
         &mut self,
@@ -239,11 +254,15 @@ impl<const D: usize> PairData<D> {
         level: &[u8],
         kind: &[Kind],
         press: &[Real],
-        rho_h: &[Real],
+        hydrostatic: Option<(&Vect<D>, Real)>,
     ) {
         let n = pos.len();
-        if self.rho.len() != n + PAD {
-            self.resize(n);
+        let variable_h = !h.is_empty();
+        if self.rho.len() != n + PAD
+            || self.rho_h.is_empty() == hydrostatic.is_some()
+            || self.h.is_empty() == variable_h
+        {
+            self.resize(n, hydrostatic.is_some(), variable_h);
         }
         for k in 0..D {
             self.pos[k][..n]
@@ -276,10 +295,16 @@ impl<const D: usize> PairData<D> {
                 *c = eos.sound_speed(rho[i]);
                 *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
             });
-        if !rho_h.is_empty() {
-            self.rho_h[..n].copy_from_slice(rho_h);
+        if let Some((g, surface)) = hydrostatic {
+            self.rho_h[..n]
+                .par_iter_mut()
+                .zip(pos)
+                .with_min_len(1024)
+                .for_each(|(rh, x)| {
+                    *rh = density_diffusion::hydrostatic_density(eos, g, surface, x)
+                });
         }
-        if !h.is_empty() {
+        if variable_h {
             self.h[..n].copy_from_slice(h);
         }
         for (o, &l) in self.level[..level.len()].iter_mut().zip(level) {
@@ -741,7 +766,7 @@ fn fluid_rates<
 ) -> (Rates<D>, InterfaceSum<D>) {
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
-    let rhohi = V::splat(pd.rho_h[i]);
+    let rhohi = V::splat(if t.fourtakas { pd.rho_h[i] } else { 0.0 });
     let grad_i: [V; D] =
         std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
     let alpha = V::splat(t.alpha);

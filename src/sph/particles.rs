@@ -150,6 +150,21 @@ impl<const D: usize> Particles<D> {
         })
     }
 
+    /// Gives back the capacity the arrays hold beyond their length (seeding pushes one
+    /// particle at a time, which leaves up to half of each array spare).
+    pub fn shrink_to_fit(&mut self) {
+        self.pos.shrink_to_fit();
+        self.vel.shrink_to_fit();
+        self.rho.shrink_to_fit();
+        self.mass.shrink_to_fit();
+        self.h.shrink_to_fit();
+        self.level.shrink_to_fit();
+        self.energy.shrink_to_fit();
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
+        self.local.shrink_to_fit();
+    }
+
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
     /// The scratch buffers are reused so that no allocation happens once warm.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
@@ -171,11 +186,11 @@ impl<const D: usize> Particles<D> {
 /// Reusable buffers for [`Particles::permute`].
 #[derive(Debug, Default)]
 pub struct PermuteScratch<const D: usize> {
-    vect: Vec<Vect<D>>,
-    real: Vec<Real>,
-    kind: Vec<Kind>,
-    index: Vec<u32>,
-    byte: Vec<u8>,
+    pub(crate) vect: Vec<Vect<D>>,
+    pub(crate) real: Vec<Real>,
+    pub(crate) kind: Vec<Kind>,
+    pub(crate) index: Vec<u32>,
+    pub(crate) byte: Vec<u8>,
 }
 
 /// Heap bytes of a vector's capacity.
@@ -211,7 +226,8 @@ impl<const D: usize> PermuteScratch<D> {
     }
 }
 
-fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+/// Reorders `v` so that new slot k holds old entry perm[k], through `scratch` (swapped in).
+pub(crate) fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
     use rayon::prelude::*;
     scratch.clear();
     let src = &v[..];

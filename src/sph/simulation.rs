@@ -11,7 +11,7 @@ use super::neighbours::CellList;
 use super::pairs::{self, PairData, PairTerms, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};
 use super::physics::damping::{self, Damping};
-use super::physics::density_diffusion::{self, DensityDiffusion};
+use super::physics::density_diffusion::DensityDiffusion;
 use super::physics::shepard;
 use super::probes::{self, Probe};
 use super::refinement::{LevelBox, Refinement};
@@ -96,13 +96,11 @@ pub struct Simulation<const D: usize> {
     rates: Vec<Rates<D>>,
     /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
     rates_current: bool,
-    rates_scratch: Vec<Rates<D>>,
     /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
     pos_at_sort: Vec<Vect<D>>,
     /// Sorts by cell so far.
     pub sorts: u64,
     press: Vec<Real>,
-    rho_h: Vec<Real>,
     pair_data: PairData<D>,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
@@ -138,8 +136,9 @@ impl<const D: usize> Simulation<D> {
         dynamics: Option<Box<dyn BodyDynamics>>,
         dt0: Real,
     ) -> Self {
+        let mut particles = particles;
+        particles.shrink_to_fit();
         let n = particles.len();
-        let fourtakas = matches!(params.density_diffusion, DensityDiffusion::Fourtakas { .. });
         let search = params.kernel.kappa() * params.h_min * CELL_SKIN;
         let (lo, hi) = params.grid;
         let cells = if params.refinement.is_some() {
@@ -159,14 +158,20 @@ impl<const D: usize> Simulation<D> {
             saved: SavedState::default(),
             rates: vec![Rates::default(); n],
             rates_current: false,
-            rates_scratch: Vec::with_capacity(n),
             pos_at_sort: Vec::with_capacity(n),
             sorts: 0,
             press: vec![0.0; n],
-            rho_h: if fourtakas { vec![0.0; n] } else { Vec::new() },
             pair_data: PairData::default(),
-            wall_state: vec![(0.0, 0.0); n],
-            filtered: vec![0.0; n],
+            wall_state: if params.wall_model.evolves_density() {
+                Vec::new()
+            } else {
+                vec![(0.0, 0.0); n]
+            },
+            filtered: if params.shepard_every.is_some() {
+                vec![0.0; n]
+            } else {
+                Vec::new()
+            },
             body_acc: vec![Vect::<D>::zeros(); bodies.len()],
             body_angvel: vec![nalgebra::Vector3::zeros(); bodies.len()],
             bodies,
@@ -193,10 +198,10 @@ impl<const D: usize> Simulation<D> {
     /// 3. Corrector: the same at state n+½, then the full step.
     ///
     /// Leapfrog integrator (one pair-loop evaluation):
-    /// 1. Kick by ½dt with the last rates and drift by dt; re-sort by cell if particles have
-    ///    moved too far for the last cell list.
-    /// 2. Predict v and ρ to n+1 for the velocity-dependent terms.
-    /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt.
+    /// 1. One pass with the last rates: kick by ½dt, keep the half step, drift by dt, and
+    ///    predict v and ρ to n+1 for the velocity-dependent terms.
+    /// 2. Re-sort by cell if particles have moved too far for the last cell list.
+    /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt from the half step.
     ///
     /// Then, for both:
     /// 4. With refinement, particle shifting at level interfaces
@@ -238,7 +243,7 @@ impl<const D: usize> Simulation<D> {
                 self.advance_bodies(dt);
                 // 1. Neighbour search (valid until the end of the step).
                 let lookahead = dt * self.max_speed();
-                self.update_cells(false, lookahead);
+                self.update_cells(Carry::Nothing, lookahead);
                 // 2. Predictor.
                 self.evaluate_rates(&kernel);
                 let p = &mut self.particles;
@@ -271,13 +276,14 @@ impl<const D: usize> Simulation<D> {
             }
             Integrator::Leapfrog => {
                 if !self.rates_current {
-                    self.sort_by_cell(false);
+                    self.sort_by_cell(Carry::Nothing);
                     self.evaluate_rates(&kernel);
                     self.sum_body_wrenches();
                 }
-                // 1. Kick and drift, then the cell list for the new positions (rates move along).
+                // 1. Kick, drift and predict with the last rates, keeping the half step in
+                //    `saved`; the rates are spent.
                 let p = &mut self.particles;
-                integrator::leapfrog_kick_drift(
+                integrator::leapfrog_kick_drift_predict(
                     dt,
                     &opts,
                     &p.kind,
@@ -286,22 +292,13 @@ impl<const D: usize> Simulation<D> {
                     &mut p.vel,
                     &mut p.rho,
                     &mut p.energy,
-                );
-                // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
-                self.advance_bodies(dt);
-                self.update_cells(true, 0.0);
-                // 2. Predict.
-                let p = &mut self.particles;
-                integrator::leapfrog_predict(
-                    dt,
-                    &opts,
-                    &p.kind,
-                    &self.rates,
-                    &mut p.vel,
-                    &mut p.rho,
-                    &mut p.energy,
                     &mut self.saved,
                 );
+                self.rates_current = false;
+                // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
+                self.advance_bodies(dt);
+                // 2. The cell list for the new positions (the half step moves along).
+                self.update_cells(Carry::Saved, 0.0);
                 // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
                 self.evaluate_rates(&kernel);
                 self.sum_body_wrenches();
@@ -399,15 +396,6 @@ impl<const D: usize> Simulation<D> {
                     *pr = eos.pressure(rho);
                 }
             });
-        if !self.rho_h.is_empty() {
-            let (g, surface) = (self.params.gravity, self.params.still_water_level);
-            (&mut self.rho_h[..], &p.pos[..])
-                .into_par_iter()
-                .with_min_len(1024)
-                .for_each(|(rh, x)| {
-                    *rh = density_diffusion::hydrostatic_density(&eos, &g, surface, x);
-                });
-        }
         // 2. Wall model.
         self.params.wall_model.boundary_state(
             kernel,
@@ -426,6 +414,10 @@ impl<const D: usize> Simulation<D> {
             &mut self.wall_state,
         );
         // 3. Pair loop.
+        let fourtakas = matches!(
+            self.params.density_diffusion,
+            DensityDiffusion::Fourtakas { .. }
+        );
         self.pair_data.fill(
             &eos,
             &p.pos,
@@ -444,7 +436,7 @@ impl<const D: usize> Simulation<D> {
             },
             &p.kind,
             &self.press,
-            &self.rho_h,
+            fourtakas.then_some((&self.params.gravity, self.params.still_water_level)),
         );
         let terms = PairTerms::new(&self.params);
         if terms.antuono {
@@ -586,11 +578,12 @@ impl<const D: usize> Simulation<D> {
         self.split_particles += added;
         let n = self.particles.len();
         self.press.resize(n, 0.0);
-        if !self.rho_h.is_empty() {
-            self.rho_h.resize(n, 0.0);
+        if !self.wall_state.is_empty() {
+            self.wall_state.resize(n, (0.0, 0.0));
         }
-        self.wall_state.resize(n, (0.0, 0.0));
-        self.filtered.resize(n, 0.0);
+        if !self.filtered.is_empty() {
+            self.filtered.resize(n, 0.0);
+        }
         self.pos_at_sort.clear();
     }
 
@@ -665,14 +658,18 @@ impl<const D: usize> Simulation<D> {
     /// Refreshes the cell list for the current positions (after changing particles from outside
     /// a step, before [`Simulation::probe_pressures`]).
     pub fn refresh_cells(&mut self) {
-        self.sort_by_cell(self.rates_current);
+        self.sort_by_cell(if self.rates_current {
+            Carry::Rates
+        } else {
+            Carry::Nothing
+        });
     }
 
     /// Keeps the cell list valid for the current positions and `lookahead` (m) of further
     /// motion: the list built at the last sort still finds every neighbour while no particle has
     /// moved more than half the cells' skin since, |r − r_sort| + lookahead ≤ (CELL_SKIN − 1)κh/2
     /// (two particles then close by at most the whole skin). Otherwise sorts again.
-    fn update_cells(&mut self, keep_rates: bool, lookahead: Real) {
+    fn update_cells(&mut self, carry: Carry, lookahead: Real) {
         let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h_min;
         let moved = if self.pos_at_sort.len() == self.particles.len() {
             (&self.particles.pos[..], &self.pos_at_sort[..])
@@ -688,7 +685,7 @@ impl<const D: usize> Simulation<D> {
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let stale = !(moved + lookahead <= allowed);
         if stale {
-            self.sort_by_cell(keep_rates);
+            self.sort_by_cell(carry);
         }
     }
 
@@ -703,9 +700,9 @@ impl<const D: usize> Simulation<D> {
             .sqrt()
     }
 
-    /// Sorts the particles by cell and rebuilds the cell list; `keep_rates` permutes the last
-    /// rates along (the leapfrog reuses them), otherwise they are marked stale.
-    fn sort_by_cell(&mut self, keep_rates: bool) {
+    /// Sorts the particles by cell and rebuilds the cell list; `carry` says which per-particle
+    /// state outside [`Particles`] moves along (rates not carried are marked stale).
+    fn sort_by_cell(&mut self, carry: Carry) {
         // h follows the particles through the refinement ramps (sph::refinement); it changes
         // only here, so the reach each particle gets below holds until the next sort.
         if let Some(r) = &self.params.refinement {
@@ -723,19 +720,12 @@ impl<const D: usize> Simulation<D> {
         self.pos_at_sort.clear();
         self.pos_at_sort.extend_from_slice(&self.particles.pos);
         self.sorts += 1;
-        if keep_rates {
-            self.rates_scratch.clear();
-            let rates = &self.rates[..];
-            self.rates_scratch.par_extend(
-                self.cells
-                    .perm
-                    .par_iter()
-                    .with_min_len(4096)
-                    .map(|&k| rates[k as usize]),
-            );
-            std::mem::swap(&mut self.rates, &mut self.rates_scratch);
-        } else {
-            self.rates_current = false;
+        match carry {
+            Carry::Nothing => self.rates_current = false,
+            Carry::Saved => self
+                .saved
+                .permute(&self.cells.perm, &mut self.permute_scratch),
+            Carry::Rates => permute_in_place(&mut self.rates, &mut self.cells.perm),
         }
     }
 
@@ -842,22 +832,29 @@ impl<const D: usize> Simulation<D> {
     /// the buffers' capacities: the state, the saved state, rates, the pair loop's packed data,
     /// the cell list and every scratch array (the benchmarks divide it by the particles).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_breakdown().iter().map(|(_, b)| b).sum()
+    }
+
+    /// [`Simulation::heap_bytes`] by buffer, named, in a fixed order (`SPLASHDOWN_BYTES=1`
+    /// makes the benchmarks print it).
+    pub fn heap_breakdown(&self) -> Vec<(&'static str, usize)> {
         use super::particles::capacity_bytes as b;
-        self.particles.heap_bytes()
-            + self.saved.heap_bytes()
-            + self.pair_data.heap_bytes()
-            + b(&self.rates)
-            + b(&self.rates_scratch)
-            + b(&self.pos_at_sort)
-            + b(&self.press)
-            + b(&self.rho_h)
-            + b(&self.wall_state)
-            + b(&self.filtered)
-            + b(&self.births)
-            + b(&self.shifts)
-            + b(&self.interface)
-            + self.permute_scratch.heap_bytes()
-            + self.cells.heap_bytes()
+        vec![
+            ("particles", self.particles.heap_bytes()),
+            ("saved state", self.saved.heap_bytes()),
+            ("pair data", self.pair_data.heap_bytes()),
+            ("rates", b(&self.rates)),
+            ("positions at sort", b(&self.pos_at_sort)),
+            ("pressure", b(&self.press)),
+            ("wall state", b(&self.wall_state)),
+            ("Shepard scratch", b(&self.filtered)),
+            ("births", b(&self.births)),
+            ("shifts", b(&self.shifts)),
+            ("interface sums", b(&self.interface)),
+            ("gradient scratch", b(&self.grad_scratch)),
+            ("permutation scratch", self.permute_scratch.heap_bytes()),
+            ("cell list", self.cells.heap_bytes()),
+        ]
     }
 
     /// Approximate memory held per particle (bytes), for `check`.
@@ -875,7 +872,71 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
+/// What a re-sort of the particles carries along besides [`Particles`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Carry {
+    /// Nothing: the rates are marked stale.
+    Nothing,
+    /// The leapfrog's half step (`saved`), between its first pass and the evaluation.
+    Saved,
+    /// The last rates (a re-sort between steps, which the leapfrog's next kick reads).
+    Rates,
+}
+
+/// Reorders `v` in place so that new slot k holds old entry perm[k], following the
+/// permutation's cycles (no scratch array; it runs only for a re-sort between steps, which is
+/// rare). The top bit of `perm` marks visited slots while it runs and is cleared after.
+fn permute_in_place<T: Copy>(v: &mut [T], perm: &mut [u32]) {
+    const SEEN: u32 = 1 << 31;
+    assert!(v.len() == perm.len() && v.len() < SEEN as usize);
+    for start in 0..v.len() {
+        if perm[start] & SEEN != 0 {
+            continue;
+        }
+        let first = v[start];
+        let mut k = start;
+        loop {
+            let src = perm[k] as usize;
+            perm[k] |= SEEN;
+            if src == start {
+                v[k] = first;
+                break;
+            }
+            v[k] = v[src];
+            k = src;
+        }
+    }
+    for p in perm.iter_mut() {
+        *p &= !SEEN;
+    }
+}
+
 /// Cells are this factor wider than the kernel support, so that a cell list stays valid while
 /// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
 /// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
 pub const CELL_SKIN: Real = 1.05;
+
+#[cfg(test)]
+mod tests {
+    use super::permute_in_place;
+
+    /// The in-place permutation gives what a gather gives (new[k] = old[perm[k]]), over
+    /// permutations with long cycles, fixed points and two-cycles, and leaves `perm` as it was.
+    #[test]
+    fn permute_in_place_matches_gather() {
+        for n in [0usize, 1, 2, 7, 1000] {
+            // A deterministic shuffle: k -> 3k + 1 modulo n (3 is a unit for these n), then swaps.
+            let mut perm: Vec<u32> = (0..n).map(|k| ((k * 3 + 1) % n.max(1)) as u32).collect();
+            if n == 1000 {
+                perm.swap(10, 11);
+                perm.swap(500, 900);
+            }
+            let old: Vec<u64> = (0..n as u64).map(|k| k * k + 1).collect();
+            let want: Vec<u64> = perm.iter().map(|&p| old[p as usize]).collect();
+            let (mut v, before) = (old.clone(), perm.clone());
+            permute_in_place(&mut v, &mut perm);
+            assert_eq!(v, want, "n = {n}");
+            assert_eq!(perm, before);
+        }
+    }
+}

@@ -28,7 +28,7 @@
 //! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
 //! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
 
-use crate::sph::pairs::Rates;
+use crate::sph::pairs::{ExtraRates, Rates};
 use serde::{Deserialize, Serialize};
 
 /// The time integrator a case selects.
@@ -121,11 +121,27 @@ fn half_kick<const D: usize>(
 }
 
 /// u += ½dt du/dt for every particle (when thermal energy is on).
-fn half_kick_energy<const D: usize>(half: Real, rates: &[Rates<D>], energy: &mut [Real]) {
+fn half_kick_energy<const D: usize>(half: Real, extra: &[ExtraRates<D>], energy: &mut [Real]) {
     if !energy.is_empty() {
-        (energy, rates)
+        (energy, extra)
             .into_par_iter()
-            .for_each(|(u, rt)| *u += half * rt.du);
+            .for_each(|(u, ex)| *u += half * ex.du);
+    }
+}
+
+/// The drift velocity ṽ = v + ε_X·(XSPH sum) of particle i; v when XSPH is off (`extra` may
+/// then be empty).
+#[inline(always)]
+fn drift_velocity<const D: usize>(
+    v: &Vect<D>,
+    opt: &StepOptions,
+    extra: &[ExtraRates<D>],
+    i: usize,
+) -> Vect<D> {
+    if opt.xsph_epsilon != 0.0 {
+        v + extra[i].xsph * opt.xsph_epsilon
+    } else {
+        *v
     }
 }
 
@@ -136,6 +152,7 @@ pub fn predictor<const D: usize>(
     opt: &StepOptions,
     kind: &[Kind],
     rates: &[Rates<D>],
+    extra: &[ExtraRates<D>],
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
     rho: &mut [Real],
@@ -149,14 +166,15 @@ pub fn predictor<const D: usize>(
     (pos, vel, rho, kind, rates)
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(r, v, d, k, rt)| {
+        .enumerate()
+        .for_each(|(i, (r, v, d, k, rt))| {
             // The drift uses v^n, so it comes before the kick.
             if k.is_fluid() {
-                *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
+                *r += drift_velocity(v, opt, extra, i) * half;
             }
             half_kick(half, opt, k, rt, v, d);
         });
-    half_kick_energy(half, rates, energy);
+    half_kick_energy(half, extra, energy);
 }
 
 /// Corrector full step (see the module doc), from `saved` state n and the rates at n+½.
@@ -166,6 +184,7 @@ pub fn corrector<const D: usize>(
     opt: &StepOptions,
     kind: &[Kind],
     rates: &[Rates<D>],
+    extra: &[ExtraRates<D>],
     saved: &SavedState<D>,
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
@@ -176,19 +195,20 @@ pub fn corrector<const D: usize>(
     (pos, vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(r, v, d, k, rt, v0, d0)| {
+        .enumerate()
+        .for_each(|(i, (r, v, d, k, rt, v0, d0))| {
             if k.is_fluid() {
                 *d = symplectic_density(*d0, *d, rt.drho, dt);
                 *v = v0 + rt.acc * dt;
-                *r += (*v + rt.xsph * opt.xsph_epsilon) * half;
+                *r += drift_velocity(v, opt, extra, i) * half;
             } else if opt.boundary_density {
                 *d = symplectic_density(*d0, *d, rt.drho, dt).max(opt.rho0);
             }
         });
     if !energy.is_empty() {
-        (energy, rates, &saved.energy[..])
+        (energy, extra, &saved.energy[..])
             .into_par_iter()
-            .for_each(|(u, rt, u0)| *u = u0 + dt * rt.du);
+            .for_each(|(u, ex, u0)| *u = u0 + dt * ex.du);
     }
 }
 
@@ -202,6 +222,7 @@ pub fn leapfrog_kick_drift_predict<const D: usize>(
     opt: &StepOptions,
     kind: &[Kind],
     rates: &[Rates<D>],
+    extra: &[ExtraRates<D>],
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
     rho: &mut [Real],
@@ -224,23 +245,24 @@ pub fn leapfrog_kick_drift_predict<const D: usize>(
     )
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(r, v, d, k, rt, v_half, d_half)| {
+        .enumerate()
+        .for_each(|(i, (r, v, d, k, rt, v_half, d_half))| {
             half_kick(half, opt, k, rt, v, d);
             *v_half = *v;
             *d_half = *d;
             if k.is_fluid() {
-                *r += (*v + rt.xsph * opt.xsph_epsilon) * dt;
+                *r += drift_velocity(v, opt, extra, i) * dt;
             }
             half_kick(half, opt, k, rt, v, d);
         });
     saved.energy.resize(energy.len(), 0.0);
     if !energy.is_empty() {
-        (energy, rates, &mut saved.energy[..])
+        (energy, extra, &mut saved.energy[..])
             .into_par_iter()
-            .for_each(|(u, rt, u_half)| {
-                *u += half * rt.du;
+            .for_each(|(u, ex, u_half)| {
+                *u += half * ex.du;
                 *u_half = *u;
-                *u += half * rt.du;
+                *u += half * ex.du;
             });
     }
 }
@@ -251,6 +273,7 @@ pub fn leapfrog_kick<const D: usize>(
     opt: &StepOptions,
     kind: &[Kind],
     rates: &[Rates<D>],
+    extra: &[ExtraRates<D>],
     saved: &SavedState<D>,
     vel: &mut [Vect<D>],
     rho: &mut [Real],
@@ -269,9 +292,9 @@ pub fn leapfrog_kick<const D: usize>(
             }
         });
     if !energy.is_empty() {
-        (energy, rates, &saved.energy[..])
+        (energy, extra, &saved.energy[..])
             .into_par_iter()
-            .for_each(|(u, rt, u_half)| *u = u_half + half * rt.du);
+            .for_each(|(u, ex, u_half)| *u = u_half + half * ex.du);
     }
 }
 

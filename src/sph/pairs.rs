@@ -30,10 +30,6 @@ pub struct Rates<const D: usize> {
     pub acc: Vect<D>,
     /// dρ/dt (kg/m³/s), continuity plus density diffusion.
     pub drho: Real,
-    /// du/dt (J/kg/s), when thermal energy is on.
-    pub du: Real,
-    /// XSPH sum Σ_j (m_j/ρ̄_ij) v_ji W_ij (m/s), without ε; zero when XSPH is off.
-    pub xsph: Vect<D>,
     /// max_j h |v_ij·r_ij| / (|r_ij|² + η²) (1/s), for the viscous time-step criterion.
     pub visc_dt: Real,
 }
@@ -43,11 +39,36 @@ impl<const D: usize> Default for Rates<D> {
         Self {
             acc: Vect::<D>::zeros(),
             drho: 0.0,
-            du: 0.0,
-            xsph: Vect::<D>::zeros(),
             visc_dt: 0.0,
         }
     }
+}
+
+/// The rates of the optional terms, kept in their own array, which is empty (and costs
+/// nothing) unless XSPH or thermal energy is on.
+#[derive(Debug, Clone, Copy)]
+pub struct ExtraRates<const D: usize> {
+    /// du/dt (J/kg/s), when thermal energy is on.
+    pub du: Real,
+    /// XSPH sum Σ_j (m_j/ρ̄_ij) v_ji W_ij (m/s), without ε; zero when XSPH is off.
+    pub xsph: Vect<D>,
+}
+
+impl<const D: usize> Default for ExtraRates<D> {
+    fn default() -> Self {
+        Self {
+            du: 0.0,
+            xsph: Vect::<D>::zeros(),
+        }
+    }
+}
+
+/// One particle's results of the pair loop.
+#[derive(Debug, Clone, Copy, Default)]
+struct Out<const D: usize> {
+    rates: Rates<D>,
+    extra: ExtraRates<D>,
+    interface: InterfaceSum<D>,
 }
 
 /// What the pair loop gathers for particle shifting at level interfaces (variable resolution
@@ -358,8 +379,9 @@ impl<const D: usize> PairData<D> {
 /// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
 /// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
 ///
-/// With variable resolution (`terms.variable_h`) the fluid loop also writes every particle's
-/// [`InterfaceSum`] into `interface` (as long as `rates`); otherwise `interface` is not touched.
+/// With XSPH or thermal energy on, the fluid loop also writes every particle's
+/// [`ExtraRates`] into `extra` (as long as `rates`), and with variable resolution
+/// (`terms.variable_h`) its [`InterfaceSum`] into `interface`; otherwise they are not touched.
 #[allow(clippy::too_many_arguments)]
 pub fn compute_rates<const D: usize, K: KernelShape>(
     simd: SimdPath,
@@ -369,8 +391,12 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     kind: &[Kind],
     pd: &PairData<D>,
     rates: &mut [Rates<D>],
+    extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
 ) {
+    if terms.xsph || terms.energy {
+        assert_eq!(extra.len(), rates.len(), "one extra rate per particle");
+    }
     // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
     // are off their accumulators do not occupy registers.
     // Variable resolution is a third one, so that a uniform run evaluates exactly the
@@ -384,7 +410,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     "one interface sum per particle"
                 );
                 run_loop::<D, K, $x, $e, true>(
-                    simd, kernel, cells, terms, kind, pd, rates, interface,
+                    simd, kernel, cells, terms, kind, pd, rates, extra, interface,
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(
@@ -395,6 +421,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     kind,
                     pd,
                     rates,
+                    extra,
                     &mut [],
                 )
             }
@@ -509,9 +536,10 @@ fn run_loop<
     kind: &[Kind],
     pd: &PairData<D>,
     rates: &mut [Rates<D>],
+    extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
 ) {
-    let one = |i: usize| -> (Rates<D>, InterfaceSum<D>) {
+    let one = |i: usize| -> Out<D> {
         match simd {
             SimdPath::Portable => {
                 particle_rates::<D, K, P4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
@@ -530,19 +558,42 @@ fn run_loop<
             _ => unreachable!("only the portable path exists off x86-64"),
         }
     };
-    if VAR {
-        rates
+    // The optional arrays are zipped in only when they are written, so that a run without
+    // them neither holds nor touches them.
+    match (VAR, XSPH || ENERGY) {
+        (false, false) => rates
+            .par_iter_mut()
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(i, r)| *r = one(i).rates),
+        (false, true) => rates
+            .par_iter_mut()
+            .zip(extra.par_iter_mut())
+            .with_min_len(128)
+            .enumerate()
+            .for_each(|(i, (r, e))| {
+                let o = one(i);
+                (*r, *e) = (o.rates, o.extra);
+            }),
+        (true, false) => rates
             .par_iter_mut()
             .zip(interface.par_iter_mut())
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, (out, sum))| (*out, *sum) = one(i));
-    } else {
-        rates
+            .for_each(|(i, (r, c))| {
+                let o = one(i);
+                (*r, *c) = (o.rates, o.interface);
+            }),
+        (true, true) => rates
             .par_iter_mut()
+            .zip(extra.par_iter_mut())
+            .zip(interface.par_iter_mut())
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, out)| *out = one(i).0);
+            .for_each(|(i, ((r, e), c))| {
+                let o = one(i);
+                (*r, *e, *c) = (o.rates, o.extra, o.interface);
+            }),
     }
 }
 
@@ -567,7 +618,7 @@ mod entry {
         terms: &PairTerms<D>,
         kind: &[Kind],
         pd: &PairData<D>,
-    ) -> (Rates<D>, InterfaceSum<D>) {
+    ) -> Out<D> {
         particle_rates::<D, K, Avx2x4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
     }
 
@@ -585,7 +636,7 @@ mod entry {
         terms: &PairTerms<D>,
         kind: &[Kind],
         pd: &PairData<D>,
-    ) -> (Rates<D>, InterfaceSum<D>) {
+    ) -> Out<D> {
         particle_rates::<D, K, Avx512x8, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
     }
 }
@@ -606,18 +657,18 @@ fn particle_rates<
     terms: &PairTerms<D>,
     kind: &[Kind],
     pd: &PairData<D>,
-) -> (Rates<D>, InterfaceSum<D>) {
+) -> Out<D> {
     match kind[i] {
         Kind::Fluid => fluid_rates::<D, K, V, XSPH, ENERGY, VAR>(i, kernel, cells, terms, pd),
         Kind::Wall if !terms.boundary_continuity => Default::default(),
-        Kind::Wall => (
-            boundary_rates::<D, K, V, VAR>(i, false, kernel, cells, terms, pd),
-            InterfaceSum::default(),
-        ),
-        Kind::Body(_) => (
-            boundary_rates::<D, K, V, VAR>(i, true, kernel, cells, terms, pd),
-            InterfaceSum::default(),
-        ),
+        Kind::Wall => Out {
+            rates: boundary_rates::<D, K, V, VAR>(i, false, kernel, cells, terms, pd),
+            ..Out::default()
+        },
+        Kind::Body(_) => Out {
+            rates: boundary_rates::<D, K, V, VAR>(i, true, kernel, cells, terms, pd),
+            ..Out::default()
+        },
     }
 }
 
@@ -763,7 +814,7 @@ fn fluid_rates<
     cells: &CellList<D>,
     t: &PairTerms<D>,
     pd: &PairData<D>,
-) -> (Rates<D>, InterfaceSum<D>) {
+) -> Out<D> {
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
     let rhohi = V::splat(if t.fourtakas { pd.rho_h[i] } else { 0.0 });
@@ -858,9 +909,11 @@ fn fluid_rates<
     let rates = Rates {
         acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
         drho: drho.sum(),
+        visc_dt: vmax.hmax(),
+    };
+    let extra = ExtraRates {
         du: du.sum(),
         xsph: Vect::<D>::from_fn(|k, _| xs[k].sum()),
-        visc_dt: vmax.hmax(),
     };
     let interface = if VAR {
         InterfaceSum {
@@ -871,7 +924,11 @@ fn fluid_rates<
     } else {
         InterfaceSum::default()
     };
-    (rates, interface)
+    Out {
+        rates,
+        extra,
+        interface,
+    }
 }
 
 /// A boundary particle gathers from fluid neighbours only: continuity when the wall model

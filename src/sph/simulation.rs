@@ -8,7 +8,7 @@ use super::kernel::{KernelFn, KernelKind, KernelShape};
 use super::lanes::SimdPath;
 use super::math::{Real, Vect};
 use super::neighbours::CellList;
-use super::pairs::{self, PairData, PairTerms, Rates};
+use super::pairs::{self, ExtraRates, PairData, PairTerms, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};
 use super::physics::damping::{self, Damping};
 use super::physics::density_diffusion::DensityDiffusion;
@@ -94,6 +94,8 @@ pub struct Simulation<const D: usize> {
     permute_scratch: PermuteScratch<D>,
     saved: SavedState<D>,
     rates: Vec<Rates<D>>,
+    /// The XSPH sums and du/dt with the rates (empty unless XSPH or thermal energy is on).
+    extra: Vec<ExtraRates<D>>,
     /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
     rates_current: bool,
     /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
@@ -157,6 +159,11 @@ impl<const D: usize> Simulation<D> {
             permute_scratch: PermuteScratch::default(),
             saved: SavedState::default(),
             rates: vec![Rates::default(); n],
+            extra: if params.xsph_epsilon.is_some() || params.thermal_energy {
+                vec![ExtraRates::default(); n]
+            } else {
+                Vec::new()
+            },
             rates_current: false,
             pos_at_sort: Vec::with_capacity(n),
             sorts: 0,
@@ -252,6 +259,7 @@ impl<const D: usize> Simulation<D> {
                     &opts,
                     &p.kind,
                     &self.rates,
+                    &self.extra,
                     &mut p.pos,
                     &mut p.vel,
                     &mut p.rho,
@@ -266,6 +274,7 @@ impl<const D: usize> Simulation<D> {
                     &opts,
                     &p.kind,
                     &self.rates,
+                    &self.extra,
                     &self.saved,
                     &mut p.pos,
                     &mut p.vel,
@@ -288,6 +297,7 @@ impl<const D: usize> Simulation<D> {
                     &opts,
                     &p.kind,
                     &self.rates,
+                    &self.extra,
                     &mut p.pos,
                     &mut p.vel,
                     &mut p.rho,
@@ -308,6 +318,7 @@ impl<const D: usize> Simulation<D> {
                     &opts,
                     &p.kind,
                     &self.rates,
+                    &self.extra,
                     &self.saved,
                     &mut p.vel,
                     &mut p.rho,
@@ -461,6 +472,7 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &self.pair_data,
             &mut self.rates,
+            &mut self.extra,
             &mut self.interface,
         );
     }
@@ -574,6 +586,10 @@ impl<const D: usize> Simulation<D> {
             debug_assert_eq!(d as usize, self.rates.len());
             let r = self.rates[m as usize];
             self.rates.push(r);
+            if !self.extra.is_empty() {
+                let e = self.extra[m as usize];
+                self.extra.push(e);
+            }
         }
         self.split_particles += added;
         let n = self.particles.len();
@@ -725,7 +741,12 @@ impl<const D: usize> Simulation<D> {
             Carry::Saved => self
                 .saved
                 .permute(&self.cells.perm, &mut self.permute_scratch),
-            Carry::Rates => permute_in_place(&mut self.rates, &mut self.cells.perm),
+            Carry::Rates => {
+                permute_in_place(&mut self.rates, &mut self.cells.perm);
+                if !self.extra.is_empty() {
+                    permute_in_place(&mut self.extra, &mut self.cells.perm);
+                }
+            }
         }
     }
 
@@ -844,6 +865,7 @@ impl<const D: usize> Simulation<D> {
             ("saved state", self.saved.heap_bytes()),
             ("pair data", self.pair_data.heap_bytes()),
             ("rates", b(&self.rates)),
+            ("XSPH and energy rates", b(&self.extra)),
             ("positions at sort", b(&self.pos_at_sort)),
             ("pressure", b(&self.press)),
             ("wall state", b(&self.wall_state)),

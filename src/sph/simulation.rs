@@ -879,18 +879,34 @@ impl<const D: usize> Simulation<D> {
         ]
     }
 
-    /// Approximate memory held per particle (bytes), for `check`.
+    /// Approximate memory held per particle (bytes), for `check`: the buffers of
+    /// [`Simulation::heap_breakdown`] of a uniform run with the default options (Fourtakas
+    /// diffusion, extrapolated walls, no XSPH, thermal energy or Shepard filter), per particle;
+    /// the grid adds 8 B per cell (`tests/no_alloc.rs` holds it to the measured figure).
     pub fn bytes_per_particle() -> usize {
         let v = std::mem::size_of::<Vect<D>>();
         let r = std::mem::size_of::<Real>();
-        // state (pos, vel, rho, mass, kind, id), saved state, rates, per-evaluation fields,
-        // permutation scratch and cell bookkeeping.
-        (2 * v + 2 * r + 8)
-            + (2 * v + r)
-            + std::mem::size_of::<Rates<D>>()
-            + 6 * r
-            + (v + r + 8)
-            + 8
+        // pos, vel, local; rho, mass, h; level, kind, id.
+        let particles = 3 * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
+        let saved = v + r;
+        // pos, vel; rho, mass, vol, P/ρ², c, fluid, hydrostatic density.
+        let pair_data = 2 * v + 7 * r;
+        let rates = std::mem::size_of::<Rates<D>>();
+        let pos_at_sort = v;
+        let pressure = r;
+        let wall_state = 2 * r;
+        let permute_scratch = v + r + std::mem::size_of::<Kind>() + 4 + 1;
+        // cell of each particle before and after the sort, the permutation.
+        let cells = 3 * 4;
+        particles
+            + saved
+            + pair_data
+            + rates
+            + pos_at_sort
+            + pressure
+            + wall_state
+            + permute_scratch
+            + cells
     }
 }
 

@@ -287,13 +287,27 @@ fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
 }
 
 /// `check`'s memory estimate (`Simulation::bytes_per_particle`) is what a run holds: on the
-/// hydrostatic tank (the default options it models: Fourtakas diffusion, extrapolated walls)
-/// after 20 steps, the buffers other than the grid's per-cell arrays within 2 % of the estimate
-/// (the pair data's 8 padding entries per array are 0.4 % of its 2,098 particles).
+/// hydrostatic tank (the default options it models: Fourtakas diffusion, extrapolated walls),
+/// without and with a body, after 20 steps, the buffers other than the grid's per-cell arrays
+/// within 2 % of the estimate (the pair data's 8 padding entries per array are 0.4 % of its
+/// 2,098 particles).
 #[test]
 fn check_memory_estimate_matches_the_buffers() {
     let _turn = take_turn();
-    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_str(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    memory_estimate_matches(&json, false);
+    json["bodies"] = serde_json::json!([{
+        "name": "box",
+        "shape": { "type": "box", "half_extents": [0.15, 0.1] },
+        "position": [0.5, 0.45],
+        "motion": { "type": "fixed" }
+    }]);
+    memory_estimate_matches(&json, true);
+}
+
+fn memory_estimate_matches(json: &serde_json::Value, bodies: bool) {
+    let case = Case::from_json(&json.to_string()).unwrap();
     let mut sim = Simulation::<2>::from_case(&case).unwrap();
     for _ in 0..20 {
         sim.step().unwrap();
@@ -307,12 +321,13 @@ fn check_memory_estimate_matches_the_buffers() {
         .sum::<usize>()
         // The cell list's per-particle arrays (three u32); the rest of it is per cell.
         + 12 * n;
-    let estimate = Simulation::<2>::bytes_per_particle() * n;
+    let estimate = Simulation::<2>::bytes_per_particle(bodies) * n;
     let ratio = held as f64 / estimate as f64;
     println!(
-        "held {:.1} B/particle (beside the grid), estimate {} B/particle: {parts:?}",
+        "bodies {bodies}: held {:.1} B/particle (beside the grid), estimate {} B/particle: \
+         {parts:?}",
         held as f64 / n as f64,
-        Simulation::<2>::bytes_per_particle()
+        Simulation::<2>::bytes_per_particle(bodies)
     );
     assert!((ratio - 1.0).abs() < 0.02, "held / estimate = {ratio}");
 }

@@ -40,7 +40,8 @@ pub struct Particles<const D: usize> {
     pub kind: Vec<Kind>,
     /// Creation index, stable across reorderings.
     pub id: Vec<u32>,
-    /// Body-frame coordinates of body particles (zero for the others).
+    /// Body-frame coordinates of body particles (zero for the others); empty in a simulation
+    /// without body particles ([`Particles::shrink_to_fit`]).
     pub local: Vec<Vect<D>>,
 }
 
@@ -102,7 +103,9 @@ impl<const D: usize> Particles<D> {
             self.energy.push(self.energy[i]);
         }
         self.kind.push(self.kind[i]);
-        self.local.push(self.local[i]);
+        if !self.local.is_empty() {
+            self.local.push(self.local[i]);
+        }
         n
     }
 
@@ -151,8 +154,12 @@ impl<const D: usize> Particles<D> {
     }
 
     /// Gives back the capacity the arrays hold beyond their length (seeding pushes one
-    /// particle at a time, which leaves up to half of each array spare).
+    /// particle at a time, which leaves up to half of each array spare), and the body-frame
+    /// coordinates altogether when no particle belongs to a body.
     pub fn shrink_to_fit(&mut self) {
+        if !self.kind.iter().any(|k| matches!(k, Kind::Body(_))) {
+            self.local = Vec::new();
+        }
         self.pos.shrink_to_fit();
         self.vel.shrink_to_fit();
         self.rho.shrink_to_fit();
@@ -179,7 +186,9 @@ impl<const D: usize> Particles<D> {
         }
         gather(&mut self.kind, perm, &mut scratch.kind);
         gather(&mut self.id, perm, &mut scratch.index);
-        gather(&mut self.local, perm, &mut scratch.vect);
+        if !self.local.is_empty() {
+            gather(&mut self.local, perm, &mut scratch.vect);
+        }
     }
 }
 

@@ -881,13 +881,14 @@ impl<const D: usize> Simulation<D> {
 
     /// Approximate memory held per particle (bytes), for `check`: the buffers of
     /// [`Simulation::heap_breakdown`] of a uniform run with the default options (Fourtakas
-    /// diffusion, extrapolated walls, no XSPH, thermal energy or Shepard filter), per particle;
-    /// the grid adds 8 B per cell (`tests/no_alloc.rs` holds it to the measured figure).
-    pub fn bytes_per_particle() -> usize {
+    /// diffusion, extrapolated walls, no XSPH, thermal energy or Shepard filter), per particle,
+    /// with or without bodies (their particles' body-frame coordinates); the grid adds 8 B per
+    /// cell (`tests/no_alloc.rs` holds it to the measured figure).
+    pub fn bytes_per_particle(bodies: bool) -> usize {
         let v = std::mem::size_of::<Vect<D>>();
         let r = std::mem::size_of::<Real>();
-        // pos, vel, local; rho, mass, h; level, kind, id.
-        let particles = 3 * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
+        // pos, vel, local (with bodies); rho, mass, h; level, kind, id.
+        let particles = (2 + bodies as usize) * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
         let saved = v + r;
         // pos, vel; rho, mass, vol, P/ρ², c, fluid, hydrostatic density.
         let pair_data = 2 * v + 7 * r;

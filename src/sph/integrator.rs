@@ -28,7 +28,7 @@
 //! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
 //! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
 
-use crate::sph::pairs::{ExtraRates, Rates};
+use crate::sph::pairs::{ExtraRates, RateMaxima, Rates};
 use serde::{Deserialize, Serialize};
 
 /// The time integrator a case selects.
@@ -307,26 +307,15 @@ pub fn symplectic_density(rho_n: Real, rho_half: Real, drho_half: Real, dt: Real
 
 /// Monaghan & Kos (1999) variable time step, as DualSPHysics:
 /// dt = CFL · min( min_i sqrt(h/|a_i|), h / (c_max + h max_ij |v_ij·r_ij|/(|r_ij|² + η²)) ),
-/// over fluid particles; `c_max` is the largest sound speed present (at least c₀).
-pub fn monaghan_kos_dt<const D: usize>(
-    cfl: Real,
-    h: Real,
-    c_max: Real,
-    kind: &[Kind],
-    rates: &[Rates<D>],
-) -> Real {
-    let (a_max, visc_max) = (kind, rates)
-        .into_par_iter()
-        .with_min_len(1024)
-        .filter(|(k, _)| k.is_fluid())
-        .map(|(_, r)| (r.acc.norm(), r.visc_dt))
-        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-    let dt_f = if a_max > 0.0 {
-        (h / a_max).sqrt()
+/// over fluid particles, from the maxima the pair loop reduced ([`RateMaxima`]); `c_max` is
+/// the largest sound speed present (at least c₀).
+pub fn monaghan_kos_dt(cfl: Real, h: Real, c_max: Real, maxima: &RateMaxima) -> Real {
+    let dt_f = if maxima.acc > 0.0 {
+        (h / maxima.acc).sqrt()
     } else {
         Real::INFINITY
     };
-    let dt_cv = h / (c_max + h * visc_max);
+    let dt_cv = h / (c_max + h * maxima.visc_dt);
     cfl * dt_f.min(dt_cv)
 }
 

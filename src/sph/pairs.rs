@@ -63,6 +63,15 @@ impl<const D: usize> Default for ExtraRates<D> {
     }
 }
 
+/// The largest rates over the fluid particles of one evaluation, for the time step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RateMaxima {
+    /// max |a_i| (m/s²).
+    pub acc: Real,
+    /// max [`Rates::visc_dt`] (1/s).
+    pub visc_dt: Real,
+}
+
 /// One particle's results of the pair loop.
 #[derive(Debug, Clone, Copy, Default)]
 struct Out<const D: usize> {
@@ -181,6 +190,8 @@ pub struct PairData<const D: usize> {
     /// Renormalised density gradient ⟨∇ρ⟩ᴸ (kg/m⁴) per axis; filled only for Antuono's
     /// diffusion ([`density_gradients`]), else empty.
     pub grad_rho: [Vec<Real>; D],
+    /// The largest of `cs` (m/s), kept by the fill for the time step.
+    max_cs: Real,
 }
 
 impl<const D: usize> Default for PairData<D> {
@@ -198,6 +209,7 @@ impl<const D: usize> Default for PairData<D> {
             h: Vec::new(),
             level: Vec::new(),
             grad_rho: std::array::from_fn(|_| Vec::new()),
+            max_cs: 0.0,
         }
     }
 }
@@ -297,7 +309,7 @@ impl<const D: usize> PairData<D> {
                 .with_min_len(2048)
                 .for_each(|(o, v)| *o = v[k]);
         }
-        (
+        self.max_cs = (
             &mut self.rho[..n],
             &mut self.mass[..n],
             &mut self.vol[..n],
@@ -308,14 +320,16 @@ impl<const D: usize> PairData<D> {
             .into_par_iter()
             .enumerate()
             .with_min_len(2048)
-            .for_each(|(i, (r, m, v, q, c, f))| {
+            .map(|(i, (r, m, v, q, c, f))| {
                 *r = rho[i];
                 *m = mass[i];
                 *v = mass[i] / rho[i];
                 *q = momentum::p_over_rho2(press[i], rho[i]);
                 *c = eos.sound_speed(rho[i]);
                 *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
-            });
+                *c
+            })
+            .reduce(|| 0.0, Real::max);
         if let Some((g, surface)) = hydrostatic {
             self.rho_h[..n]
                 .par_iter_mut()
@@ -364,10 +378,9 @@ impl<const D: usize> PairData<D> {
         )
     }
 
-    /// Largest sound speed present (m/s).
+    /// Largest sound speed present (m/s), found by the last [`PairData::fill`].
     pub fn max_sound_speed(&self) -> Real {
-        let n = self.rho.len().saturating_sub(PAD);
-        self.cs[..n].par_iter().cloned().reduce(|| 0.0, Real::max)
+        self.max_cs
     }
 }
 
@@ -379,6 +392,7 @@ impl<const D: usize> PairData<D> {
 /// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
 /// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
 ///
+/// Returns the largest |a| and viscous criterion over the fluid ([`RateMaxima`]).
 /// With XSPH or thermal energy on, the fluid loop also writes every particle's
 /// [`ExtraRates`] into `extra` (as long as `rates`), and with variable resolution
 /// (`terms.variable_h`) its [`InterfaceSum`] into `interface`; otherwise they are not touched.
@@ -393,7 +407,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
-) {
+) -> RateMaxima {
     if terms.xsph || terms.energy {
         assert_eq!(extra.len(), rates.len(), "one extra rate per particle");
     }
@@ -538,7 +552,7 @@ fn run_loop<
     rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
-) {
+) -> RateMaxima {
     let one = |i: usize| -> Out<D> {
         match simd {
             SimdPath::Portable => {
@@ -558,42 +572,66 @@ fn run_loop<
             _ => unreachable!("only the portable path exists off x86-64"),
         }
     };
+    // The time step's maxima over the fluid, |a|² and the viscous criterion, are reduced in
+    // the same pass.
+    let maxima = |i: usize, r: &Rates<D>| {
+        if kind[i].is_fluid() {
+            (r.acc.norm_squared(), r.visc_dt)
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    let largest = |a: (Real, Real), b: (Real, Real)| (a.0.max(b.0), a.1.max(b.1));
     // The optional arrays are zipped in only when they are written, so that a run without
     // them neither holds nor touches them.
-    match (VAR, XSPH || ENERGY) {
+    let (acc2, visc_dt) = match (VAR, XSPH || ENERGY) {
         (false, false) => rates
             .par_iter_mut()
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, r)| *r = one(i).rates),
+            .map(|(i, r)| {
+                *r = one(i).rates;
+                maxima(i, r)
+            })
+            .reduce(|| (0.0, 0.0), largest),
         (false, true) => rates
             .par_iter_mut()
             .zip(extra.par_iter_mut())
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, (r, e))| {
+            .map(|(i, (r, e))| {
                 let o = one(i);
                 (*r, *e) = (o.rates, o.extra);
-            }),
+                maxima(i, r)
+            })
+            .reduce(|| (0.0, 0.0), largest),
         (true, false) => rates
             .par_iter_mut()
             .zip(interface.par_iter_mut())
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, (r, c))| {
+            .map(|(i, (r, c))| {
                 let o = one(i);
                 (*r, *c) = (o.rates, o.interface);
-            }),
+                maxima(i, r)
+            })
+            .reduce(|| (0.0, 0.0), largest),
         (true, true) => rates
             .par_iter_mut()
             .zip(extra.par_iter_mut())
             .zip(interface.par_iter_mut())
             .with_min_len(128)
             .enumerate()
-            .for_each(|(i, ((r, e), c))| {
+            .map(|(i, ((r, e), c))| {
                 let o = one(i);
                 (*r, *e, *c) = (o.rates, o.extra, o.interface);
-            }),
+                maxima(i, r)
+            })
+            .reduce(|| (0.0, 0.0), largest),
+    };
+    RateMaxima {
+        acc: acc2.sqrt(),
+        visc_dt,
     }
 }
 

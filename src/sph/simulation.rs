@@ -98,6 +98,8 @@ pub struct Simulation<const D: usize> {
     extra: Vec<ExtraRates<D>>,
     /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
     rates_current: bool,
+    /// The largest fluid rates of the last evaluation, for the time step.
+    rate_maxima: pairs::RateMaxima,
     /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
     pos_at_sort: Vec<Vect<D>>,
     /// Sorts by cell so far.
@@ -165,6 +167,7 @@ impl<const D: usize> Simulation<D> {
                 Vec::new()
             },
             rates_current: false,
+            rate_maxima: pairs::RateMaxima::default(),
             pos_at_sort: Vec::with_capacity(n),
             sorts: 0,
             press: vec![0.0; n],
@@ -362,8 +365,7 @@ impl<const D: usize> Simulation<D> {
                 self.params.cfl,
                 self.params.h_min,
                 c_max,
-                &self.particles.kind,
-                &self.rates,
+                &self.rate_maxima,
             );
         }
         // 8. Guards.
@@ -464,7 +466,7 @@ impl<const D: usize> Simulation<D> {
             self.interface
                 .resize(p.len(), pairs::InterfaceSum::default());
         }
-        pairs::compute_rates(
+        self.rate_maxima = pairs::compute_rates(
             self.params.simd,
             kernel,
             &self.cells,

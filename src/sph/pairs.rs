@@ -214,6 +214,16 @@ impl<const D: usize> Default for PairData<D> {
     }
 }
 
+/// The pressures [`PairData::fill`] packs.
+pub enum Pressure<'a> {
+    /// Computed before (the EOS pass, then the wall model's boundary pressures).
+    Given(&'a [Real]),
+    /// To compute in the fill from the EOS for every particle, fluid and boundary (dynamic
+    /// boundary particles, whose wall model needs no pressures of its own), written here: the
+    /// EOS pass folded into the fill.
+    FromEos(&'a mut [Real]),
+}
+
 /// Padding entries after the last particle (the widest lanes' width).
 pub const PAD: usize = 8;
 
@@ -271,8 +281,9 @@ impl<const D: usize> PairData<D> {
         }
     }
 
-    /// Fills the arrays from the particle state and this evaluation's pressures; the sound
-    /// speed is the Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). With `hydrostatic` = (g, still-water
+    /// Fills the arrays from the particle state and this evaluation's pressures (given, or
+    /// computed here from the EOS for every particle, [`Pressure`]); the sound speed is the
+    /// Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). With `hydrostatic` = (g, still-water
     /// level) it also computes each particle's hydrostatic density for the Fourtakas term
     /// ([`density_diffusion::hydrostatic_density`]); `h` and `level` are empty in a uniform run.
     #[allow(clippy::too_many_arguments)]
@@ -286,7 +297,7 @@ impl<const D: usize> PairData<D> {
         h: &[Real],
         level: &[u8],
         kind: &[Kind],
-        press: &[Real],
+        press: Pressure<'_>,
         hydrostatic: Option<(&Vect<D>, Real)>,
     ) {
         let n = pos.len();
@@ -309,27 +320,45 @@ impl<const D: usize> PairData<D> {
                 .with_min_len(2048)
                 .for_each(|(o, v)| *o = v[k]);
         }
-        self.max_cs = (
+        let one = |i: usize, pr: Real, r: &mut Real, m: &mut Real, v: &mut Real, q: &mut Real| {
+            *r = rho[i];
+            *m = mass[i];
+            *v = mass[i] / rho[i];
+            *q = momentum::p_over_rho2(pr, rho[i]);
+        };
+        let slots = (
             &mut self.rho[..n],
             &mut self.mass[..n],
             &mut self.vol[..n],
             &mut self.p_over_rho2[..n],
             &mut self.cs[..n],
             &mut self.fluid[..n],
-        )
-            .into_par_iter()
-            .enumerate()
-            .with_min_len(2048)
-            .map(|(i, (r, m, v, q, c, f))| {
-                *r = rho[i];
-                *m = mass[i];
-                *v = mass[i] / rho[i];
-                *q = momentum::p_over_rho2(press[i], rho[i]);
-                *c = eos.sound_speed(rho[i]);
-                *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
-                *c
-            })
-            .reduce(|| 0.0, Real::max);
+        );
+        self.max_cs = match press {
+            Pressure::Given(press) => slots
+                .into_par_iter()
+                .enumerate()
+                .with_min_len(2048)
+                .map(|(i, (r, m, v, q, c, f))| {
+                    one(i, press[i], r, m, v, q);
+                    *c = eos.sound_speed(rho[i]);
+                    *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
+                    *c
+                })
+                .reduce(|| 0.0, Real::max),
+            Pressure::FromEos(press) => (slots, &mut press[..n])
+                .into_par_iter()
+                .enumerate()
+                .with_min_len(2048)
+                .map(|(i, ((r, m, v, q, c, f), pr))| {
+                    *pr = eos.pressure(rho[i]);
+                    one(i, *pr, r, m, v, q);
+                    *c = eos.sound_speed(rho[i]);
+                    *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
+                    *c
+                })
+                .reduce(|| 0.0, Real::max),
+        };
         if let Some((g, surface)) = hydrostatic {
             self.rho_h[..n]
                 .par_iter_mut()

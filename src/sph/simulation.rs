@@ -8,7 +8,7 @@ use super::kernel::{KernelFn, KernelKind, KernelShape};
 use super::lanes::SimdPath;
 use super::math::{Real, Vect};
 use super::neighbours::CellList;
-use super::pairs::{self, ExtraRates, PairData, PairTerms, Rates};
+use super::pairs::{self, ExtraRates, PairData, PairTerms, Pressure, Rates};
 use super::particles::{Kind, Particles, PermuteScratch};
 use super::physics::damping::{self, Damping};
 use super::physics::density_diffusion::DensityDiffusion;
@@ -392,40 +392,45 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Rates at the current state:
-    /// 1. fluid pressure from the EOS (and the hydrostatic reference density of the Fourtakas
-    ///    term, when it is on);
-    /// 2. boundary density and pressure from the wall model;
-    /// 3. the pair loop over the packed neighbour data.
+    /// 1. fluid pressure from the EOS;
+    /// 2. boundary density and pressure from the wall model (with dynamic boundary particles,
+    ///    1 and 2 are the EOS for every particle, done in the fill of 3);
+    /// 3. the pair loop over the packed neighbour data (filled with the hydrostatic reference
+    ///    density of the Fourtakas term, when it is on), which also reduces the time step's
+    ///    maxima.
     fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
         let eos = self.params.eos;
         let p = &mut self.particles;
-        // 1. Equation of state (for boundary particles too, when the wall model says so).
-        let boundary_eos = self.params.wall_model.evolves_density();
-        (&mut self.press[..], &p.rho[..], &p.kind[..])
-            .into_par_iter()
-            .with_min_len(1024)
-            .for_each(|(pr, &rho, k)| {
-                if k.is_fluid() || boundary_eos {
-                    *pr = eos.pressure(rho);
-                }
-            });
-        // 2. Wall model.
-        self.params.wall_model.boundary_state(
-            kernel,
-            &self.cells,
-            &WallInputs {
-                eos: &eos,
-                gravity: &self.params.gravity,
-                body_acc: &self.body_acc,
-            },
-            &mut p.rho,
-            &mut self.press,
-            &p.kind,
-            &p.pos,
-            &p.mass,
-            &p.h,
-            &mut self.wall_state,
-        );
+        // 1. Equation of state, and 2. the wall model's boundary state. Dynamic boundary
+        //    particles take the EOS too and need nothing else, so for them both are folded
+        //    into the fill of the pair data below.
+        let fold_eos = self.params.wall_model.evolves_density();
+        if !fold_eos {
+            (&mut self.press[..], &p.rho[..], &p.kind[..])
+                .into_par_iter()
+                .with_min_len(1024)
+                .for_each(|(pr, &rho, k)| {
+                    if k.is_fluid() {
+                        *pr = eos.pressure(rho);
+                    }
+                });
+            self.params.wall_model.boundary_state(
+                kernel,
+                &self.cells,
+                &WallInputs {
+                    eos: &eos,
+                    gravity: &self.params.gravity,
+                    body_acc: &self.body_acc,
+                },
+                &mut p.rho,
+                &mut self.press,
+                &p.kind,
+                &p.pos,
+                &p.mass,
+                &p.h,
+                &mut self.wall_state,
+            );
+        }
         // 3. Pair loop.
         let fourtakas = matches!(
             self.params.density_diffusion,
@@ -448,7 +453,11 @@ impl<const D: usize> Simulation<D> {
                 &[]
             },
             &p.kind,
-            &self.press,
+            if fold_eos {
+                Pressure::FromEos(&mut self.press)
+            } else {
+                Pressure::Given(&self.press)
+            },
             fourtakas.then_some((&self.params.gravity, self.params.still_water_level)),
         );
         let terms = PairTerms::new(&self.params);

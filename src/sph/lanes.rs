@@ -95,8 +95,13 @@ impl Num for f64 {
 pub trait Lanes: Num + AddAssign + SubAssign {
     /// Number of lanes.
     const W: usize;
-    /// `a[j..j + W]` (the caller keeps `W` padding entries after the data).
-    fn load(a: &[f64], j: usize) -> Self;
+    /// `a[j..j + W]`, without a bounds check (the pair loop's loads are a tenth of its
+    /// instructions with one: 12 % of the 2D dam break's under callgrind).
+    ///
+    /// # Safety
+    /// `j + W <= a.len()`: the pair loop's arrays keep [`crate::sph::pairs::PAD`] ≥ W padding
+    /// entries after the particles, and candidates j are particles.
+    unsafe fn load(a: &[f64], j: usize) -> Self;
     /// Lanes j, j+1, …, j+W−1 as numbers (exact below 2^53).
     fn iota(j: usize) -> Self;
     fn gt(self, o: Self) -> Self::Mask;
@@ -308,9 +313,10 @@ impl Num for P4 {
 impl Lanes for P4 {
     const W: usize = 4;
     #[inline(always)]
-    fn load(a: &[f64], j: usize) -> Self {
-        let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
-        P4(*s)
+    unsafe fn load(a: &[f64], j: usize) -> Self {
+        debug_assert!(j + 4 <= a.len());
+        // SAFETY: see the trait method: j + 4 ≤ a.len().
+        unsafe { P4(*(a.as_ptr().add(j) as *const [f64; 4])) }
     }
     #[inline(always)]
     fn iota(j: usize) -> Self {
@@ -465,9 +471,10 @@ mod x86 {
     impl Lanes for Avx2x4 {
         const W: usize = 4;
         #[inline(always)]
-        fn load(a: &[f64], j: usize) -> Self {
-            let s: &[f64; 4] = a[j..j + 4].try_into().expect("four lanes");
-            unsafe { Avx2x4(_mm256_loadu_pd(s.as_ptr())) }
+        unsafe fn load(a: &[f64], j: usize) -> Self {
+            debug_assert!(j + 4 <= a.len());
+            // SAFETY: see the trait method: j + 4 ≤ a.len().
+            unsafe { Avx2x4(_mm256_loadu_pd(a.as_ptr().add(j))) }
         }
         #[inline(always)]
         fn iota(j: usize) -> Self {
@@ -593,9 +600,10 @@ mod x86 {
     impl Lanes for Avx512x8 {
         const W: usize = 8;
         #[inline(always)]
-        fn load(a: &[f64], j: usize) -> Self {
-            let s: &[f64; 8] = a[j..j + 8].try_into().expect("eight lanes");
-            unsafe { Avx512x8(_mm512_loadu_pd(s.as_ptr())) }
+        unsafe fn load(a: &[f64], j: usize) -> Self {
+            debug_assert!(j + 8 <= a.len());
+            // SAFETY: see the trait method: j + 8 ≤ a.len().
+            unsafe { Avx512x8(_mm512_loadu_pd(a.as_ptr().add(j))) }
         }
         #[inline(always)]
         fn iota(j: usize) -> Self {
@@ -649,7 +657,8 @@ mod tests {
         let mut j = 0;
         while j < 8 {
             out.extend(
-                to(f(V::load(&x, j), V::load(&y, j)))
+                // SAFETY: x and y hold 8 entries beyond j < 8.
+                to(f(unsafe { V::load(&x, j) }, unsafe { V::load(&y, j) }))
                     .into_iter()
                     .take(8 - j),
             );
@@ -677,8 +686,9 @@ mod tests {
             assert_eq!(sq[l], X[l].abs().sqrt());
             assert_eq!(sel[l], if X[l] < Y[l] { -X[l] } else { Y[l] });
         }
-        let a = P4::load(&X, 0);
-        assert!(P4::mask_any(a.lt(P4::load(&Y, 0))) && !P4::mask_any(a.lt(P4::splat(-5.0))));
+        // SAFETY: X and Y hold four entries.
+        let (a, b) = unsafe { (P4::load(&X, 0), P4::load(&Y, 0)) };
+        assert!(P4::mask_any(a.lt(b)) && !P4::mask_any(a.lt(P4::splat(-5.0))));
         assert_eq!(a.sum(), (1.0 - 2.0) + (3.5 + 0.25));
         assert_eq!(a.hmax(), 3.5);
         assert_eq!(P4::iota(5).0, [5.0, 6.0, 7.0, 8.0]);

@@ -135,6 +135,11 @@ impl<const D: usize> CellList<D> {
         }
     }
 
+    /// Particles in the list's last sort (the end of the last cell's range).
+    pub fn sorted_len(&self) -> usize {
+        self.cell_start.last().map_or(0, |&e| e as usize)
+    }
+
     pub fn cell_count(&self) -> usize {
         self.cell_start.len() - 1
     }

@@ -397,6 +397,42 @@ impl<const D: usize> PairData<D> {
             + self.grad_rho.iter().map(b).sum::<usize>()
     }
 
+    /// Panics unless every array the pair loop reads with `terms` holds `n` particles and the
+    /// padding, and the cell list's ranges lie within the `n` particles: the precondition of the
+    /// loop's unchecked lane loads ([`Lanes::load`]), checked once per pass.
+    fn assert_loadable(&self, n: usize, terms: &PairTerms<D>, cells: &CellList<D>) {
+        let len = n + PAD;
+        let always = self.pos.iter().chain(&self.vel).chain([
+            &self.rho,
+            &self.mass,
+            &self.vol,
+            &self.p_over_rho2,
+            &self.cs,
+            &self.fluid,
+        ]);
+        let optional = [
+            (terms.fourtakas, &self.rho_h),
+            (terms.variable_h, &self.h),
+            (terms.variable_h, &self.level),
+        ]
+        .into_iter()
+        .chain(self.grad_rho.iter().map(|g| (terms.antuono, g)))
+        .filter(|(used, _)| *used)
+        .map(|(_, a)| a);
+        for a in always.chain(optional) {
+            assert_eq!(
+                a.len(),
+                len,
+                "pair data filled for {n} particles and the padding"
+            );
+        }
+        assert_eq!(
+            cells.sorted_len(),
+            n,
+            "cell list sorted for these particles"
+        );
+    }
+
     /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
     #[inline(always)]
     fn own_lanes<V: Lanes>(&self, i: usize) -> (V, V, V) {
@@ -440,6 +476,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     if terms.xsph || terms.energy {
         assert_eq!(extra.len(), rates.len(), "one extra rate per particle");
     }
+    pd.assert_loadable(kind.len(), terms, cells);
     // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
     // are off their accumulators do not occupy registers.
     // Variable resolution is a third one, so that a uniform run evaluates exactly the
@@ -493,6 +530,15 @@ pub fn density_gradients<const D: usize, K: KernelShape>(
     scratch: &mut Vec<Vect<D>>,
 ) {
     let n = kind.len();
+    // This pass reads no gradients (it writes them).
+    pd.assert_loadable(
+        n,
+        &PairTerms {
+            antuono: false,
+            ..*terms
+        },
+        cells,
+    );
     scratch.resize(n, Vect::<D>::zeros());
     {
         let pd = &*pd;
@@ -758,10 +804,13 @@ struct Batch<const D: usize, V: Lanes> {
 }
 
 impl<const D: usize, V: Lanes> Batch<D, V> {
-    /// `a` at the batch's candidates j..j+W.
+    /// `a` at the batch's candidates j..j+W; `a` is one of the [`PairData`] arrays.
     #[inline(always)]
     fn get(&self, a: &[Real]) -> V {
-        V::load(a, self.j)
+        // SAFETY: batches exist only inside `compute_rates` and `density_gradients`, which
+        // have asserted (`PairData::assert_loadable`) that every array they read holds n + PAD
+        // entries, with j < n a particle and PAD ≥ W.
+        unsafe { V::load(a, self.j) }
     }
 }
 
@@ -800,17 +849,18 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR:
     for (s, e) in ranges {
         let mut j = s;
         while j < e {
-            let dx: [V; D] = std::array::from_fn(|k| xi[k] - V::load(&pd.pos[k], j));
+            // SAFETY for the loads here: as in `Batch::get` (j < e ≤ n, arrays of n + PAD).
+            let dx: [V; D] = std::array::from_fn(|k| xi[k] - unsafe { V::load(&pd.pos[k], j) });
             let r2 = dot(&dx, &dx);
             let (h, support2) = if VAR {
-                let h = pair_h(hi, V::load(&pd.h, j));
+                let h = pair_h(hi, unsafe { V::load(&pd.h, j) });
                 (h, V::splat(t.kappa2) * h * h)
             } else {
                 (h_run, support2_run)
             };
             let mut m = neighbour_mask(r2, support2, j, e);
             if fluid_only {
-                m = V::mask_and(m, V::load(&pd.fluid, j).gt(zero));
+                m = V::mask_and(m, unsafe { V::load(&pd.fluid, j) }.gt(zero));
             }
             if V::mask_any(m) {
                 let r = r2.sqrt();
@@ -822,7 +872,7 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR:
                     (inv_h_run, eta2_run, kernel.grad_factor_unmasked(r))
                 };
                 let fac = V::select(m, fac, zero);
-                let dv: [V; D] = std::array::from_fn(|k| vi[k] - V::load(&pd.vel[k], j));
+                let dv: [V; D] = std::array::from_fn(|k| vi[k] - unsafe { V::load(&pd.vel[k], j) });
                 let vdotr = dot(&dv, &dx);
                 f(&Batch {
                     j,

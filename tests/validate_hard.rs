@@ -365,15 +365,15 @@ fn window_mean(s: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
 /// Tait's nonlinearity adds about 6 % at V/c₀ = 2.9 %), on its plateau between the wave's
 /// arrival and the edge relief, within 10 % (issue 14's tolerance):
 /// - at the bottom centre, as the load, the normal traction the body receives there
-///   (`sph::probes::surface_loads`; measured +3.6 %);
-/// - 0.1 m under it, the fluid's pressure at the probe (measured +3.7 %).
+///   (`sph::probes::surface_loads`; measured +4.2 %);
+/// - 0.1 m under it, the fluid's pressure at the probe (measured +3.0 %).
 ///
 /// The vertical force the load integrates to (−Σ q n_y ds over the points) is the recorded one
 /// within 1 % at every sample from contact on (measured 0.69 %): on a flat bottom there is no
 /// tangential part, and what is left is the kernel estimate's smoothing at the bottom's ends.
 /// The fluid's own pressure next to the bottom (the `pressure` readout, one dp out) is printed:
 /// it holds the extra compression of the kernel-scale approach, which the wall term passes on
-/// to the body only in part (+32 % when measured; README, "Pressure on the body").
+/// to the body only in part (+34 % when measured; README, "Pressure on the body").
 #[test]
 fn flat_box_water_hammer() {
     let text = include_str!("../cases/hard/flat_box_entry_2d.json");

@@ -359,13 +359,15 @@ fn zhao1996(run: &RunData, rec: &Recording) -> Comparison {
     }
     if let Some(h) = rec.history(&format!("/bodies/{}/pressure", run.body)) {
         let peaks = surface_peaks(h, run.contact, "pressure");
-        let largest = |after: f64| {
+        let loads = surface_peaks(h, run.contact, "load");
+        let largest = |peaks: &[SurfacePeak], after: f64| {
             peaks
                 .iter()
                 .filter(|p| p.time >= after)
                 .max_by(|a, b| a.pressure.total_cmp(&b.pressure))
+                .copied()
         };
-        if let Some(p) = largest(f64::MIN) {
+        if let Some(p) = largest(&peaks, f64::MIN) {
             m.push(Metric::plain(
                 "largest body-surface pressure",
                 "kPa",
@@ -377,19 +379,14 @@ fn zhao1996(run: &RunData, rec: &Recording) -> Comparison {
                 1e3 * p.time,
             ));
         }
-        if let Some(p) = largest(ZHAO1996_PRESSURE_SETTLING) {
+        if let Some(p) = largest(&peaks, ZHAO1996_PRESSURE_SETTLING) {
             m.push(Metric::plain(
                 "largest surface pressure after the first 0.5 ms",
                 "kPa",
                 1e-3 * p.pressure,
             ));
         }
-        let loads = surface_peaks(h, run.contact, "load");
-        if let Some(p) = loads
-            .iter()
-            .filter(|p| p.time >= ZHAO1996_PRESSURE_SETTLING)
-            .max_by(|a, b| a.pressure.total_cmp(&b.pressure))
-        {
+        if let Some(p) = largest(&loads, ZHAO1996_PRESSURE_SETTLING) {
             m.push(Metric::plain(
                 "largest surface load after the first 0.5 ms",
                 "kPa",

@@ -224,6 +224,16 @@ pub enum Pressure<'a> {
     FromEos(&'a mut [Real]),
 }
 
+/// One particle's entries of ρ, m, V, P/ρ², c and the fluid flag, as the fill writes them.
+type Slots<'a> = (
+    &'a mut Real,
+    &'a mut Real,
+    &'a mut Real,
+    &'a mut Real,
+    &'a mut Real,
+    &'a mut Real,
+);
+
 /// Padding entries after the last particle (the widest lanes' width).
 pub const PAD: usize = 8;
 
@@ -320,11 +330,15 @@ impl<const D: usize> PairData<D> {
                 .with_min_len(2048)
                 .for_each(|(o, v)| *o = v[k]);
         }
-        let one = |i: usize, pr: Real, r: &mut Real, m: &mut Real, v: &mut Real, q: &mut Real| {
+        // Particle i's entries at pressure `pr`; returns its sound speed.
+        let one = |i: usize, pr: Real, (r, m, v, q, c, f): Slots<'_>| {
             *r = rho[i];
             *m = mass[i];
             *v = mass[i] / rho[i];
             *q = momentum::p_over_rho2(pr, rho[i]);
+            *c = eos.sound_speed(rho[i]);
+            *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
+            *c
         };
         let slots = (
             &mut self.rho[..n],
@@ -339,23 +353,15 @@ impl<const D: usize> PairData<D> {
                 .into_par_iter()
                 .enumerate()
                 .with_min_len(2048)
-                .map(|(i, (r, m, v, q, c, f))| {
-                    one(i, press[i], r, m, v, q);
-                    *c = eos.sound_speed(rho[i]);
-                    *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
-                    *c
-                })
+                .map(|(i, slots)| one(i, press[i], slots))
                 .reduce(|| 0.0, Real::max),
             Pressure::FromEos(press) => (slots, &mut press[..n])
                 .into_par_iter()
                 .enumerate()
                 .with_min_len(2048)
-                .map(|(i, ((r, m, v, q, c, f), pr))| {
+                .map(|(i, (slots, pr))| {
                     *pr = eos.pressure(rho[i]);
-                    one(i, *pr, r, m, v, q);
-                    *c = eos.sound_speed(rho[i]);
-                    *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
-                    *c
+                    one(i, *pr, slots)
                 })
                 .reduce(|| 0.0, Real::max),
         };

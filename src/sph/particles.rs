@@ -197,9 +197,9 @@ impl<const D: usize> Particles<D> {
 pub struct PermuteScratch<const D: usize> {
     pub(crate) vect: Vec<Vect<D>>,
     pub(crate) real: Vec<Real>,
-    pub(crate) kind: Vec<Kind>,
-    pub(crate) index: Vec<u32>,
-    pub(crate) byte: Vec<u8>,
+    kind: Vec<Kind>,
+    index: Vec<u32>,
+    byte: Vec<u8>,
 }
 
 /// Heap bytes of a vector's capacity.

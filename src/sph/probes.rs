@@ -85,7 +85,7 @@ pub struct SurfacePoint {
 /// its surface mesh ([`crate::sph::rigid::LoadSpread`]). A column's particles all count, the
 /// deeper layers' share of the wall force included; a particle counts where its force presses
 /// along n_s, so at a corner its force shares itself between the faces by their normals. The
-/// loads integrate back to the body's normal force (the flat box's bottom: within 0.3 %),
+/// loads integrate back to the body's normal force (the flat box's bottom: within 0.7 %),
 /// compressive only (the wall pressure is floored at 0). This is what the body feels. The
 /// fluid's pressure next to it ([`surface_pressure`]) can differ: after an impact the first
 /// fluid rows keep the compression of the kernel-scale approach and stand further off the

@@ -432,10 +432,7 @@ impl<const D: usize> Simulation<D> {
             );
         }
         // 3. Pair loop.
-        let fourtakas = matches!(
-            self.params.density_diffusion,
-            DensityDiffusion::Fourtakas { .. }
-        );
+        let terms = PairTerms::new(&self.params);
         self.pair_data.fill(
             &eos,
             &p.pos,
@@ -458,9 +455,10 @@ impl<const D: usize> Simulation<D> {
             } else {
                 Pressure::Given(&self.press)
             },
-            fourtakas.then_some((&self.params.gravity, self.params.still_water_level)),
+            terms
+                .fourtakas
+                .then_some((&self.params.gravity, self.params.still_water_level)),
         );
-        let terms = PairTerms::new(&self.params);
         if terms.antuono {
             pairs::density_gradients(
                 kernel,

@@ -102,6 +102,22 @@ pub trait Lanes: Num + AddAssign + SubAssign {
     /// `j + W <= a.len()`: the pair loop's arrays keep [`crate::sph::pairs::PAD`] ≥ W padding
     /// entries after the particles, and candidates j are particles.
     unsafe fn load(a: &[f64], j: usize) -> Self;
+    /// The W values at `p`, without a bounds check.
+    ///
+    /// # Safety
+    /// `p..p + W` is readable (the half-shell pair loop's accumulators, n + PAD long).
+    unsafe fn load_ptr(p: *const f64) -> Self;
+    /// Stores the W lanes at `p..p + W`.
+    ///
+    /// # Safety
+    /// `p..p + W` is writable and no other thread accesses it meanwhile (the half-shell
+    /// pair loop's colouring, [`crate::sph::pairs`]).
+    unsafe fn store_ptr(self, p: *mut f64);
+    /// Stores the first `n` lanes (n < W) at `p..p + n` and touches nothing after.
+    ///
+    /// # Safety
+    /// As [`Lanes::store_ptr`] for `p..p + n`.
+    unsafe fn store_first_ptr(self, p: *mut f64, n: usize);
     /// Lanes j, j+1, …, j+W−1 as numbers (exact below 2^53).
     fn iota(j: usize) -> Self;
     fn gt(self, o: Self) -> Self::Mask;
@@ -319,6 +335,23 @@ impl Lanes for P4 {
         unsafe { P4(*(a.as_ptr().add(j) as *const [f64; 4])) }
     }
     #[inline(always)]
+    unsafe fn load_ptr(p: *const f64) -> Self {
+        // SAFETY: see the trait method.
+        unsafe { P4(std::ptr::read_unaligned(p as *const [f64; 4])) }
+    }
+    #[inline(always)]
+    unsafe fn store_ptr(self, p: *mut f64) {
+        // SAFETY: see the trait method.
+        unsafe { std::ptr::write_unaligned(p as *mut [f64; 4], self.0) }
+    }
+    #[inline(always)]
+    unsafe fn store_first_ptr(self, p: *mut f64, n: usize) {
+        for l in 0..n.min(4) {
+            // SAFETY: see the trait method.
+            unsafe { *p.add(l) = self.0[l] };
+        }
+    }
+    #[inline(always)]
     fn iota(j: usize) -> Self {
         let j = j as f64;
         P4([j, j + 1.0, j + 2.0, j + 3.0])
@@ -477,6 +510,25 @@ mod x86 {
             unsafe { Avx2x4(_mm256_loadu_pd(a.as_ptr().add(j))) }
         }
         #[inline(always)]
+        unsafe fn load_ptr(p: *const f64) -> Self {
+            // SAFETY: see the trait method.
+            unsafe { Avx2x4(_mm256_loadu_pd(p)) }
+        }
+        #[inline(always)]
+        unsafe fn store_ptr(self, p: *mut f64) {
+            // SAFETY: see the trait method.
+            unsafe { _mm256_storeu_pd(p, self.0) }
+        }
+        #[inline(always)]
+        unsafe fn store_first_ptr(self, p: *mut f64, n: usize) {
+            // SAFETY: see the trait method; the mask's sign bits select lanes 0..n.
+            unsafe {
+                let idx = _mm256_setr_epi64x(0, 1, 2, 3);
+                let m = _mm256_cmpgt_epi64(_mm256_set1_epi64x(n as i64), idx);
+                _mm256_maskstore_pd(p, m, self.0)
+            }
+        }
+        #[inline(always)]
         fn iota(j: usize) -> Self {
             let j = j as f64;
             unsafe { Avx2x4(_mm256_setr_pd(j, j + 1.0, j + 2.0, j + 3.0)) }
@@ -604,6 +656,21 @@ mod x86 {
             debug_assert!(j + 8 <= a.len());
             // SAFETY: see the trait method: j + 8 ≤ a.len().
             unsafe { Avx512x8(_mm512_loadu_pd(a.as_ptr().add(j))) }
+        }
+        #[inline(always)]
+        unsafe fn load_ptr(p: *const f64) -> Self {
+            // SAFETY: see the trait method.
+            unsafe { Avx512x8(_mm512_loadu_pd(p)) }
+        }
+        #[inline(always)]
+        unsafe fn store_ptr(self, p: *mut f64) {
+            // SAFETY: see the trait method.
+            unsafe { _mm512_storeu_pd(p, self.0) }
+        }
+        #[inline(always)]
+        unsafe fn store_first_ptr(self, p: *mut f64, n: usize) {
+            // SAFETY: see the trait method; mask bits 0..n.
+            unsafe { _mm512_mask_storeu_pd(p, ((1u32 << n.min(8)) - 1) as __mmask8, self.0) }
         }
         #[inline(always)]
         fn iota(j: usize) -> Self {

@@ -27,6 +27,9 @@ pub struct CellList<const D: usize> {
     /// For each reach r (index r), the linear offsets of the middle cell of every neighbouring
     /// row ((2r + 1)^(D−1) of them).
     row_offsets: Vec<Vec<isize>>,
+    /// For each reach, the rows of `row_offsets` whose offset is positive: the rows after the
+    /// own one in the sorted order (the half shell, [`CellList::forward_ranges`]).
+    forward_rows: Vec<Vec<Row>>,
     /// Cells searched on each side of a particle's own cell (at the finest h).
     reach: usize,
     /// The largest reach any particle gets (= `reach` in a uniform run); the ghost layers.
@@ -97,7 +100,7 @@ impl<const D: usize> CellList<D> {
             strides[k] = stride;
             stride *= dims[k];
         }
-        let row_offsets = (0..=max_reach)
+        let row_offsets: Vec<Vec<isize>> = (0..=max_reach)
             .map(|r| {
                 let mut offsets = vec![0isize];
                 for &s in strides.iter().skip(1) {
@@ -112,12 +115,14 @@ impl<const D: usize> CellList<D> {
             })
             .collect();
         let variable = max_reach > reach;
+        let forward_rows = (0..=max_reach).map(|r| Row::forward(r, &strides)).collect();
         Self {
             origin,
             inv_cell: 1.0 / min_cell,
             dims,
             strides,
             row_offsets,
+            forward_rows,
             reach,
             max_reach,
             h_min,
@@ -280,6 +285,82 @@ impl<const D: usize> CellList<D> {
         self.ranges_with(self.cell_of(i), self.reach_of(i), true)
     }
 
+    /// The half shell of particle `i`, at position `x`: every candidate j that comes after i
+    /// in the order of rows (the rows of [`CellList::ranges`] whose offset is positive,
+    /// lexicographic in z, y), and i's own row from its own cell on (the own cell's particles
+    /// up to i included, which the caller masks: j > i). Each pair of [`CellList::ranges`] is
+    /// in exactly one of its particles' half shells (j in i's ⇔ i not in j's), so a loop over
+    /// half shells meets every pair once.
+    ///
+    /// Rows are trimmed to the ball of the particle's search radius R = reach · cell: a row
+    /// whose band of cells lies farther than R from x is skipped, and of the others only the
+    /// cells within √(R² − g²) along x are taken, g the distance from x to the band. Every
+    /// partner within the support is kept: its cell at the last sort lies within the
+    /// support plus its drift of x, and the search radius exceeds both (the skin).
+    #[inline(always)]
+    pub fn forward_ranges(&self, i: usize, x: &Vect<D>) -> HalfShell<'_, D> {
+        self.half_shell(i, x, false)
+    }
+
+    /// Like [`CellList::forward_ranges`], but only the rows that hold fluid particles.
+    #[inline(always)]
+    pub fn forward_fluid_ranges(&self, i: usize, x: &Vect<D>) -> HalfShell<'_, D> {
+        self.half_shell(i, x, true)
+    }
+
+    #[inline(always)]
+    fn half_shell(&self, i: usize, x: &Vect<D>, fluid_only: bool) -> HalfShell<'_, D> {
+        let (c, r) = (self.cell_of(i), self.reach_of(i));
+        // x in cells from the lower corner of its cell (at the last sort; it may have left it).
+        let u: [Real; D] = std::array::from_fn(|k| {
+            let ck = (c / self.strides[k]) % self.dims[k];
+            (x[k] - self.origin[k]) * self.inv_cell - ck as Real
+        });
+        let mut shell = HalfShell {
+            cells: self,
+            rows: &self.forward_rows[r],
+            row: 0,
+            c,
+            u,
+            r: r as isize,
+            r2: (r * r) as Real,
+            fluid_only,
+            own: (0, 0),
+        };
+        let hi = ((u[0] + r as Real).floor() as isize).min(r as isize);
+        if hi >= 0 {
+            let (s, e) = (c, (c as isize + hi + 1) as usize);
+            if !fluid_only || self.fluid_before[e] > self.fluid_before[s] {
+                shell.own = (self.cell_start[s] as usize, self.cell_start[e] as usize);
+            }
+        }
+        shell
+    }
+
+    /// Slabs of the particle order for the half-shell loop: runs of whole planes of cells
+    /// along the last axis, each `max_reach + 1` planes thick, as particle ranges into `out`.
+    /// A half shell reaches at most `max_reach` planes up, and a batch of lanes that runs past
+    /// the end of a range spills only into the plane after (the ghost cells at the end of each
+    /// row hold no particles), so particles of slab k write only into slabs k and k + 1: the
+    /// even slabs can run at the same time, then the odd ones. The partition depends on the
+    /// grid only, not on the thread count.
+    pub fn slabs(&self, out: &mut Vec<(usize, usize)>) {
+        out.clear();
+        let plane = self.strides[D - 1];
+        let planes = self.dims[D - 1];
+        let w = self.max_reach + 1;
+        let mut p = 0;
+        while p < planes {
+            let q = (p + w).min(planes);
+            let (s, e) = (
+                self.cell_start[p * plane] as usize,
+                self.cell_start[q * plane] as usize,
+            );
+            out.push((s, e));
+            p = q;
+        }
+    }
+
     /// The ranges around a point that need not be a particle (a probe), wide enough for the
     /// coarsest particle's support.
     #[inline]
@@ -397,6 +478,99 @@ impl<const D: usize> Blocks<D> {
     #[inline]
     fn around(&self, c: usize, cs: &[usize; D]) -> Real {
         self.dilated[self.block_of(c, cs)]
+    }
+}
+
+/// A row of cells of a half shell: its middle cell's offset and its offsets in cells along
+/// the axes after x.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    offset: isize,
+    d: [i32; 2],
+}
+
+impl Row {
+    /// The rows of reach `r` after the own one, in the order of their offsets.
+    fn forward<const D: usize>(r: usize, strides: &[usize; D]) -> Vec<Row> {
+        let r = r as i32;
+        let mut rows = Vec::new();
+        let span = |k: usize| if k < D { -r..=r } else { 0..=0 };
+        for dz in span(2) {
+            for dy in span(1) {
+                let offset = dy as isize * strides.get(1).map_or(0, |&s| s as isize)
+                    + dz as isize * strides.get(2).map_or(0, |&s| s as isize);
+                if offset > 0 {
+                    rows.push(Row {
+                        offset,
+                        d: [dy, dz],
+                    });
+                }
+            }
+        }
+        rows
+    }
+}
+
+/// The ranges of a half shell ([`CellList::forward_ranges`]): the own row's (possibly empty),
+/// then the rows after, each trimmed to the search ball.
+pub struct HalfShell<'a, const D: usize> {
+    cells: &'a CellList<D>,
+    rows: &'a [Row],
+    row: usize,
+    c: usize,
+    u: [Real; D],
+    r: isize,
+    r2: Real,
+    fluid_only: bool,
+    own: (usize, usize),
+}
+
+impl<const D: usize> Iterator for HalfShell<'_, D> {
+    type Item = (usize, usize);
+    #[inline(always)]
+    fn next(&mut self) -> Option<(usize, usize)> {
+        if self.own.1 > self.own.0 {
+            let own = self.own;
+            self.own = (0, 0);
+            return Some(own);
+        }
+        let cl = self.cells;
+        while self.row < self.rows.len() {
+            let row = self.rows[self.row];
+            self.row += 1;
+            // Squared distance (in cells) from x to the row's band across x.
+            let mut g2 = 0.0;
+            for k in 1..D {
+                let d = row.d[k - 1];
+                let gap = match d.cmp(&0) {
+                    std::cmp::Ordering::Greater => d as Real - self.u[k],
+                    std::cmp::Ordering::Less => (-d - 1) as Real + self.u[k],
+                    std::cmp::Ordering::Equal => 0.0,
+                };
+                let gap = gap.max(0.0);
+                g2 += gap * gap;
+            }
+            if g2 >= self.r2 {
+                continue;
+            }
+            let ext = (self.r2 - g2).sqrt();
+            let lo = ((self.u[0] - ext).floor() as isize).max(-self.r);
+            let hi = ((self.u[0] + ext).floor() as isize).min(self.r);
+            if hi < lo {
+                continue;
+            }
+            let mid = self.c as isize + row.offset;
+            let (s, e) = ((mid + lo) as usize, (mid + hi + 1) as usize);
+            let keep = if self.fluid_only {
+                cl.fluid_before[e] > cl.fluid_before[s]
+            } else {
+                cl.cell_start[e] > cl.cell_start[s]
+            };
+            if keep {
+                return Some((cl.cell_start[s] as usize, cl.cell_start[e] as usize));
+            }
+        }
+        None
     }
 }
 
@@ -540,6 +714,67 @@ mod tests {
     fn cell_list_with_levels_finds_all_pairs() {
         mixed_h_matches::<2>(3000);
         mixed_h_matches::<3>(4000);
+    }
+
+    /// The half shells meet every pair within the support once, with the particles moved
+    /// since the sort by up to half the skin (search radius = support × skin), uniform and
+    /// with mixed smoothing lengths' reaches.
+    fn half_shells_match<const D: usize>(n: usize, reach: usize) {
+        let mut seed = 4242u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (search, skin) = (0.13, 1.3);
+        let support = search / skin;
+        let drift = 0.999 * (search - support) / 2.0;
+        let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
+        let mut cl = CellList::<D>::new(Vect::<D>::zeros(), Vect::<D>::repeat(1.0), search, reach);
+        cl.sort(&pos, &[], |i| i % 3 != 0);
+        pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
+        let fluid: Vec<bool> = cl.perm.iter().map(|&p| p % 3 != 0).collect();
+        // Move every particle by `drift` in a random direction.
+        for p in &mut pos {
+            let d = Vect::<D>::from_fn(|_, _| rnd() - 0.5);
+            *p += d * (drift / d.norm());
+        }
+        let near = |i: usize, j: usize| j != i && (pos[i] - pos[j]).norm() < support;
+        let mut met = vec![Vec::new(); n];
+        for i in 0..n {
+            let shell: Vec<usize> = if fluid[i] {
+                cl.forward_ranges(i, &pos[i])
+                    .flat_map(|(s, e)| s..e)
+                    .collect()
+            } else {
+                // A boundary particle's half shell holds every fluid partner.
+                cl.forward_fluid_ranges(i, &pos[i])
+                    .flat_map(|(s, e)| s..e)
+                    .collect()
+            };
+            for j in shell.into_iter().filter(|&j| j > i && near(i, j)) {
+                if fluid[i] || fluid[j] {
+                    met[i].push(j);
+                    met[j].push(i);
+                }
+            }
+        }
+        for i in 0..n {
+            let mut got = met[i].clone();
+            got.sort();
+            let brute: Vec<usize> = (0..n)
+                .filter(|&j| near(i, j) && (fluid[i] || fluid[j]))
+                .collect();
+            assert_eq!(got, brute, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn half_shells_meet_every_pair_once() {
+        half_shells_match::<2>(1500, 1);
+        half_shells_match::<2>(1500, 2);
+        half_shells_match::<3>(1500, 2);
     }
 
     #[test]

@@ -1,14 +1,19 @@
-//! The pair loop: every particle gathers the terms of [`crate::sph::physics`] from its neighbours.
+//! The pair loop: every pair of neighbours evaluates the terms of [`crate::sph::physics`] once
+//! and adds both of its sides.
 //!
-//! Each particle i sums over its own neighbours and writes only its own [`Rates`], so the loop
-//! is parallel without locks and its result does not depend on the number of threads. A pair
-//! is evaluated from both sides with the same floating-point operations on r_ij = −r_ji, so the
-//! sums are antisymmetric to round-off (action equals reaction).
+//! Each particle i walks its half shell ([`CellList::forward_ranges`]: the candidates after it
+//! in the sorted order of rows), so every pair is met once. The terms of a pair are the same
+//! numbers from both sides (r_ij = −r_ji, v_ij·r_ij and F_ij symmetric), so i keeps its side in
+//! its lanes and the partner's side is added at once into struct-of-arrays sums ([`PairSums`])
+//! at j..j+W: the momentum term on j is exactly the negation of i's (action equals reaction by
+//! construction). Threads own slabs of whole cell planes, in two colours, so that no entry has
+//! two writers at a time, and every entry is added to in an order fixed by the grid: the result
+//! does not depend on the number of threads ([`CellList::slabs`]).
 //!
-//! Candidates come four at a time ([`V`]) from the contiguous cell ranges of [`PairData`];
-//! lanes that are not neighbours (beyond the support, the particle itself, past the range) are
-//! masked, so the loop has no data-dependent branch. The per-lane sums are added in a fixed
-//! order at the end, so the result does not depend on threads.
+//! Candidates come W at a time ([`Lanes`]) from the contiguous cell ranges of [`PairData`];
+//! lanes that are not neighbours (beyond the support, coincident, past the range) are masked,
+//! so the loop has no data-dependent branch, and a partner's lanes past the range are neither
+//! read-modified nor written.
 
 // Per-axis loops index the lane arrays of r_ij, v_ij and the sums together.
 #![allow(clippy::needless_range_loop)]
@@ -70,14 +75,6 @@ pub struct RateMaxima {
     pub acc: Real,
     /// max [`Rates::visc_dt`] (1/s).
     pub visc_dt: Real,
-}
-
-/// One particle's results of the pair loop.
-#[derive(Debug, Clone, Copy, Default)]
-struct Out<const D: usize> {
-    rates: Rates<D>,
-    extra: ExtraRates<D>,
-    interface: InterfaceSum<D>,
 }
 
 /// What the pair loop gathers for particle shifting at level interfaces (variable resolution
@@ -475,6 +472,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     terms: &PairTerms<D>,
     kind: &[Kind],
     pd: &PairData<D>,
+    sums: &mut PairSums<D>,
     rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
@@ -496,7 +494,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     "one interface sum per particle"
                 );
                 run_loop::<D, K, $x, $e, true>(
-                    simd, kernel, cells, terms, kind, pd, rates, extra, interface,
+                    simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(
@@ -506,6 +504,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     terms,
                     kind,
                     pd,
+                    sums,
                     rates,
                     extra,
                     &mut [],
@@ -586,7 +585,7 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     let rhoi = V::splat(pd.rho[i]);
     let mut m = [[zero; D]; D];
     let mut g = [zero; D];
-    for_each_neighbour_batch::<D, K, V, VAR>(
+    for_each_neighbour_batch::<D, K, V, VAR, false>(
         i,
         cells.ranges(i),
         false,
@@ -614,8 +613,152 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     density_diffusion::renormalised_gradient(&mat, &gv)
 }
 
-/// The loop over particles on one SIMD path: every particle's [`particle_rates`] through the
-/// path's entry point. With `VAR` the interface sums are written too.
+/// The half-shell loop's sums, struct-of-arrays in the sorted order, n + [`PAD`] entries each:
+/// every pair adds its two sides here, particle i's own lanes summed at the end of its half
+/// shell, the partner's j..j+W lanes with one vector load-add-store per sum. The optional sums
+/// are empty unless their term is on. Then [`PairSums::finish`] turns them into the rates.
+#[derive(Debug, Clone)]
+pub struct PairSums<const D: usize> {
+    acc: [Vec<Real>; D],
+    drho: Vec<Real>,
+    vmax: Vec<Real>,
+    du: Vec<Real>,
+    xsph: [Vec<Real>; D],
+    csum: Vec<Real>,
+    grad_c: [Vec<Real>; D],
+    mixed: Vec<Real>,
+    /// The slabs of the last pass ([`CellList::slabs`]).
+    slabs: Vec<(usize, usize)>,
+}
+
+impl<const D: usize> Default for PairSums<D> {
+    fn default() -> Self {
+        let none = || std::array::from_fn(|_| Vec::new());
+        Self {
+            acc: none(),
+            drho: Vec::new(),
+            vmax: Vec::new(),
+            du: Vec::new(),
+            xsph: none(),
+            csum: Vec::new(),
+            grad_c: none(),
+            mixed: Vec::new(),
+            slabs: Vec::new(),
+        }
+    }
+}
+
+/// Raw views of [`PairSums`] for the threads of one colour of slabs.
+#[derive(Clone, Copy)]
+struct SumPtrs<const D: usize> {
+    acc: [*mut Real; D],
+    drho: *mut Real,
+    vmax: *mut Real,
+    du: *mut Real,
+    xsph: [*mut Real; D],
+    csum: *mut Real,
+    grad_c: [*mut Real; D],
+    mixed: *mut Real,
+}
+
+// SAFETY: the pointers are only written through by the half-shell loop, whose colouring of
+// slabs ([`CellList::slabs`]) gives every entry one writer at a time.
+unsafe impl<const D: usize> Send for SumPtrs<D> {}
+unsafe impl<const D: usize> Sync for SumPtrs<D> {}
+
+impl<const D: usize> PairSums<D> {
+    /// Zeroes the sums a pass with these switches writes, for `n` particles plus padding;
+    /// the others are freed.
+    fn reset(&mut self, n: usize, xsph: bool, energy: bool, var: bool) {
+        let len = n + PAD;
+        let zero = |v: &mut Vec<Real>, used: bool| {
+            if used {
+                v.clear();
+                v.resize(len, 0.0);
+            } else {
+                *v = Vec::new();
+            }
+        };
+        for k in 0..D {
+            zero(&mut self.acc[k], true);
+            zero(&mut self.xsph[k], xsph);
+            zero(&mut self.grad_c[k], var);
+        }
+        zero(&mut self.drho, true);
+        zero(&mut self.vmax, true);
+        zero(&mut self.du, energy);
+        zero(&mut self.csum, var);
+        zero(&mut self.mixed, var);
+    }
+
+    fn ptrs(&mut self) -> SumPtrs<D> {
+        let p = |v: &mut Vec<Real>| v.as_mut_ptr();
+        SumPtrs {
+            acc: std::array::from_fn(|k| self.acc[k].as_mut_ptr()),
+            drho: p(&mut self.drho),
+            vmax: p(&mut self.vmax),
+            du: p(&mut self.du),
+            xsph: std::array::from_fn(|k| self.xsph[k].as_mut_ptr()),
+            csum: p(&mut self.csum),
+            grad_c: std::array::from_fn(|k| self.grad_c[k].as_mut_ptr()),
+            mixed: p(&mut self.mixed),
+        }
+    }
+
+    /// Heap bytes held (capacities).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::sph::particles::capacity_bytes as b;
+        self.acc
+            .iter()
+            .chain(&self.xsph)
+            .chain(&self.grad_c)
+            .chain([&self.drho, &self.vmax, &self.du, &self.csum, &self.mixed])
+            .map(b)
+            .sum::<usize>()
+            + self.slabs.capacity() * std::mem::size_of::<(usize, usize)>()
+    }
+}
+
+/// `p[j..j + W] += v` when `full`, else only the first n lanes (the rest are not touched).
+/// A full store adds zeros on lanes past the range: it keeps the store a whole vector, which
+/// the next particle's load of the same lanes can take from the store buffer (a masked store
+/// cannot be forwarded).
+///
+/// # Safety
+/// `p` is one of [`SumPtrs`]' arrays, `j + W ≤ n_particles + PAD`, and no other thread
+/// accesses `p[j..j + W]` (`full`) or `p[j..j + n]` meanwhile (the colouring).
+#[inline(always)]
+unsafe fn add_lanes<V: Lanes>(p: *mut Real, j: usize, (full, n): (bool, usize), v: V) {
+    unsafe {
+        let q = p.add(j);
+        let s = V::load_ptr(q) + v;
+        if full {
+            s.store_ptr(q);
+        } else {
+            s.store_first_ptr(q, n);
+        }
+    }
+}
+
+/// `p[j..j + n] = max(p[j..j + n], v)`, as [`add_lanes`].
+#[inline(always)]
+unsafe fn max_lanes<V: Lanes>(p: *mut Real, j: usize, (full, n): (bool, usize), v: V) {
+    unsafe {
+        let q = p.add(j);
+        let s = V::load_ptr(q).max(v);
+        if full {
+            s.store_ptr(q);
+        } else {
+            s.store_first_ptr(q, n);
+        }
+    }
+}
+
+/// The loop over particles on one SIMD path: the slabs of the particle order in two colours
+/// (even slabs at the same time, then the odd ones, [`CellList::slabs`]), every particle of a
+/// slab in order adding both sides of the pairs of its half shell ([`half_shell`]) into
+/// `sums`. Every entry of the sums is therefore added to in an order fixed by the grid alone,
+/// whatever the number of threads. Then [`PairSums::finish`] writes the rates.
 #[allow(clippy::too_many_arguments)]
 fn run_loop<
     const D: usize,
@@ -630,93 +773,163 @@ fn run_loop<
     terms: &PairTerms<D>,
     kind: &[Kind],
     pd: &PairData<D>,
+    sums: &mut PairSums<D>,
     rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
 ) -> RateMaxima {
-    let one = |i: usize| -> Out<D> {
+    let n = kind.len();
+    sums.reset(n, XSPH, ENERGY, VAR);
+    let mut slabs = std::mem::take(&mut sums.slabs);
+    cells.slabs(&mut slabs);
+    let out = sums.ptrs();
+    let one = |i: usize, limit: usize| {
+        let fluid = kind[i].is_fluid();
         match simd {
             SimdPath::Portable => {
-                particle_rates::<D, K, P4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+                if fluid {
+                    half_shell::<D, K, P4, XSPH, ENERGY, VAR, true>(
+                        i, limit, kernel, cells, terms, pd, out,
+                    )
+                } else {
+                    half_shell::<D, K, P4, XSPH, ENERGY, VAR, false>(
+                        i, limit, kernel, cells, terms, pd, out,
+                    )
+                }
             }
             // SAFETY: a SimdPath other than Portable exists only where `available()` said the
             // CPU has it (SimdPath::parse / detect).
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx2 => unsafe {
-                entry::avx2::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+                entry::avx2::<D, K, XSPH, ENERGY, VAR>(
+                    fluid, i, limit, kernel, cells, terms, pd, out,
+                )
             },
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx512 => unsafe {
-                entry::avx512::<D, K, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+                entry::avx512::<D, K, XSPH, ENERGY, VAR>(
+                    fluid, i, limit, kernel, cells, terms, pd, out,
+                )
             },
             #[cfg(not(target_arch = "x86_64"))]
             _ => unreachable!("only the portable path exists off x86-64"),
         }
     };
-    // The time step's maxima over the fluid, |a|² and the viscous criterion, are reduced in
-    // the same pass.
-    let maxima = |i: usize, r: &Rates<D>| {
-        if kind[i].is_fluid() {
-            (r.acc.norm_squared(), r.visc_dt)
-        } else {
-            (0.0, 0.0)
-        }
-    };
-    let largest = |a: (Real, Real), b: (Real, Real)| (a.0.max(b.0), a.1.max(b.1));
-    // The optional arrays are zipped in only when they are written, so that a run without
-    // them neither holds nor touches them.
-    let (acc2, visc_dt) = match (VAR, XSPH || ENERGY) {
-        (false, false) => rates
+    // A slab's particles may write whole vectors up to the end of the next slab (the last
+    // slab: into the padding), which no thread of the same colour touches.
+    let slabs_ref = &slabs;
+    for colour in 0..2 {
+        (0..slabs.len().saturating_sub(colour).div_ceil(2))
+            .into_par_iter()
+            .for_each(|q| {
+                let k = 2 * q + colour;
+                let (s, e) = slabs_ref[k];
+                let limit = slabs_ref.get(k + 1).map_or(n + PAD, |next| next.1);
+                (s..e).for_each(|i| one(i, limit))
+            });
+    }
+    sums.slabs = slabs;
+    sums.finish::<K, XSPH, ENERGY, VAR>(kernel, terms, kind, pd, rates, extra, interface)
+}
+
+impl<const D: usize> PairSums<D> {
+    /// The rates from the sums: gravity added to the fluid's accelerations; a wall particle
+    /// keeps only dρ/dt, and only when the wall model evolves its density; a body particle
+    /// its acceleration (the fluid's force over its mass) and that dρ/dt; the time step's
+    /// maxima over the fluid. The interface sums get the particle's own kernel value.
+    #[allow(clippy::too_many_arguments)]
+    fn finish<K: KernelShape, const XSPH: bool, const ENERGY: bool, const VAR: bool>(
+        &self,
+        kernel: &KernelFn<K>,
+        t: &PairTerms<D>,
+        kind: &[Kind],
+        pd: &PairData<D>,
+        rates: &mut [Rates<D>],
+        extra: &mut [ExtraRates<D>],
+        interface: &mut [InterfaceSum<D>],
+    ) -> RateMaxima {
+        let rate = |i: usize| -> Rates<D> {
+            let acc = Vect::<D>::from_fn(|k, _| self.acc[k][i]);
+            let drho = self.drho[i];
+            match kind[i] {
+                Kind::Fluid => Rates {
+                    acc: acc + t.gravity,
+                    drho,
+                    visc_dt: self.vmax[i],
+                },
+                Kind::Wall => Rates {
+                    drho: if t.boundary_continuity { drho } else { 0.0 },
+                    ..Rates::default()
+                },
+                Kind::Body(_) => Rates {
+                    acc,
+                    drho: if t.boundary_continuity { drho } else { 0.0 },
+                    visc_dt: 0.0,
+                },
+            }
+        };
+        let maxima = |i: usize, r: &Rates<D>| {
+            if kind[i].is_fluid() {
+                (r.acc.norm_squared(), r.visc_dt)
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        let largest = |a: (Real, Real), b: (Real, Real)| (a.0.max(b.0), a.1.max(b.1));
+        let (acc2, visc_dt) = rates
             .par_iter_mut()
-            .with_min_len(128)
             .enumerate()
+            .with_min_len(2048)
             .map(|(i, r)| {
-                *r = one(i).rates;
+                *r = rate(i);
                 maxima(i, r)
             })
-            .reduce(|| (0.0, 0.0), largest),
-        (false, true) => rates
-            .par_iter_mut()
-            .zip(extra.par_iter_mut())
-            .with_min_len(128)
-            .enumerate()
-            .map(|(i, (r, e))| {
-                let o = one(i);
-                (*r, *e) = (o.rates, o.extra);
-                maxima(i, r)
-            })
-            .reduce(|| (0.0, 0.0), largest),
-        (true, false) => rates
-            .par_iter_mut()
-            .zip(interface.par_iter_mut())
-            .with_min_len(128)
-            .enumerate()
-            .map(|(i, (r, c))| {
-                let o = one(i);
-                (*r, *c) = (o.rates, o.interface);
-                maxima(i, r)
-            })
-            .reduce(|| (0.0, 0.0), largest),
-        (true, true) => rates
-            .par_iter_mut()
-            .zip(extra.par_iter_mut())
-            .zip(interface.par_iter_mut())
-            .with_min_len(128)
-            .enumerate()
-            .map(|(i, ((r, e), c))| {
-                let o = one(i);
-                (*r, *e, *c) = (o.rates, o.extra, o.interface);
-                maxima(i, r)
-            })
-            .reduce(|| (0.0, 0.0), largest),
-    };
-    RateMaxima {
-        acc: acc2.sqrt(),
-        visc_dt,
+            .reduce(|| (0.0, 0.0), largest);
+        if XSPH || ENERGY {
+            extra
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(2048)
+                .for_each(|(i, e)| {
+                    *e = if kind[i].is_fluid() {
+                        ExtraRates {
+                            du: if ENERGY { self.du[i] } else { 0.0 },
+                            xsph: if XSPH {
+                                Vect::<D>::from_fn(|k, _| self.xsph[k][i])
+                            } else {
+                                Vect::<D>::zeros()
+                            },
+                        }
+                    } else {
+                        ExtraRates::default()
+                    }
+                });
+        }
+        if VAR {
+            interface
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(2048)
+                .for_each(|(i, c)| {
+                    *c = if kind[i].is_fluid() {
+                        InterfaceSum {
+                            grad_c: Vect::<D>::from_fn(|k, _| self.grad_c[k][i]),
+                            kernel_sum: self.csum[i] + pd.vol[i] * kernel.w_at(0.0, 1.0 / pd.h[i]),
+                            mixed: self.mixed[i] > 0.0,
+                        }
+                    } else {
+                        InterfaceSum::default()
+                    }
+                });
+        }
+        RateMaxima {
+            acc: acc2.sqrt(),
+            visc_dt,
+        }
     }
 }
 
-/// The `#[target_feature]` entry points: [`particle_rates`] compiled with each path's
+/// The `#[target_feature]` entry points: [`half_shell`] compiled with each path's
 /// instruction set (everything it calls is `#[inline(always)]`).
 #[cfg(target_arch = "x86_64")]
 mod entry {
@@ -731,14 +944,24 @@ mod entry {
         const ENERGY: bool,
         const VAR: bool,
     >(
+        fluid: bool,
         i: usize,
+        limit: usize,
         kernel: &KernelFn<K>,
         cells: &CellList<D>,
         terms: &PairTerms<D>,
-        kind: &[Kind],
         pd: &PairData<D>,
-    ) -> Out<D> {
-        particle_rates::<D, K, Avx2x4, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+        out: SumPtrs<D>,
+    ) {
+        if fluid {
+            half_shell::<D, K, Avx2x4, XSPH, ENERGY, VAR, true>(
+                i, limit, kernel, cells, terms, pd, out,
+            )
+        } else {
+            half_shell::<D, K, Avx2x4, XSPH, ENERGY, VAR, false>(
+                i, limit, kernel, cells, terms, pd, out,
+            )
+        }
     }
 
     #[target_feature(enable = "avx512f,avx2,fma")]
@@ -749,54 +972,34 @@ mod entry {
         const ENERGY: bool,
         const VAR: bool,
     >(
+        fluid: bool,
         i: usize,
+        limit: usize,
         kernel: &KernelFn<K>,
         cells: &CellList<D>,
         terms: &PairTerms<D>,
-        kind: &[Kind],
         pd: &PairData<D>,
-    ) -> Out<D> {
-        particle_rates::<D, K, Avx512x8, XSPH, ENERGY, VAR>(i, kernel, cells, terms, kind, pd)
+        out: SumPtrs<D>,
+    ) {
+        if fluid {
+            half_shell::<D, K, Avx512x8, XSPH, ENERGY, VAR, true>(
+                i, limit, kernel, cells, terms, pd, out,
+            )
+        } else {
+            half_shell::<D, K, Avx512x8, XSPH, ENERGY, VAR, false>(
+                i, limit, kernel, cells, terms, pd, out,
+            )
+        }
     }
 }
-
-/// One particle's rates (and its interface sum with `VAR`) on lanes `V`.
-#[inline(always)]
-fn particle_rates<
-    const D: usize,
-    K: KernelShape,
-    V: Lanes,
-    const XSPH: bool,
-    const ENERGY: bool,
-    const VAR: bool,
->(
-    i: usize,
-    kernel: &KernelFn<K>,
-    cells: &CellList<D>,
-    terms: &PairTerms<D>,
-    kind: &[Kind],
-    pd: &PairData<D>,
-) -> Out<D> {
-    match kind[i] {
-        Kind::Fluid => fluid_rates::<D, K, V, XSPH, ENERGY, VAR>(i, kernel, cells, terms, pd),
-        Kind::Wall if !terms.boundary_continuity => Default::default(),
-        Kind::Wall => Out {
-            rates: boundary_rates::<D, K, V, VAR>(i, false, kernel, cells, terms, pd),
-            ..Out::default()
-        },
-        Kind::Body(_) => Out {
-            rates: boundary_rates::<D, K, V, VAR>(i, true, kernel, cells, terms, pd),
-            ..Out::default()
-        },
-    }
-}
-
 /// W candidates j..j+W of particle i, with what every term needs: the mask of lanes that are
 /// neighbours, r_ij, |r_ij|, the kernel gradient factor F (∇_i W_ij = F r_ij, zero on masked
 /// lanes), v_ij and v_ij·r_ij, and the pair's smoothing length h_ij with 1/h_ij and
 /// η² = 0.01 h_ij² (the run's h in a uniform run).
 struct Batch<const D: usize, V: Lanes> {
     j: usize,
+    /// Lanes before the end of the range (at most W): the lanes a partner's sum may write.
+    n: usize,
     m: V::Mask,
     h: V,
     inv_h: V,
@@ -828,6 +1031,17 @@ fn neighbour_mask<V: Lanes>(r2: V, support2: V, j: usize, end: usize) -> V::Mask
     V::mask_and(inside, V::iota(j).lt(V::splat(end as Real)))
 }
 
+/// [`neighbour_mask`] in a half shell: also only the lanes after particle `i` (the own row
+/// starts at the own cell's first particle, so that every particle of a cell loads the same
+/// lanes of the partners' sums as the one before).
+#[inline(always)]
+fn half_shell_mask<V: Lanes>(r2: V, support2: V, j: usize, i: usize, end: usize) -> V::Mask {
+    V::mask_and(
+        neighbour_mask(r2, support2, j, end),
+        V::iota(j).gt(V::splat(i as Real)),
+    )
+}
+
 /// The one walk over a particle's neighbours that both sides of the pair loop use: candidates
 /// `W` at a time from `ranges`, `f` called for every batch with at least one neighbour.
 /// `fluid_only` also masks out boundary candidates. `VAR`: every pair at its own h_ij.
@@ -837,7 +1051,13 @@ fn neighbour_mask<V: Lanes>(r2: V, support2: V, j: usize, end: usize) -> V::Mask
 /// on this loop's eleven arrays the gathers and the queue's store-to-load forwarding cost more
 /// than the lanes saved, 7.6 against 4.8 s on the 2D dam break.)
 #[inline(always)]
-fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
+fn for_each_neighbour_batch<
+    const D: usize,
+    K: KernelShape,
+    V: Lanes,
+    const VAR: bool,
+    const HALF: bool,
+>(
     i: usize,
     ranges: impl Iterator<Item = (usize, usize)>,
     fluid_only: bool,
@@ -864,7 +1084,11 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR:
             } else {
                 (h_run, support2_run)
             };
-            let mut m = neighbour_mask(r2, support2, j, e);
+            let mut m = if HALF {
+                half_shell_mask(r2, support2, j, i, e)
+            } else {
+                neighbour_mask(r2, support2, j, e)
+            };
             if fluid_only {
                 m = V::mask_and(m, unsafe { V::load(&pd.fluid, j) }.gt(zero));
             }
@@ -882,6 +1106,7 @@ fn for_each_neighbour_batch<const D: usize, K: KernelShape, V: Lanes, const VAR:
                 let vdotr = dot(&dv, &dx);
                 f(&Batch {
                     j,
+                    n: (e - j).min(V::W),
                     m,
                     h,
                     inv_h,
@@ -923,32 +1148,56 @@ fn bracket_with_viscosity<const D: usize, V: Lanes>(
     )
 }
 
+/// Both sides of every pair in particle i's half shell ([`CellList::forward_ranges`]), added
+/// into `out`: i's own sums over its lanes at the end, each partner's at once (j..j+W).
+///
+/// `FLUID`: i is a fluid particle and meets every candidate; a boundary particle meets fluid
+/// candidates only (boundary–boundary pairs have no term). Per pair (seed eqs. 6-15, 6-19,
+/// 6-21, 6-22, 6-25), with r_ij = −r_ji, v_ij·r_ij and F_ij the same from both sides:
+/// - continuity m_j F v_ij·r_ij to i and m_i F v_ij·r_ij to j;
+/// - the momentum bracket B_ij (pressure and Monaghan viscosity, α times the boundary factor
+///   when either is a boundary particle): −m_j B_ij F r_ij to i and +m_i B_ij F r_ij to j,
+///   so the force on a body is exactly the negated fluid side (action equals reaction);
+/// - density diffusion between fluid particles, D_ij V_j to i and −D_ij V_i to j (the
+///   term is odd in the pair: ψ_ji = −ψ_ij and the Antuono gradient sum flips with r_ij);
+/// - thermal energy ½ m B_ij F v_ij·r_ij to both; XSPH (m/ρ̄) v_ji W to i, (m/ρ̄) v_ij W to j;
+/// - with `VAR` the interface sums V W, ±V F r_ij and the level or h difference.
+///
+/// What a particle's kind does not use (a wall's acceleration, a boundary particle's
+/// diffusion) is dropped afterwards by [`PairSums::finish`].
 #[inline(always)]
-fn fluid_rates<
+fn half_shell<
     const D: usize,
     K: KernelShape,
     V: Lanes,
     const XSPH: bool,
     const ENERGY: bool,
     const VAR: bool,
+    const FLUID: bool,
 >(
     i: usize,
+    limit: usize,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
     pd: &PairData<D>,
-) -> Out<D> {
+    out: SumPtrs<D>,
+) {
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
+    let (mi, voli) = (V::splat(pd.mass[i]), V::splat(pd.vol[i]));
     let rhohi = V::splat(if t.fourtakas { pd.rho_h[i] } else { 0.0 });
     let grad_i: [V; D] =
         std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
     let alpha = V::splat(t.alpha);
     let boundary_factor = V::splat(t.boundary_viscosity);
+    let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
     let tdhc_run = V::splat(t.two_delta_h_c0);
     let tdc = V::splat(t.two_delta_c0);
+    let diffusion = FLUID && t.two_delta_h_c0 != 0.0;
     let zero = V::splat(0.0);
     let one = V::splat(1.0);
+    let half = V::splat(0.5);
     let mut acc = [zero; D];
     let mut xs = [zero; D];
     let (mut drho, mut du, mut vmax) = (zero, zero, zero);
@@ -959,145 +1208,128 @@ fn fluid_rates<
     } else {
         (zero, zero)
     };
-    let ranges = cells.ranges(i);
-    for_each_neighbour_batch::<D, K, V, VAR>(
+    let x = Vect::<D>::from_fn(|k, _| pd.pos[k][i]);
+    let ranges = if FLUID {
+        cells.forward_ranges(i, &x)
+    } else {
+        cells.forward_fluid_ranges(i, &x)
+    };
+    for_each_neighbour_batch::<D, K, V, VAR, true>(
         i,
         ranges,
-        false,
+        !FLUID,
         kernel,
         t,
         pd,
         #[inline(always)]
         |l| {
+            let j = l.j;
+            let n = (j + V::W <= limit, l.n);
             let vdg = l.fac * l.vdotr;
             let (mj, rhoj) = (l.get(&pd.mass), l.get(&pd.rho));
+            let mut drho_j = continuity::continuity(mi, vdg);
             drho += continuity::continuity(mj, vdg);
-            // Fluid–boundary pairs use α·(boundary factor).
             let fl = l.get(&pd.fluid);
-            let alpha_ij = alpha * (fl + (one - fl) * boundary_factor);
+            let alpha_ij = if FLUID {
+                alpha * (fl + (one - fl) * boundary_factor)
+            } else {
+                alpha_b
+            };
             let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
-            let coef = mj * bracket * l.fac;
+            let bf = bracket * l.fac;
+            let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {
-                acc[k] -= l.dx[k] * coef;
+                acc[k] -= l.dx[k] * ci;
+                // SAFETY (every write into `out` here): j + W ≤ n + PAD, the n lanes before
+                // the range's end are particles of this slab or the next (CellList::slabs),
+                // which no other thread touches in this colour.
+                unsafe { add_lanes(out.acc[k], j, n, l.dx[k] * cj) };
             }
             if ENERGY {
                 du += energy::thermal_energy(mj, bracket, vdg);
+                unsafe { add_lanes(out.du, j, n, energy::thermal_energy(mi, bracket, vdg)) };
             }
-            vmax = vmax.max(V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
-            if t.two_delta_h_c0 != 0.0 {
+            let vm = V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero);
+            vmax = vmax.max(vm);
+            unsafe { max_lanes(out.vmax, j, n, vm) };
+            if diffusion {
                 let psi = if t.fourtakas {
                     density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, l.get(&pd.rho_h))
                 } else {
                     rhoj - rhoi
                 };
-                let vol = l.get(&pd.vol) * fl;
                 let tdhc = if VAR { tdc * l.h } else { tdhc_run };
-                drho += density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, vol);
+                // Per unit volume of the partner, fluid partners only; odd in the pair.
+                let mut d =
+                    density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, fl);
                 if t.antuono {
                     let mut gr = zero;
                     for k in 0..D {
                         gr += (grad_i[k] + l.get(&pd.grad_rho[k])) * l.dx[k];
                     }
-                    drho += density_diffusion::antuono_correction(tdhc, l.fac, gr, vol);
+                    d += density_diffusion::antuono_correction(tdhc, l.fac, gr, fl);
                 }
+                drho += d * l.get(&pd.vol);
+                drho_j -= d * voli;
             }
+            unsafe { add_lanes(out.drho, j, n, drho_j) };
             let w_var = if VAR {
                 V::select(l.m, kernel.w_at(l.r, l.inv_h), zero)
             } else {
                 zero
             };
-            if XSPH {
+            if XSPH && FLUID {
                 let w = if VAR {
                     w_var
                 } else {
                     V::select(l.m, kernel.w_unmasked(l.r), zero)
                 };
-                let wgt = xsph::xsph_weight(mj, V::splat(0.5) * (rhoi + rhoj), w * fl);
+                let rho_mean = half * (rhoi + rhoj);
+                let wi = xsph::xsph_weight(mj, rho_mean, w * fl);
+                let wj = xsph::xsph_weight(mi, rho_mean, w);
                 for k in 0..D {
-                    xs[k] += l.dv[k] * wgt;
+                    xs[k] += l.dv[k] * wi;
+                    unsafe { add_lanes(out.xsph[k], j, n, -(l.dv[k] * wj)) };
                 }
             }
             if VAR {
-                let vol = l.get(&pd.vol);
-                csum += vol * w_var;
-                let vf = vol * l.fac;
+                let volj = l.get(&pd.vol);
+                csum += volj * w_var;
+                unsafe { add_lanes(out.csum, j, n, voli * w_var) };
+                let (fi, fj) = (volj * l.fac, voli * l.fac);
                 for k in 0..D {
-                    gc[k] += l.dx[k] * vf;
+                    gc[k] += l.dx[k] * fi;
+                    unsafe { add_lanes(out.grad_c[k], j, n, -(l.dx[k] * fj)) };
                 }
                 let differs = (l.get(&pd.h) - hi).abs() + (l.get(&pd.level) - leveli).abs();
-                mixed = mixed.max(V::select(l.m, differs, zero));
+                let dm = V::select(l.m, differs, zero);
+                mixed = mixed.max(dm);
+                unsafe { max_lanes(out.mixed, j, n, dm) };
             }
         },
     );
-    let rates = Rates {
-        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()) + t.gravity,
-        drho: drho.sum(),
-        visc_dt: vmax.hmax(),
-    };
-    let extra = ExtraRates {
-        du: du.sum(),
-        xsph: Vect::<D>::from_fn(|k, _| xs[k].sum()),
-    };
-    let interface = if VAR {
-        InterfaceSum {
-            grad_c: Vect::<D>::from_fn(|k, _| gc[k].sum()),
-            kernel_sum: csum.sum() + pd.vol[i] * kernel.w_at(0.0, 1.0 / pd.h[i]),
-            mixed: mixed.hmax() > 0.0,
+    // SAFETY: particle i is in this slab, which only this thread touches in this colour.
+    unsafe {
+        for k in 0..D {
+            *out.acc[k].add(i) += acc[k].sum();
         }
-    } else {
-        InterfaceSum::default()
-    };
-    Out {
-        rates,
-        extra,
-        interface,
-    }
-}
-
-/// A boundary particle gathers from fluid neighbours only: continuity when the wall model
-/// evolves boundary density, and for a body particle the momentum bracket, which is the exact
-/// reaction to the fluid-side force (the same operations on r_ji = −r_ij).
-#[inline(always)]
-fn boundary_rates<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
-    i: usize,
-    body: bool,
-    kernel: &KernelFn<K>,
-    cells: &CellList<D>,
-    t: &PairTerms<D>,
-    pd: &PairData<D>,
-) -> Rates<D> {
-    let own = pd.own_lanes::<V>(i);
-    let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
-    let zero = V::splat(0.0);
-    let mut acc = [zero; D];
-    let mut drho = zero;
-    let ranges = cells.fluid_ranges(i);
-    for_each_neighbour_batch::<D, K, V, VAR>(
-        i,
-        ranges,
-        true,
-        kernel,
-        t,
-        pd,
-        #[inline(always)]
-        |l| {
-            let mj = l.get(&pd.mass);
-            if t.boundary_continuity {
-                drho += continuity::continuity(mj, l.fac * l.vdotr);
+        *out.drho.add(i) += drho.sum();
+        *out.vmax.add(i) = (*out.vmax.add(i)).max(vmax.hmax());
+        if ENERGY {
+            *out.du.add(i) += du.sum();
+        }
+        if XSPH && FLUID {
+            for k in 0..D {
+                *out.xsph[k].add(i) += xs[k].sum();
             }
-            if body {
-                let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, own);
-                let coef = mj * bracket * l.fac;
-                for k in 0..D {
-                    acc[k] -= l.dx[k] * coef;
-                }
+        }
+        if VAR {
+            *out.csum.add(i) += csum.sum();
+            for k in 0..D {
+                *out.grad_c[k].add(i) += gc[k].sum();
             }
-        },
-    );
-    Rates {
-        acc: Vect::<D>::from_fn(|k, _| acc[k].sum()),
-        drho: drho.sum(),
-        ..Rates::default()
+            *out.mixed.add(i) = (*out.mixed.add(i)).max(mixed.hmax());
+        }
     }
 }
 

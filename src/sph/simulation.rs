@@ -106,6 +106,8 @@ pub struct Simulation<const D: usize> {
     pub sorts: u64,
     press: Vec<Real>,
     pair_data: PairData<D>,
+    /// The half-shell pair loop's sums (scratch of the evaluation).
+    pair_sums: pairs::PairSums<D>,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
     /// Acceleration of each body over the last step (for the extrapolated wall pressure).
@@ -172,6 +174,7 @@ impl<const D: usize> Simulation<D> {
             sorts: 0,
             press: vec![0.0; n],
             pair_data: PairData::default(),
+            pair_sums: pairs::PairSums::default(),
             wall_state: if params.wall_model.evolves_density() {
                 Vec::new()
             } else {
@@ -480,6 +483,7 @@ impl<const D: usize> Simulation<D> {
             &terms,
             &p.kind,
             &self.pair_data,
+            &mut self.pair_sums,
             &mut self.rates,
             &mut self.extra,
             &mut self.interface,
@@ -873,6 +877,7 @@ impl<const D: usize> Simulation<D> {
             ("particles", self.particles.heap_bytes()),
             ("saved state", self.saved.heap_bytes()),
             ("pair data", self.pair_data.heap_bytes()),
+            ("pair sums", self.pair_sums.heap_bytes()),
             ("rates", b(&self.rates)),
             ("XSPH and energy rates", b(&self.extra)),
             ("positions at sort", b(&self.pos_at_sort)),
@@ -902,6 +907,8 @@ impl<const D: usize> Simulation<D> {
         // pos, vel; rho, mass, vol, P/ρ², c, fluid, hydrostatic density.
         let pair_data = 2 * v + 7 * r;
         let rates = std::mem::size_of::<Rates<D>>();
+        // The half-shell sums: acceleration, dρ/dt, the viscous criterion.
+        let pair_sums = v + 2 * r;
         let pos_at_sort = v;
         let pressure = r;
         let wall_state = 2 * r;
@@ -912,6 +919,7 @@ impl<const D: usize> Simulation<D> {
             + saved
             + pair_data
             + rates
+            + pair_sums
             + pos_at_sort
             + pressure
             + wall_state

@@ -23,7 +23,7 @@ const BYTES_PER_CELL: Real = 16.0;
 
 /// Cells searched on each side of a particle's own one (half-support cells, see
 /// `Simulation::new`).
-const CELL_REACH: Real = 2.0;
+const CELL_REACH: Real = crate::sph::simulation::CELL_REACH as Real;
 
 /// The size of a case's initial state, estimated from its geometry (see the module doc).
 #[derive(Debug, Clone, PartialEq)]

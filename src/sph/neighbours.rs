@@ -27,9 +27,9 @@ pub struct CellList<const D: usize> {
     /// For each reach r (index r), the linear offsets of the middle cell of every neighbouring
     /// row ((2r + 1)^(D−1) of them).
     row_offsets: Vec<Vec<isize>>,
-    /// For each reach, the rows of `row_offsets` whose offset is positive: the rows after the
-    /// own one in the sorted order (the half shell, [`CellList::forward_ranges`]).
-    forward_rows: Vec<Vec<Row>>,
+    /// For each reach, the offsets of `row_offsets` that are positive: the rows after the own
+    /// one in the sorted order (the half shell, [`CellList::forward_ranges`]).
+    forward_offsets: Vec<Vec<isize>>,
     /// Cells searched on each side of a particle's own cell (at the finest h).
     reach: usize,
     /// The largest reach any particle gets (= `reach` in a uniform run); the ghost layers.
@@ -115,14 +115,17 @@ impl<const D: usize> CellList<D> {
             })
             .collect();
         let variable = max_reach > reach;
-        let forward_rows = (0..=max_reach).map(|r| Row::forward(r, &strides)).collect();
+        let forward_offsets = row_offsets
+            .iter()
+            .map(|o| o.iter().copied().filter(|&d| d > 0).collect())
+            .collect();
         Self {
             origin,
             inv_cell: 1.0 / min_cell,
             dims,
             strides,
             row_offsets,
-            forward_rows,
+            forward_offsets,
             reach,
             max_reach,
             h_min,
@@ -285,56 +288,47 @@ impl<const D: usize> CellList<D> {
         self.ranges_with(self.cell_of(i), self.reach_of(i), true)
     }
 
-    /// The half shell of particle `i`, at position `x`: every candidate j that comes after i
-    /// in the order of rows (the rows of [`CellList::ranges`] whose offset is positive,
-    /// lexicographic in z, y), and i's own row from its own cell on (the own cell's particles
-    /// up to i included, which the caller masks: j > i). Each pair of [`CellList::ranges`] is
-    /// in exactly one of its particles' half shells (j in i's ⇔ i not in j's), so a loop over
-    /// half shells meets every pair once.
+    /// The half shell of particle `i`: every candidate j that comes after i in the order of
+    /// rows (the rows of [`CellList::ranges`] whose offset is positive, lexicographic in z,
+    /// y), and i's own row from its own cell on (the own cell's particles up to i included,
+    /// which the caller masks: j > i; starting at the cell keeps the lanes every particle of
+    /// the cell loads the same). Each pair of [`CellList::ranges`] is in exactly one of its
+    /// particles' half shells (j in i's ⇔ i not in j's), so a loop over half shells meets
+    /// every pair once.
     ///
-    /// Rows are trimmed to the ball of the particle's search radius R = reach · cell: a row
-    /// whose band of cells lies farther than R from x is skipped, and of the others only the
-    /// cells within √(R² − g²) along x are taken, g the distance from x to the band. Every
-    /// partner within the support is kept: its cell at the last sort lies within the
-    /// support plus its drift of x, and the search radius exceeds both (the skin).
+    /// (Trimming each row to the cells within the search ball was measured: 10 % slower on
+    /// the 3D obstacle case, the per-row arithmetic costing more than the candidates saved.)
     #[inline(always)]
-    pub fn forward_ranges(&self, i: usize, x: &Vect<D>) -> HalfShell<'_, D> {
-        self.half_shell(i, x, false)
+    pub fn forward_ranges(&self, i: usize) -> HalfShell<'_, D> {
+        self.half_shell(i, false)
     }
 
     /// Like [`CellList::forward_ranges`], but only the rows that hold fluid particles.
     #[inline(always)]
-    pub fn forward_fluid_ranges(&self, i: usize, x: &Vect<D>) -> HalfShell<'_, D> {
-        self.half_shell(i, x, true)
+    pub fn forward_fluid_ranges(&self, i: usize) -> HalfShell<'_, D> {
+        self.half_shell(i, true)
     }
 
     #[inline(always)]
-    fn half_shell(&self, i: usize, x: &Vect<D>, fluid_only: bool) -> HalfShell<'_, D> {
+    fn half_shell(&self, i: usize, fluid_only: bool) -> HalfShell<'_, D> {
         let (c, r) = (self.cell_of(i), self.reach_of(i));
-        // x in cells from the lower corner of its cell (at the last sort; it may have left it).
-        let u: [Real; D] = std::array::from_fn(|k| {
-            let ck = (c / self.strides[k]) % self.dims[k];
-            (x[k] - self.origin[k]) * self.inv_cell - ck as Real
-        });
-        let mut shell = HalfShell {
-            cells: self,
-            rows: &self.forward_rows[r],
-            row: 0,
-            c,
-            u,
-            r: r as isize,
-            r2: (r * r) as Real,
-            fluid_only,
-            own: (0, 0),
+        let e = c + r + 1;
+        let own = if !fluid_only || self.fluid_before[e] > self.fluid_before[c] {
+            (self.cell_start[c] as usize, self.cell_start[e] as usize)
+        } else {
+            (0, 0)
         };
-        let hi = ((u[0] + r as Real).floor() as isize).min(r as isize);
-        if hi >= 0 {
-            let (s, e) = (c, (c as isize + hi + 1) as usize);
-            if !fluid_only || self.fluid_before[e] > self.fluid_before[s] {
-                shell.own = (self.cell_start[s] as usize, self.cell_start[e] as usize);
-            }
+        HalfShell {
+            own,
+            rows: Ranges {
+                cells: self,
+                offsets: &self.forward_offsets[r],
+                r,
+                c,
+                row: 0,
+                fluid_only,
+            },
         }
-        shell
     }
 
     /// Slabs of the particle order for the half-shell loop: runs of whole planes of cells
@@ -481,48 +475,11 @@ impl<const D: usize> Blocks<D> {
     }
 }
 
-/// A row of cells of a half shell: its middle cell's offset and its offsets in cells along
-/// the axes after x.
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    offset: isize,
-    d: [i32; 2],
-}
-
-impl Row {
-    /// The rows of reach `r` after the own one, in the order of their offsets.
-    fn forward<const D: usize>(r: usize, strides: &[usize; D]) -> Vec<Row> {
-        let r = r as i32;
-        let mut rows = Vec::new();
-        let span = |k: usize| if k < D { -r..=r } else { 0..=0 };
-        for dz in span(2) {
-            for dy in span(1) {
-                let offset = dy as isize * strides.get(1).map_or(0, |&s| s as isize)
-                    + dz as isize * strides.get(2).map_or(0, |&s| s as isize);
-                if offset > 0 {
-                    rows.push(Row {
-                        offset,
-                        d: [dy, dz],
-                    });
-                }
-            }
-        }
-        rows
-    }
-}
-
 /// The ranges of a half shell ([`CellList::forward_ranges`]): the own row's (possibly empty),
-/// then the rows after, each trimmed to the search ball.
+/// then the rows after.
 pub struct HalfShell<'a, const D: usize> {
-    cells: &'a CellList<D>,
-    rows: &'a [Row],
-    row: usize,
-    c: usize,
-    u: [Real; D],
-    r: isize,
-    r2: Real,
-    fluid_only: bool,
     own: (usize, usize),
+    rows: Ranges<'a, D>,
 }
 
 impl<const D: usize> Iterator for HalfShell<'_, D> {
@@ -534,43 +491,7 @@ impl<const D: usize> Iterator for HalfShell<'_, D> {
             self.own = (0, 0);
             return Some(own);
         }
-        let cl = self.cells;
-        while self.row < self.rows.len() {
-            let row = self.rows[self.row];
-            self.row += 1;
-            // Squared distance (in cells) from x to the row's band across x.
-            let mut g2 = 0.0;
-            for k in 1..D {
-                let d = row.d[k - 1];
-                let gap = match d.cmp(&0) {
-                    std::cmp::Ordering::Greater => d as Real - self.u[k],
-                    std::cmp::Ordering::Less => (-d - 1) as Real + self.u[k],
-                    std::cmp::Ordering::Equal => 0.0,
-                };
-                let gap = gap.max(0.0);
-                g2 += gap * gap;
-            }
-            if g2 >= self.r2 {
-                continue;
-            }
-            let ext = (self.r2 - g2).sqrt();
-            let lo = ((self.u[0] - ext).floor() as isize).max(-self.r);
-            let hi = ((self.u[0] + ext).floor() as isize).min(self.r);
-            if hi < lo {
-                continue;
-            }
-            let mid = self.c as isize + row.offset;
-            let (s, e) = ((mid + lo) as usize, (mid + hi + 1) as usize);
-            let keep = if self.fluid_only {
-                cl.fluid_before[e] > cl.fluid_before[s]
-            } else {
-                cl.cell_start[e] > cl.cell_start[s]
-            };
-            if keep {
-                return Some((cl.cell_start[s] as usize, cl.cell_start[e] as usize));
-            }
-        }
-        None
+        self.rows.next()
     }
 }
 
@@ -716,9 +637,9 @@ mod tests {
         mixed_h_matches::<3>(4000);
     }
 
-    /// The half shells meet every pair within the support once, with the particles moved
-    /// since the sort by up to half the skin (search radius = support × skin), uniform and
-    /// with mixed smoothing lengths' reaches.
+    /// The half shells meet every pair within the support once (boundary–boundary pairs
+    /// excluded), with the particles moved since the sort by up to half the skin (search
+    /// radius = support × skin).
     fn half_shells_match<const D: usize>(n: usize, reach: usize) {
         let mut seed = 4242u64;
         let mut rnd = || {
@@ -744,14 +665,10 @@ mod tests {
         let mut met = vec![Vec::new(); n];
         for i in 0..n {
             let shell: Vec<usize> = if fluid[i] {
-                cl.forward_ranges(i, &pos[i])
-                    .flat_map(|(s, e)| s..e)
-                    .collect()
+                cl.forward_ranges(i).flat_map(|(s, e)| s..e).collect()
             } else {
                 // A boundary particle's half shell holds every fluid partner.
-                cl.forward_fluid_ranges(i, &pos[i])
-                    .flat_map(|(s, e)| s..e)
-                    .collect()
+                cl.forward_fluid_ranges(i).flat_map(|(s, e)| s..e).collect()
             };
             for j in shell.into_iter().filter(|&j| j > i && near(i, j)) {
                 if fluid[i] || fluid[j] {

@@ -10,6 +10,10 @@
 //! two writers at a time, and every entry is added to in an order fixed by the grid: the result
 //! does not depend on the number of threads ([`CellList::slabs`]).
 //!
+//! That is the 3D loop. In 2D a row of candidates is only one or two batches of lanes, so
+//! halving the rows saves less than the partner's stores cost; 2D runs take the full-shell
+//! loop of [`full`], where every particle gathers from all its neighbours.
+//!
 //! Candidates come W at a time ([`Lanes`]) from the contiguous cell ranges of [`PairData`];
 //! lanes that are not neighbours (beyond the support, coincident, past the range) are masked,
 //! so the loop has no data-dependent branch, and a partner's lanes past the range are neither
@@ -27,6 +31,9 @@ use crate::sph::physics::density_diffusion::DensityDiffusion;
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
 use rayon::prelude::*;
 
+#[path = "pairs_full.rs"]
+mod full;
+
 /// Time derivatives of one particle from one evaluation of the pair loop.
 #[derive(Debug, Clone, Copy)]
 pub struct Rates<const D: usize> {
@@ -35,8 +42,6 @@ pub struct Rates<const D: usize> {
     pub acc: Vect<D>,
     /// dρ/dt (kg/m³/s), continuity plus density diffusion.
     pub drho: Real,
-    /// max_j h |v_ij·r_ij| / (|r_ij|² + η²) (1/s), for the viscous time-step criterion.
-    pub visc_dt: Real,
 }
 
 impl<const D: usize> Default for Rates<D> {
@@ -44,7 +49,6 @@ impl<const D: usize> Default for Rates<D> {
         Self {
             acc: Vect::<D>::zeros(),
             drho: 0.0,
-            visc_dt: 0.0,
         }
     }
 }
@@ -73,7 +77,9 @@ impl<const D: usize> Default for ExtraRates<D> {
 pub struct RateMaxima {
     /// max |a_i| (m/s²).
     pub acc: Real,
-    /// max [`Rates::visc_dt`] (1/s).
+    /// max h |v_ij·r_ij| / (|r_ij|² + η²) over the pairs (1/s), for the viscous time-step
+    /// criterion. Every pair the loop meets has a fluid particle, and the value is the same
+    /// from both sides, so this is the largest over the fluid particles of their largest.
     pub visc_dt: Real,
 }
 
@@ -493,8 +499,26 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     rates.len(),
                     "one interface sum per particle"
                 );
-                run_loop::<D, K, $x, $e, true>(
-                    simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
+                if D < 3 {
+                    full::run_loop::<D, K, $x, $e, true>(
+                        simd, kernel, cells, terms, kind, pd, rates, extra, interface,
+                    )
+                } else {
+                    run_loop::<D, K, $x, $e, true>(
+                        simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
+                    )
+                }
+            } else if D < 3 {
+                full::run_loop::<D, K, $x, $e, false>(
+                    simd,
+                    kernel,
+                    cells,
+                    terms,
+                    kind,
+                    pd,
+                    rates,
+                    extra,
+                    &mut [],
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(
@@ -621,7 +645,6 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
 pub struct PairSums<const D: usize> {
     acc: [Vec<Real>; D],
     drho: Vec<Real>,
-    vmax: Vec<Real>,
     du: Vec<Real>,
     xsph: [Vec<Real>; D],
     csum: Vec<Real>,
@@ -637,7 +660,6 @@ impl<const D: usize> Default for PairSums<D> {
         Self {
             acc: none(),
             drho: Vec::new(),
-            vmax: Vec::new(),
             du: Vec::new(),
             xsph: none(),
             csum: Vec::new(),
@@ -653,7 +675,6 @@ impl<const D: usize> Default for PairSums<D> {
 struct SumPtrs<const D: usize> {
     acc: [*mut Real; D],
     drho: *mut Real,
-    vmax: *mut Real,
     du: *mut Real,
     xsph: [*mut Real; D],
     csum: *mut Real,
@@ -685,7 +706,6 @@ impl<const D: usize> PairSums<D> {
             zero(&mut self.grad_c[k], var);
         }
         zero(&mut self.drho, true);
-        zero(&mut self.vmax, true);
         zero(&mut self.du, energy);
         zero(&mut self.csum, var);
         zero(&mut self.mixed, var);
@@ -696,7 +716,6 @@ impl<const D: usize> PairSums<D> {
         SumPtrs {
             acc: std::array::from_fn(|k| self.acc[k].as_mut_ptr()),
             drho: p(&mut self.drho),
-            vmax: p(&mut self.vmax),
             du: p(&mut self.du),
             xsph: std::array::from_fn(|k| self.xsph[k].as_mut_ptr()),
             csum: p(&mut self.csum),
@@ -712,7 +731,7 @@ impl<const D: usize> PairSums<D> {
             .iter()
             .chain(&self.xsph)
             .chain(&self.grad_c)
-            .chain([&self.drho, &self.vmax, &self.du, &self.csum, &self.mixed])
+            .chain([&self.drho, &self.du, &self.csum, &self.mixed])
             .map(b)
             .sum::<usize>()
             + self.slabs.capacity() * std::mem::size_of::<(usize, usize)>()
@@ -817,26 +836,31 @@ fn run_loop<
     };
     // A slab's particles may write whole vectors up to the end of the next slab (the last
     // slab: into the padding), which no thread of the same colour touches.
+    // The viscous criterion's maximum is reduced here (max is exact, so in any order).
     let slabs_ref = &slabs;
+    let mut visc_dt: Real = 0.0;
     for colour in 0..2 {
-        (0..slabs.len().saturating_sub(colour).div_ceil(2))
+        let largest = (0..slabs.len().saturating_sub(colour).div_ceil(2))
             .into_par_iter()
-            .for_each(|q| {
+            .map(|q| {
                 let k = 2 * q + colour;
                 let (s, e) = slabs_ref[k];
                 let limit = slabs_ref.get(k + 1).map_or(n + PAD, |next| next.1);
-                (s..e).for_each(|i| one(i, limit))
-            });
+                (s..e).map(|i| one(i, limit)).fold(0.0, Real::max)
+            })
+            .reduce(|| 0.0, Real::max);
+        visc_dt = visc_dt.max(largest);
     }
     sums.slabs = slabs;
-    sums.finish::<K, XSPH, ENERGY, VAR>(kernel, terms, kind, pd, rates, extra, interface)
+    let acc = sums.finish::<K, XSPH, ENERGY, VAR>(kernel, terms, kind, pd, rates, extra, interface);
+    RateMaxima { acc, visc_dt }
 }
 
 impl<const D: usize> PairSums<D> {
     /// The rates from the sums: gravity added to the fluid's accelerations; a wall particle
     /// keeps only dρ/dt, and only when the wall model evolves its density; a body particle
-    /// its acceleration (the fluid's force over its mass) and that dρ/dt; the time step's
-    /// maxima over the fluid. The interface sums get the particle's own kernel value.
+    /// its acceleration (the fluid's force over its mass) and that dρ/dt. Returns the largest
+    /// |a| over the fluid. The interface sums get the particle's own kernel value.
     #[allow(clippy::too_many_arguments)]
     fn finish<K: KernelShape, const XSPH: bool, const ENERGY: bool, const VAR: bool>(
         &self,
@@ -847,7 +871,7 @@ impl<const D: usize> PairSums<D> {
         rates: &mut [Rates<D>],
         extra: &mut [ExtraRates<D>],
         interface: &mut [InterfaceSum<D>],
-    ) -> RateMaxima {
+    ) -> Real {
         let rate = |i: usize| -> Rates<D> {
             let acc = Vect::<D>::from_fn(|k, _| self.acc[k][i]);
             let drho = self.drho[i];
@@ -855,7 +879,6 @@ impl<const D: usize> PairSums<D> {
                 Kind::Fluid => Rates {
                     acc: acc + t.gravity,
                     drho,
-                    visc_dt: self.vmax[i],
                 },
                 Kind::Wall => Rates {
                     drho: if t.boundary_continuity { drho } else { 0.0 },
@@ -864,27 +887,22 @@ impl<const D: usize> PairSums<D> {
                 Kind::Body(_) => Rates {
                     acc,
                     drho: if t.boundary_continuity { drho } else { 0.0 },
-                    visc_dt: 0.0,
                 },
             }
         };
-        let maxima = |i: usize, r: &Rates<D>| {
-            if kind[i].is_fluid() {
-                (r.acc.norm_squared(), r.visc_dt)
-            } else {
-                (0.0, 0.0)
-            }
-        };
-        let largest = |a: (Real, Real), b: (Real, Real)| (a.0.max(b.0), a.1.max(b.1));
-        let (acc2, visc_dt) = rates
+        let acc2 = rates
             .par_iter_mut()
             .enumerate()
             .with_min_len(2048)
             .map(|(i, r)| {
                 *r = rate(i);
-                maxima(i, r)
+                if kind[i].is_fluid() {
+                    r.acc.norm_squared()
+                } else {
+                    0.0
+                }
             })
-            .reduce(|| (0.0, 0.0), largest);
+            .reduce(|| 0.0, Real::max);
         if XSPH || ENERGY {
             extra
                 .par_iter_mut()
@@ -922,10 +940,7 @@ impl<const D: usize> PairSums<D> {
                     }
                 });
         }
-        RateMaxima {
-            acc: acc2.sqrt(),
-            visc_dt,
-        }
+        acc2.sqrt()
     }
 }
 
@@ -952,7 +967,7 @@ mod entry {
         terms: &PairTerms<D>,
         pd: &PairData<D>,
         out: SumPtrs<D>,
-    ) {
+    ) -> Real {
         if fluid {
             half_shell::<D, K, Avx2x4, XSPH, ENERGY, VAR, true>(
                 i, limit, kernel, cells, terms, pd, out,
@@ -980,7 +995,7 @@ mod entry {
         terms: &PairTerms<D>,
         pd: &PairData<D>,
         out: SumPtrs<D>,
-    ) {
+    ) -> Real {
         if fluid {
             half_shell::<D, K, Avx512x8, XSPH, ENERGY, VAR, true>(
                 i, limit, kernel, cells, terms, pd, out,
@@ -1182,7 +1197,7 @@ fn half_shell<
     t: &PairTerms<D>,
     pd: &PairData<D>,
     out: SumPtrs<D>,
-) {
+) -> Real {
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
     let (mi, voli) = (V::splat(pd.mass[i]), V::splat(pd.vol[i]));
@@ -1208,11 +1223,10 @@ fn half_shell<
     } else {
         (zero, zero)
     };
-    let x = Vect::<D>::from_fn(|k, _| pd.pos[k][i]);
     let ranges = if FLUID {
-        cells.forward_ranges(i, &x)
+        cells.forward_ranges(i)
     } else {
-        cells.forward_fluid_ranges(i, &x)
+        cells.forward_fluid_ranges(i)
     };
     for_each_neighbour_batch::<D, K, V, VAR, true>(
         i,
@@ -1249,9 +1263,7 @@ fn half_shell<
                 du += energy::thermal_energy(mj, bracket, vdg);
                 unsafe { add_lanes(out.du, j, n, energy::thermal_energy(mi, bracket, vdg)) };
             }
-            let vm = V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero);
-            vmax = vmax.max(vm);
-            unsafe { max_lanes(out.vmax, j, n, vm) };
+            vmax = vmax.max(V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
             if diffusion {
                 let psi = if t.fourtakas {
                     density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, l.get(&pd.rho_h))
@@ -1314,7 +1326,6 @@ fn half_shell<
             *out.acc[k].add(i) += acc[k].sum();
         }
         *out.drho.add(i) += drho.sum();
-        *out.vmax.add(i) = (*out.vmax.add(i)).max(vmax.hmax());
         if ENERGY {
             *out.du.add(i) += du.sum();
         }
@@ -1331,6 +1342,7 @@ fn half_shell<
             *out.mixed.add(i) = (*out.mixed.add(i)).max(mixed.hmax());
         }
     }
+    vmax.hmax()
 }
 
 #[inline(always)]

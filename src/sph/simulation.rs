@@ -148,9 +148,9 @@ impl<const D: usize> Simulation<D> {
         let search = params.kernel.kappa() * params.h_min * CELL_SKIN;
         let (lo, hi) = params.grid;
         let cells = if params.refinement.is_some() {
-            CellList::with_levels(lo, hi, search, 2, params.h_min, params.h)
+            CellList::with_levels(lo, hi, search, CELL_REACH, params.h_min, params.h)
         } else {
-            CellList::new(lo, hi, search, 2)
+            CellList::new(lo, hi, search, CELL_REACH)
         };
         Self {
             particles,
@@ -907,8 +907,8 @@ impl<const D: usize> Simulation<D> {
         // pos, vel; rho, mass, vol, P/ρ², c, fluid, hydrostatic density.
         let pair_data = 2 * v + 7 * r;
         let rates = std::mem::size_of::<Rates<D>>();
-        // The half-shell sums: acceleration, dρ/dt, the viscous criterion.
-        let pair_sums = v + 2 * r;
+        // The half-shell sums of a 3D run: acceleration, dρ/dt (2D runs gather instead).
+        let pair_sums = if D == 3 { v + r } else { 0 };
         let pos_at_sort = v;
         let pressure = r;
         let wall_state = 2 * r;
@@ -971,6 +971,9 @@ fn permute_in_place<T: Copy>(v: &mut [T], perm: &mut [u32]) {
 /// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
 /// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
 pub const CELL_SKIN: Real = 1.05;
+
+/// Cells searched on each side of a particle's own (cells of edge search / reach).
+pub const CELL_REACH: usize = 2;
 
 #[cfg(test)]
 mod tests {

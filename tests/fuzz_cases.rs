@@ -25,8 +25,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-/// Memory limit handed to the sizing and the build, as `check --max-memory` (bytes).
-const LIMIT: u64 = 8 << 20;
+/// Memory limit handed to the sizing and the build, as `check --max-memory` (bytes). It sets
+/// which mutated cases reach the build: 8.5 MiB since the half-shell pair loop's sums raised
+/// the honest 3D estimate from 374 to 398 B/particle (at 8 MiB the build stage then got 181 of
+/// the 200 cases the coverage check below asks for, seed unchanged).
+const LIMIT: u64 = 17 << 19;
 /// A case's peak live allocation may be at most this (the estimate is of the final state; the
 /// build holds some temporaries beside it).
 const PEAK_BOUND: usize = 2 * LIMIT as usize + (4 << 20);

@@ -466,6 +466,9 @@ impl<const D: usize> PairData<D> {
 /// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
 /// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
 ///
+/// A 3D run evaluates each pair once over half shells ([`half_shell`], with `sums` as its
+/// scratch); a 2D run gathers from both sides (`full`), and leaves `sums` empty.
+///
 /// Returns the largest |a| and viscous criterion over the fluid ([`RateMaxima`]).
 /// With XSPH or thermal energy on, the fluid loop also writes every particle's
 /// [`ExtraRates`] into `extra` (as long as `rates`), and with variable resolution

@@ -543,15 +543,19 @@ impl<const D: usize> Iterator for Ranges<'_, D> {
 mod tests {
     use super::*;
 
-    /// Every pair within the cut-off is found exactly once, compared with brute force.
-    fn brute_force_matches<const D: usize>(n: usize, reach: usize) {
-        let mut seed = 12345u64;
-        let mut rnd = || {
+    /// Uniform numbers in [0, 1) from a fixed seed (a 64-bit LCG), so the tests are repeatable.
+    fn uniform(mut seed: u64) -> impl FnMut() -> Real {
+        move || {
             seed = seed
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        }
+    }
+
+    /// Every pair within the cut-off is found exactly once, compared with brute force.
+    fn brute_force_matches<const D: usize>(n: usize, reach: usize) {
+        let mut rnd = uniform(12345u64);
         let lo = Vect::<D>::zeros();
         let hi = Vect::<D>::repeat(1.0);
         let cut = 0.13;
@@ -585,13 +589,7 @@ mod tests {
     /// With mixed smoothing lengths every pair within κh_ij, h_ij = (h_i + h_j)/2, is found
     /// from both sides, and fine particles far from coarse ones keep the uniform reach.
     fn mixed_h_matches<const D: usize>(n: usize) {
-        let mut seed = 777u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut rnd = uniform(777u64);
         let (kappa, h_min) = (2.0, 0.01);
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         // Coarse (4 h_min) on the right, 2 h_min in the middle, fine on the left.
@@ -641,13 +639,7 @@ mod tests {
     /// excluded), with the particles moved since the sort by up to half the skin (search
     /// radius = support × skin).
     fn half_shells_match<const D: usize>(n: usize, reach: usize) {
-        let mut seed = 4242u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut rnd = uniform(4242u64);
         let (search, skin) = (0.13, 1.3);
         let support = search / skin;
         let drift = 0.999 * (search - support) / 2.0;

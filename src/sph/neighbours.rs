@@ -333,11 +333,12 @@ impl<const D: usize> CellList<D> {
 
     /// Slabs of the particle order for the half-shell loop: runs of whole planes of cells
     /// along the last axis, each `max_reach + 1` planes thick, as particle ranges into `out`.
-    /// A half shell reaches at most `max_reach` planes up, and a batch of lanes that runs past
-    /// the end of a range spills only into the plane after (the ghost cells at the end of each
-    /// row hold no particles), so particles of slab k write only into slabs k and k + 1: the
-    /// even slabs can run at the same time, then the odd ones. The partition depends on the
-    /// grid only, not on the thread count.
+    /// A half shell reaches at most `max_reach` planes up, so the pairs of slab k's particles
+    /// lie in slabs k and k + 1: the even slabs can run at the same time, then the odd ones.
+    /// A batch of lanes that runs past the end of a range would spill into whatever particles
+    /// come next, which past empty planes can be two slabs on, so the pair loop stores whole
+    /// vectors only up to the end of slab k + 1 and masks the lanes beyond. The partition
+    /// depends on the grid only, not on the thread count.
     pub fn slabs(&self, out: &mut Vec<(usize, usize)>) {
         out.clear();
         let plane = self.strides[D - 1];

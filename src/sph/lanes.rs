@@ -41,6 +41,17 @@ pub trait Num:
     fn lt(self, o: Self) -> Self::Mask;
     /// Lane-wise `if m { a } else { b }`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// self·b + c: one rounding where the lanes fuse it (AVX-512), two elsewhere, so that
+    /// the portable and AVX2 paths stay bit-identical.
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        self * b + c
+    }
+    /// c − self·b, fused like [`Num::mul_add`].
+    #[inline(always)]
+    fn neg_mul_add(self, b: Self, c: Self) -> Self {
+        c - self * b
+    }
 }
 
 impl Num for f64 {
@@ -648,6 +659,14 @@ mod x86 {
         fn select(m: __mmask8, a: Self, b: Self) -> Self {
             unsafe { Avx512x8(_mm512_mask_blend_pd(m, b.0, a.0)) }
         }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            unsafe { Avx512x8(_mm512_fmadd_pd(self.0, b.0, c.0)) }
+        }
+        #[inline(always)]
+        fn neg_mul_add(self, b: Self, c: Self) -> Self {
+            unsafe { Avx512x8(_mm512_fnmadd_pd(self.0, b.0, c.0)) }
+        }
     }
     impl Lanes for Avx512x8 {
         const W: usize = 8;
@@ -824,6 +843,39 @@ mod tests {
             assert_eq!(sel[l].to_bits(), s.to_bits());
         }
         assert_eq!(sqrt[6], 0.0);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,fma")]
+    fn avx512_fused() -> [Vec<f64>; 2] {
+        fused_results::<Avx512x8>(|v| v.to_array().to_vec())
+    }
+
+    fn fused_results<V: Lanes>(to: impl Fn(V) -> Vec<f64> + Copy) -> [Vec<f64>; 2] {
+        [
+            lanes_of::<V>(|a, b| a.mul_add(b, b), to),
+            lanes_of::<V>(|a, b| a.neg_mul_add(b, b), to),
+        ]
+    }
+
+    /// `mul_add` and `neg_mul_add` round once on AVX-512 (as `f64::mul_add`) and twice on
+    /// the portable lanes (as the separate operations, so that AVX2 stays bit-identical).
+    #[test]
+    fn fused_multiply_add_rounds_as_documented() {
+        let [fma, fnma] = fused_results::<P4>(|v| v.0.to_vec());
+        for l in 0..8 {
+            assert_eq!(fma[l].to_bits(), (X[l] * Y[l] + Y[l]).to_bits());
+            assert_eq!(fnma[l].to_bits(), (Y[l] - X[l] * Y[l]).to_bits());
+        }
+        #[cfg(target_arch = "x86_64")]
+        if SimdPath::Avx512.available() {
+            // SAFETY: AVX-512F and FMA are present.
+            let [fma, fnma] = unsafe { avx512_fused() };
+            for l in 0..8 {
+                assert_eq!(fma[l].to_bits(), X[l].mul_add(Y[l], Y[l]).to_bits());
+                assert_eq!(fnma[l].to_bits(), (-X[l]).mul_add(Y[l], Y[l]).to_bits());
+            }
+        }
     }
 
     #[test]

@@ -1151,18 +1151,12 @@ fn bracket_with_viscosity<const D: usize, V: Lanes>(
     alpha_ij: V,
     (rhoi, prhoi, ci): (V, V, V),
 ) -> (V, V) {
-    let inv_r2e = V::splat(1.0) / (l.r2 + l.eta2);
-    let pi_ij = viscosity::artificial_viscosity(
-        alpha_ij,
-        l.h,
-        l.vdotr,
-        inv_r2e,
-        ci + l.get(&pd.cs),
-        rhoi + l.get(&pd.rho),
-    );
+    let rho_sum = rhoi + l.get(&pd.rho);
+    let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
+    let pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + l.get(&pd.cs));
     (
         momentum::pressure_bracket(prhoi, l.get(&pd.p_over_rho2)) + pi_ij,
-        inv_r2e,
+        viscosity::inv_r2_eta2(inv, rho_sum),
     )
 }
 
@@ -1256,7 +1250,7 @@ fn half_shell<
             let bf = bracket * l.fac;
             let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {
-                acc[k] -= l.dx[k] * ci;
+                acc[k] = l.dx[k].neg_mul_add(ci, acc[k]);
                 // SAFETY (every write into `out` here): j + W ≤ n + PAD, the n lanes before
                 // the range's end are particles of this slab or the next (CellList::slabs),
                 // which no other thread touches in this colour.
@@ -1352,7 +1346,7 @@ fn half_shell<
 fn dot<const D: usize, V: Lanes>(a: &[V; D], b: &[V; D]) -> V {
     let mut s = a[0] * b[0];
     for k in 1..D {
-        s += a[k] * b[k];
+        s = a[k].mul_add(b[k], s);
     }
     s
 }

@@ -253,7 +253,7 @@ fn fluid_rates<
             let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
             let coef = mj * bracket * l.fac;
             for k in 0..D {
-                acc[k] -= l.dx[k] * coef;
+                acc[k] = l.dx[k].neg_mul_add(coef, acc[k]);
             }
             if ENERGY {
                 du += energy::thermal_energy(mj, bracket, vdg);
@@ -364,7 +364,7 @@ fn boundary_rates<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
                 let (bracket, _) = bracket_with_viscosity(l, pd, alpha_b, own);
                 let coef = mj * bracket * l.fac;
                 for k in 0..D {
-                    acc[k] -= l.dx[k] * coef;
+                    acc[k] = l.dx[k].neg_mul_add(coef, acc[k]);
                 }
             }
         },

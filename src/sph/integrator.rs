@@ -64,10 +64,10 @@ impl<const D: usize> SavedState<D> {
     /// never sorts within a step.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
         debug_assert!(self.pos.is_empty());
-        gather(&mut self.vel, perm, &mut scratch.vect);
-        gather(&mut self.rho, perm, &mut scratch.real);
+        gather(&mut self.vel, perm, scratch);
+        gather(&mut self.rho, perm, scratch);
         if !self.energy.is_empty() {
-            gather(&mut self.energy, perm, &mut scratch.real);
+            gather(&mut self.energy, perm, scratch);
         }
     }
 

@@ -50,8 +50,6 @@ pub struct CellList<const D: usize> {
     fluid_before: Vec<u32>,
     /// Permutation found by the last [`CellList::sort`]: new slot k holds old particle perm[k].
     pub perm: Vec<u32>,
-    /// Cell of each particle in the order before the sort (scratch of the sort).
-    cell_tmp: Vec<u32>,
 }
 
 impl<const D: usize> CellList<D> {
@@ -139,7 +137,6 @@ impl<const D: usize> CellList<D> {
             cell_of: Vec::new(),
             fluid_before: vec![0; stride + 1],
             perm: Vec::new(),
-            cell_tmp: Vec::new(),
         }
     }
 
@@ -157,8 +154,7 @@ impl<const D: usize> CellList<D> {
         4 * (self.cell_start.capacity()
             + self.cell_of.capacity()
             + self.fluid_before.capacity()
-            + self.perm.capacity()
-            + self.cell_tmp.capacity())
+            + self.perm.capacity())
             + self.reach_of.capacity()
             + 8 * (self.blocks.hmax.capacity()
                 + self.blocks.dilated.capacity()
@@ -185,20 +181,20 @@ impl<const D: usize> CellList<D> {
     /// reach. The caller then permutes its arrays with `self.perm`.
     pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
         let n = pos.len();
-        // Cell of every particle (parallel), then the histograms of particles and of fluid.
-        let mut tmp = std::mem::take(&mut self.cell_tmp);
-        tmp.resize(n, 0);
-        tmp.par_iter_mut()
+        // Cell of every particle in the order before the sort (parallel), held in `cell_of`
+        // until the scatter, then the histograms of particles and of fluid.
+        let mut old = std::mem::take(&mut self.cell_of);
+        old.resize(n, 0);
+        old.par_iter_mut()
             .zip(pos)
             .with_min_len(4096)
             .for_each(|(c, p)| *c = self.cell_index(p) as u32);
-        self.cell_tmp = tmp;
         // Histograms of particles and of fluid, cell c counted at c + 1, then inclusive prefix
         // sums in place: cell_start[c + 1] is where cell c ends, fluid_before[c + 1] the fluid
         // up to its end.
         self.cell_start.fill(0);
         self.fluid_before.fill(0);
-        for (i, &c) in self.cell_tmp.iter().enumerate() {
+        for (i, &c) in old.iter().enumerate() {
             self.cell_start[c as usize + 1] += 1;
             self.fluid_before[c as usize + 1] += is_fluid(i) as u32;
         }
@@ -210,7 +206,7 @@ impl<const D: usize> CellList<D> {
         // its cell, which moves cell_start[c + 1] down to where cell c starts. Shifting the
         // array down by one then gives the starts, and n at the end.
         self.perm.resize(n, 0);
-        for (i, &c) in self.cell_tmp.iter().enumerate().rev() {
+        for (i, &c) in old.iter().enumerate().rev() {
             let end = &mut self.cell_start[c as usize + 1];
             *end -= 1;
             self.perm[*end as usize] = i as u32;
@@ -218,13 +214,15 @@ impl<const D: usize> CellList<D> {
         let nc = self.cell_start.len() - 1;
         self.cell_start.copy_within(1.., 0);
         self.cell_start[nc] = n as u32;
-        self.cell_of.resize(n, 0);
-        let tmp = &self.cell_tmp;
-        self.cell_of
+        // The cells in the sorted order, found again from the positions (the same function, so
+        // the same cells) rather than gathered from a second array.
+        let mut sorted = old;
+        sorted
             .par_iter_mut()
             .zip(&self.perm[..])
             .with_min_len(4096)
-            .for_each(|(c, &p)| *c = tmp[p as usize]);
+            .for_each(|(c, &p)| *c = self.cell_index(&pos[p as usize]) as u32);
+        self.cell_of = sorted;
         if self.max_reach > self.reach {
             self.set_reaches(h);
         }
@@ -236,9 +234,9 @@ impl<const D: usize> CellList<D> {
         // Per block: the largest h of its particles, then dilated over the blocks around.
         let b = &mut self.blocks;
         b.hmax.fill(0.0);
-        for (i, &c) in self.cell_tmp.iter().enumerate() {
+        for (&c, &i) in self.cell_of.iter().zip(&self.perm) {
             let k = b.block_of(c as usize, &self.strides);
-            b.hmax[k] = b.hmax[k].max(h[i]);
+            b.hmax[k] = b.hmax[k].max(h[i as usize]);
         }
         b.dilate();
         self.reach_of.resize(self.perm.len(), 0);

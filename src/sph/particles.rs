@@ -173,33 +173,32 @@ impl<const D: usize> Particles<D> {
     }
 
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
-    /// The scratch buffers are reused so that no allocation happens once warm.
+    /// The one scratch buffer is reused so that no allocation happens once warm.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
-        gather(&mut self.pos, perm, &mut scratch.vect);
-        gather(&mut self.vel, perm, &mut scratch.vect);
-        gather(&mut self.rho, perm, &mut scratch.real);
-        gather(&mut self.mass, perm, &mut scratch.real);
-        gather(&mut self.h, perm, &mut scratch.real);
-        gather(&mut self.level, perm, &mut scratch.byte);
+        gather(&mut self.pos, perm, scratch);
+        gather(&mut self.vel, perm, scratch);
+        gather(&mut self.rho, perm, scratch);
+        gather(&mut self.mass, perm, scratch);
+        gather(&mut self.h, perm, scratch);
+        gather(&mut self.level, perm, scratch);
         if !self.energy.is_empty() {
-            gather(&mut self.energy, perm, &mut scratch.real);
+            gather(&mut self.energy, perm, scratch);
         }
-        gather(&mut self.kind, perm, &mut scratch.kind);
-        gather(&mut self.id, perm, &mut scratch.index);
+        gather(&mut self.kind, perm, scratch);
+        gather(&mut self.id, perm, scratch);
         if !self.local.is_empty() {
-            gather(&mut self.local, perm, &mut scratch.vect);
+            gather(&mut self.local, perm, scratch);
         }
     }
 }
 
-/// Reusable buffers for [`Particles::permute`].
+/// The one reusable buffer of [`Particles::permute`] and [`gather`]: as many bytes as the
+/// widest per-particle array needs (a vector per particle), shared by every array in turn
+/// instead of one buffer per element type (which held 33 B a particle in 2D, 41 B in 3D).
 #[derive(Debug, Default)]
 pub struct PermuteScratch<const D: usize> {
-    pub(crate) vect: Vec<Vect<D>>,
-    pub(crate) real: Vec<Real>,
-    kind: Vec<Kind>,
-    index: Vec<u32>,
-    byte: Vec<u8>,
+    /// 8-byte words, so that any element type aligned to 8 or less fits.
+    words: Vec<u64>,
 }
 
 /// Heap bytes of a vector's capacity.
@@ -227,19 +226,49 @@ impl<const D: usize> Particles<D> {
 impl<const D: usize> PermuteScratch<D> {
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
-        capacity_bytes(&self.vect)
-            + capacity_bytes(&self.real)
-            + capacity_bytes(&self.kind)
-            + capacity_bytes(&self.index)
-            + capacity_bytes(&self.byte)
+        capacity_bytes(&self.words)
+    }
+
+    /// The buffer as `n` uninitialised slots of `T`, grown (only) when it is too short.
+    fn slots<T: Copy>(&mut self, n: usize) -> &mut [std::mem::MaybeUninit<T>] {
+        assert!(std::mem::align_of::<T>() <= std::mem::align_of::<u64>());
+        let words = (n * std::mem::size_of::<T>()).div_ceil(8);
+        if self.words.len() < words {
+            self.words.resize(words, 0);
+        }
+        // SAFETY: the buffer holds at least n·size_of::<T>() bytes, aligned to 8 ≥ align_of::<T>(),
+        // and the slots are MaybeUninit, so no value of T is claimed to be there.
+        unsafe {
+            std::slice::from_raw_parts_mut(
+                self.words.as_mut_ptr().cast::<std::mem::MaybeUninit<T>>(),
+                n,
+            )
+        }
     }
 }
 
-/// Reorders `v` so that new slot k holds old entry perm[k], through `scratch` (swapped in).
-pub(crate) fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, perm: &[u32], scratch: &mut Vec<T>) {
+/// Reorders `v` so that new slot k holds old entry perm[k], through `scratch` (gathered into
+/// it, then copied back).
+pub(crate) fn gather<T: Copy + Send + Sync, const D: usize>(
+    v: &mut [T],
+    perm: &[u32],
+    scratch: &mut PermuteScratch<D>,
+) {
     use rayon::prelude::*;
-    scratch.clear();
-    let src = &v[..];
-    scratch.par_extend(perm.par_iter().with_min_len(4096).map(|&p| src[p as usize]));
-    std::mem::swap(v, scratch);
+    assert_eq!(v.len(), perm.len(), "one permutation entry per element");
+    let buf = scratch.slots::<T>(v.len());
+    {
+        let src = &*v;
+        buf.par_iter_mut()
+            .zip(perm.par_iter())
+            .with_min_len(4096)
+            .for_each(|(o, &p)| {
+                o.write(src[p as usize]);
+            });
+    }
+    v.par_iter_mut()
+        .zip(buf.par_iter())
+        .with_min_len(4096)
+        // SAFETY: the loop above wrote every one of the v.len() slots.
+        .for_each(|(o, s)| *o = unsafe { s.assume_init() });
 }

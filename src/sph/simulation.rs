@@ -100,8 +100,10 @@ pub struct Simulation<const D: usize> {
     rates_current: bool,
     /// The largest fluid rates of the last evaluation, for the time step.
     rate_maxima: pairs::RateMaxima,
-    /// Positions at the last sort by cell, to know when the cell list must be rebuilt.
-    pos_at_sort: Vec<Vect<D>>,
+    /// Positions at the last sort by cell, to know when the cell list must be rebuilt, in
+    /// single precision: the test allows for their rounding ([`Simulation::update_cells`]),
+    /// which is a few 1e-7 m against a skin of a tenth of a spacing.
+    pos_at_sort: Vec<[f32; D]>,
     /// Sorts by cell so far.
     pub sorts: u64,
     press: Vec<Real>,
@@ -704,9 +706,8 @@ impl<const D: usize> Simulation<D> {
             (&self.particles.pos[..], &self.pos_at_sort[..])
                 .into_par_iter()
                 .with_min_len(4096)
-                .map(|(a, b)| (a - b).norm_squared())
+                .map(|(a, b)| moved_since_sort(a, b))
                 .reduce(|| 0.0, Real::max)
-                .sqrt()
         } else {
             Real::INFINITY
         };
@@ -747,7 +748,12 @@ impl<const D: usize> Simulation<D> {
         self.particles
             .permute(&self.cells.perm, &mut self.permute_scratch);
         self.pos_at_sort.clear();
-        self.pos_at_sort.extend_from_slice(&self.particles.pos);
+        self.pos_at_sort.extend(
+            self.particles
+                .pos
+                .iter()
+                .map(|x| std::array::from_fn(|k| x[k] as f32)),
+        );
         self.sorts += 1;
         match carry {
             Carry::Nothing => self.rates_current = false,
@@ -909,12 +915,14 @@ impl<const D: usize> Simulation<D> {
         let rates = std::mem::size_of::<Rates<D>>();
         // The half-shell sums of a 3D run: acceleration, dρ/dt (2D runs gather instead).
         let pair_sums = if D == 3 { v + r } else { 0 };
-        let pos_at_sort = v;
+        let pos_at_sort = D * std::mem::size_of::<f32>();
         let pressure = r;
         let wall_state = 2 * r;
-        let permute_scratch = v + r + std::mem::size_of::<Kind>() + 4 + 1;
-        // cell of each particle before and after the sort, the permutation.
-        let cells = 3 * 4;
+        // One buffer as wide as the widest array's element (a vector).
+        let permute_scratch = v;
+        // cell of each particle (in the order before the sort while it sorts, then after), the
+        // permutation.
+        let cells = 2 * 4;
         particles
             + saved
             + pair_data
@@ -926,6 +934,21 @@ impl<const D: usize> Simulation<D> {
             + permute_scratch
             + cells
     }
+}
+
+/// An upper bound of how far a particle now at `x` has moved from `at_sort`, its position at
+/// the last sort rounded to single precision: |x − s| plus the rounding, at most half an ulp of
+/// f32 (2⁻²⁴ relative) in each component of s.
+#[inline]
+fn moved_since_sort<const D: usize>(x: &Vect<D>, at_sort: &[f32; D]) -> Real {
+    let mut d2 = 0.0;
+    let mut largest: Real = 0.0;
+    for k in 0..D {
+        let s = Real::from(at_sort[k]);
+        d2 += (x[k] - s).powi(2);
+        largest = largest.max(s.abs());
+    }
+    d2.sqrt() + (D as Real).sqrt() * largest * Real::from(f32::EPSILON) * 0.5
 }
 
 /// What a re-sort of the particles carries along besides [`Particles`].

@@ -319,8 +319,9 @@ fn memory_estimate_matches(json: &serde_json::Value, bodies: bool) {
         .filter(|(what, _)| *what != "cell list")
         .map(|(_, b)| b)
         .sum::<usize>()
-        // The cell list's per-particle arrays (three u32); the rest of it is per cell.
-        + 12 * n;
+        // The cell list's per-particle arrays (two u32: the cells and the permutation); the
+        // rest of it is per cell.
+        + 8 * n;
     let estimate = Simulation::<2>::bytes_per_particle(bodies) * n;
     let ratio = held as f64 / estimate as f64;
     println!(

@@ -175,7 +175,12 @@ pub struct PairData<const D: usize> {
     pub pos: [Vec<Real>; D],
     pub vel: [Vec<Real>; D],
     pub rho: Vec<Real>,
+    /// Mass of each particle; empty when every particle has the same mass (a run without
+    /// refinement), which `uniform_mass` then holds.
     pub mass: Vec<Real>,
+    /// The one mass of every particle, when they share it (the loop splats it instead of
+    /// loading an array: 8 B a particle less).
+    pub uniform_mass: Option<Real>,
     /// Volume m/ρ.
     pub vol: Vec<Real>,
     /// P/ρ² (fluid from the EOS, boundary from the wall model).
@@ -204,6 +209,7 @@ impl<const D: usize> Default for PairData<D> {
             vel: std::array::from_fn(|_| Vec::new()),
             rho: Vec::new(),
             mass: Vec::new(),
+            uniform_mass: None,
             vol: Vec::new(),
             p_over_rho2: Vec::new(),
             cs: Vec::new(),
@@ -227,9 +233,8 @@ pub enum Pressure<'a> {
     FromEos(&'a mut [Real]),
 }
 
-/// One particle's entries of ρ, m, V, P/ρ², c and the fluid flag, as the fill writes them.
+/// One particle's entries of ρ, V, P/ρ², c and the fluid flag, as the fill writes them.
 type Slots<'a> = (
-    &'a mut Real,
     &'a mut Real,
     &'a mut Real,
     &'a mut Real,
@@ -252,7 +257,6 @@ impl<const D: usize> PairData<D> {
         }
         for v in [
             &mut self.rho,
-            &mut self.mass,
             &mut self.vol,
             &mut self.p_over_rho2,
             &mut self.cs,
@@ -278,7 +282,6 @@ impl<const D: usize> PairData<D> {
                 self.vel[k][p] = 0.0;
             }
             self.rho[p] = 1.0;
-            self.mass[p] = 0.0;
             self.vol[p] = 0.0;
             self.p_over_rho2[p] = 0.0;
             self.cs[p] = 0.0;
@@ -334,9 +337,8 @@ impl<const D: usize> PairData<D> {
                 .for_each(|(o, v)| *o = v[k]);
         }
         // Particle i's entries at pressure `pr`; returns its sound speed.
-        let one = |i: usize, pr: Real, (r, m, v, q, c, f): Slots<'_>| {
+        let one = |i: usize, pr: Real, (r, v, q, c, f): Slots<'_>| {
             *r = rho[i];
-            *m = mass[i];
             *v = mass[i] / rho[i];
             *q = momentum::p_over_rho2(pr, rho[i]);
             *c = eos.sound_speed(rho[i]);
@@ -345,7 +347,6 @@ impl<const D: usize> PairData<D> {
         };
         let slots = (
             &mut self.rho[..n],
-            &mut self.mass[..n],
             &mut self.vol[..n],
             &mut self.p_over_rho2[..n],
             &mut self.cs[..n],
@@ -368,6 +369,7 @@ impl<const D: usize> PairData<D> {
                 })
                 .reduce(|| 0.0, Real::max),
         };
+        self.fill_masses(mass);
         if let Some((g, surface)) = hydrostatic {
             self.rho_h[..n]
                 .par_iter_mut()
@@ -382,6 +384,40 @@ impl<const D: usize> PairData<D> {
         }
         for (o, &l) in self.level[..level.len()].iter_mut().zip(level) {
             *o = Real::from(l);
+        }
+    }
+
+    /// The masses: one value when every particle has the same (the array is then freed),
+    /// else the array with massless padding. Checked at every fill, since a program may
+    /// change the particles between steps.
+    fn fill_masses(&mut self, mass: &[Real]) {
+        let first = mass.first().copied().unwrap_or(0.0);
+        let uniform = mass
+            .par_iter()
+            .with_min_len(8192)
+            .all(|&m| m.to_bits() == first.to_bits());
+        if uniform {
+            self.uniform_mass = Some(first);
+            self.mass = Vec::new();
+        } else {
+            self.uniform_mass = None;
+            let n = mass.len();
+            self.mass.resize(n + PAD, 0.0);
+            self.mass[..n]
+                .par_iter_mut()
+                .zip(mass)
+                .with_min_len(2048)
+                .for_each(|(o, &m)| *o = m);
+            self.mass[n..].fill(0.0);
+        }
+    }
+
+    /// Particle i's mass.
+    #[inline(always)]
+    pub fn mass_of(&self, i: usize) -> Real {
+        match self.uniform_mass {
+            Some(m) => m,
+            None => self.mass[i],
         }
     }
 
@@ -413,13 +449,13 @@ impl<const D: usize> PairData<D> {
         let len = n + PAD;
         let always = self.pos.iter().chain(&self.vel).chain([
             &self.rho,
-            &self.mass,
             &self.vol,
             &self.p_over_rho2,
             &self.cs,
             &self.fluid,
         ]);
         let optional = [
+            (self.uniform_mass.is_none(), &self.mass),
             (terms.fourtakas, &self.rho_h),
             (terms.variable_h, &self.h),
             (terms.variable_h, &self.level),
@@ -1039,6 +1075,16 @@ impl<const D: usize, V: Lanes> Batch<D, V> {
         // entries, with j < n a particle and PAD ≥ W.
         unsafe { V::load(a, self.j) }
     }
+
+    /// The candidates' masses: the one mass splatted, or the array's lanes. (Padding lanes
+    /// then carry a mass, but every term they enter is masked through F or W.)
+    #[inline(always)]
+    fn mass(&self, pd: &PairData<D>) -> V {
+        match pd.uniform_mass {
+            Some(m) => V::splat(m),
+            None => self.get(&pd.mass),
+        }
+    }
 }
 
 /// Lanes j..j+W that are neighbours of a particle at squared distance `r2`: inside the support,
@@ -1197,7 +1243,7 @@ fn half_shell<
 ) -> Real {
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
-    let (mi, voli) = (V::splat(pd.mass[i]), V::splat(pd.vol[i]));
+    let (mi, voli) = (V::splat(pd.mass_of(i)), V::splat(pd.vol[i]));
     let rhohi = V::splat(if t.fourtakas { pd.rho_h[i] } else { 0.0 });
     let grad_i: [V; D] =
         std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
@@ -1237,7 +1283,7 @@ fn half_shell<
             let j = l.j;
             let n = (j + V::W <= limit, l.n);
             let vdg = l.fac * l.vdotr;
-            let (mj, rhoj) = (l.get(&pd.mass), l.get(&pd.rho));
+            let (mj, rhoj) = (l.mass(pd), l.get(&pd.rho));
             let mut drho_j = continuity::continuity(mi, vdg);
             drho += continuity::continuity(mj, vdg);
             let fl = l.get(&pd.fluid);

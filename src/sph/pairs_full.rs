@@ -245,7 +245,7 @@ fn fluid_rates<
         #[inline(always)]
         |l| {
             let vdg = l.fac * l.vdotr;
-            let (mj, rhoj) = (l.get(&pd.mass), l.get(&pd.rho));
+            let (mj, rhoj) = (l.mass(pd), l.get(&pd.rho));
             drho += continuity::continuity(mj, vdg);
             // Fluid–boundary pairs use α·(boundary factor).
             let fl = l.get(&pd.fluid);
@@ -356,7 +356,7 @@ fn boundary_rates<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
         pd,
         #[inline(always)]
         |l| {
-            let mj = l.get(&pd.mass);
+            let mj = l.mass(pd);
             if t.boundary_continuity {
                 drho += continuity::continuity(mj, l.fac * l.vdotr);
             }

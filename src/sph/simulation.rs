@@ -910,8 +910,9 @@ impl<const D: usize> Simulation<D> {
         // pos, vel, local (with bodies); rho, mass, h; level, kind, id.
         let particles = (2 + bodies as usize) * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
         let saved = v + r;
-        // pos, vel; rho, mass, vol, P/ρ², c, fluid, hydrostatic density.
-        let pair_data = 2 * v + 7 * r;
+        // pos, vel; rho, vol, P/ρ², c, fluid, hydrostatic density (the masses are one value
+        // in a uniform run).
+        let pair_data = 2 * v + 6 * r;
         let rates = std::mem::size_of::<Rates<D>>();
         // The half-shell sums of a 3D run: acceleration, dρ/dt (2D runs gather instead).
         let pair_sums = if D == 3 { v + r } else { 0 };

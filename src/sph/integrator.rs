@@ -62,7 +62,7 @@ impl<const D: usize> SavedState<D> {
     /// Reorders the saved velocities, densities and energies with the particles (new slot k
     /// holds old particle perm[k]); positions are saved only by the predictor–corrector, which
     /// never sorts within a step.
-    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
+    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         debug_assert!(self.pos.is_empty());
         gather(&mut self.vel, perm, scratch);
         gather(&mut self.rho, perm, scratch);

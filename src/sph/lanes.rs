@@ -847,14 +847,23 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,fma")]
-    fn avx512_fused() -> [Vec<f64>; 2] {
+    fn avx512_fused() -> [Vec<f64>; 4] {
         fused_results::<Avx512x8>(|v| v.to_array().to_vec())
     }
 
-    fn fused_results<V: Lanes>(to: impl Fn(V) -> Vec<f64> + Copy) -> [Vec<f64>; 2] {
+    /// a = 1 + 2⁻³⁰, b = 1 − 2⁻³⁰: a·b = 1 − 2⁻⁶⁰ is not a double, so a·b − 1 and 1 − a·b
+    /// are ∓2⁻⁶⁰ with one rounding and 0 with two (the X, Y lanes' products are mostly exact,
+    /// where fusing changes nothing).
+    const A: f64 = 1.0 + 1.0 / (1u64 << 30) as f64;
+    const B: f64 = 1.0 - 1.0 / (1u64 << 30) as f64;
+
+    fn fused_results<V: Lanes>(to: impl Fn(V) -> Vec<f64> + Copy) -> [Vec<f64>; 4] {
+        let (a, b) = (V::splat(A), V::splat(B));
         [
-            lanes_of::<V>(|a, b| a.mul_add(b, b), to),
-            lanes_of::<V>(|a, b| a.neg_mul_add(b, b), to),
+            lanes_of::<V>(|x, y| x.mul_add(y, y), to),
+            lanes_of::<V>(|x, y| x.neg_mul_add(y, y), to),
+            lanes_of::<V>(|_, _| a.mul_add(b, V::splat(-1.0)), to),
+            lanes_of::<V>(|_, _| a.neg_mul_add(b, V::splat(1.0)), to),
         ]
     }
 
@@ -862,18 +871,21 @@ mod tests {
     /// the portable lanes (as the separate operations, so that AVX2 stays bit-identical).
     #[test]
     fn fused_multiply_add_rounds_as_documented() {
-        let [fma, fnma] = fused_results::<P4>(|v| v.0.to_vec());
+        let tiny = 1.0 / (1u64 << 60) as f64;
+        let [fma, fnma, below, above] = fused_results::<P4>(|v| v.0.to_vec());
         for l in 0..8 {
             assert_eq!(fma[l].to_bits(), (X[l] * Y[l] + Y[l]).to_bits());
             assert_eq!(fnma[l].to_bits(), (Y[l] - X[l] * Y[l]).to_bits());
+            assert_eq!((below[l], above[l]), (0.0, 0.0), "two roundings");
         }
         #[cfg(target_arch = "x86_64")]
         if SimdPath::Avx512.available() {
             // SAFETY: AVX-512F and FMA are present.
-            let [fma, fnma] = unsafe { avx512_fused() };
+            let [fma, fnma, below, above] = unsafe { avx512_fused() };
             for l in 0..8 {
                 assert_eq!(fma[l].to_bits(), X[l].mul_add(Y[l], Y[l]).to_bits());
                 assert_eq!(fnma[l].to_bits(), (-X[l]).mul_add(Y[l], Y[l]).to_bits());
+                assert_eq!((below[l], above[l]), (-tiny, tiny), "one rounding");
             }
         }
     }

@@ -181,8 +181,8 @@ impl<const D: usize> CellList<D> {
     /// reach. The caller then permutes its arrays with `self.perm`.
     pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
         let n = pos.len();
-        // Cell of every particle in the order before the sort (parallel), held in `cell_of`
-        // until the scatter, then the histograms of particles and of fluid.
+        // Cell of every particle in the order before the sort (parallel), in `cell_of`'s
+        // buffer until the scatter, then the histograms of particles and of fluid.
         let mut old = std::mem::take(&mut self.cell_of);
         old.resize(n, 0);
         old.par_iter_mut()

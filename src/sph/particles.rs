@@ -174,7 +174,7 @@ impl<const D: usize> Particles<D> {
 
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
     /// The one scratch buffer is reused so that no allocation happens once warm.
-    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch<D>) {
+    pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         gather(&mut self.pos, perm, scratch);
         gather(&mut self.vel, perm, scratch);
         gather(&mut self.rho, perm, scratch);
@@ -196,7 +196,7 @@ impl<const D: usize> Particles<D> {
 /// widest per-particle array needs (a vector per particle), shared by every array in turn
 /// instead of one buffer per element type (which held 33 B a particle in 2D, 41 B in 3D).
 #[derive(Debug, Default)]
-pub struct PermuteScratch<const D: usize> {
+pub struct PermuteScratch {
     /// 8-byte words, so that any element type aligned to 8 or less fits.
     words: Vec<u64>,
 }
@@ -223,7 +223,7 @@ impl<const D: usize> Particles<D> {
     }
 }
 
-impl<const D: usize> PermuteScratch<D> {
+impl PermuteScratch {
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
         capacity_bytes(&self.words)
@@ -249,10 +249,10 @@ impl<const D: usize> PermuteScratch<D> {
 
 /// Reorders `v` so that new slot k holds old entry perm[k], through `scratch` (gathered into
 /// it, then copied back).
-pub(crate) fn gather<T: Copy + Send + Sync, const D: usize>(
+pub(crate) fn gather<T: Copy + Send + Sync>(
     v: &mut [T],
     perm: &[u32],
-    scratch: &mut PermuteScratch<D>,
+    scratch: &mut PermuteScratch,
 ) {
     use rayon::prelude::*;
     assert_eq!(v.len(), perm.len(), "one permutation entry per element");

@@ -91,7 +91,7 @@ pub struct Simulation<const D: usize> {
     /// The time step the last step took (s).
     pub last_dt: Real,
     cells: CellList<D>,
-    permute_scratch: PermuteScratch<D>,
+    permute_scratch: PermuteScratch,
     saved: SavedState<D>,
     rates: Vec<Rates<D>>,
     /// The XSPH sums and du/dt with the rates (empty unless XSPH or thermal energy is on).

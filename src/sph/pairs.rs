@@ -10,9 +10,10 @@
 //! two writers at a time, and every entry is added to in an order fixed by the grid: the result
 //! does not depend on the number of threads ([`CellList::slabs`]).
 //!
-//! That is the 3D loop. In 2D a row of candidates is only one or two batches of lanes, so
-//! halving the rows saves less than the partner's stores cost; 2D runs take the full-shell
-//! loop of [`full`], where every particle gathers from all its neighbours.
+//! 2D runs take the same loop. (Until 21 December 2026 they gathered from all neighbours
+//! instead, every pair evaluated from both sides, because the half shell had measured 15 %
+//! slower in 2D; after the loop's later changes it measured 10-17 % faster on the 2D dam
+//! break, 1 and 2 threads, and equal on the refined Zhao drop, so the gathering loop went.)
 //!
 //! Candidates come W at a time ([`Lanes`]) from the contiguous cell ranges of [`PairData`];
 //! lanes that are not neighbours (beyond the support, coincident, past the range) are masked,
@@ -30,9 +31,6 @@ use crate::sph::particles::Kind;
 use crate::sph::physics::density_diffusion::DensityDiffusion;
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
 use rayon::prelude::*;
-
-#[path = "pairs_full.rs"]
-mod full;
 
 /// Time derivatives of one particle from one evaluation of the pair loop.
 #[derive(Debug, Clone, Copy)]
@@ -498,12 +496,12 @@ impl<const D: usize> PairData<D> {
 /// energy for every particle (seed eqs. 6-15, 6-19, 6-21, 6-22, 6-25), writing `rates`.
 ///
 /// Fluid particles interact with all neighbours (diffusion and XSPH with fluid ones only).
-/// Boundary particles gather from fluid neighbours only: continuity when `boundary_continuity`
+/// Boundary particles meet fluid neighbours only: continuity when `boundary_continuity`
 /// (dynamic boundary particles), and the momentum bracket when they belong to a body, which
 /// gives the exact reaction to the fluid-side force (the body force is Σ_b m_b acc_b).
 ///
-/// A 3D run evaluates each pair once over half shells ([`half_shell`], with `sums` as its
-/// scratch); a 2D run gathers from both sides (`full`), and leaves `sums` empty.
+/// Every pair is evaluated once, over half shells ([`half_shell`], with `sums` as its
+/// scratch).
 ///
 /// Returns the largest |a| and viscous criterion over the fluid ([`RateMaxima`]).
 /// With XSPH or thermal energy on, the fluid loop also writes every particle's
@@ -538,26 +536,8 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     rates.len(),
                     "one interface sum per particle"
                 );
-                if D < 3 {
-                    full::run_loop::<D, K, $x, $e, true>(
-                        simd, kernel, cells, terms, kind, pd, rates, extra, interface,
-                    )
-                } else {
-                    run_loop::<D, K, $x, $e, true>(
-                        simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
-                    )
-                }
-            } else if D < 3 {
-                full::run_loop::<D, K, $x, $e, false>(
-                    simd,
-                    kernel,
-                    cells,
-                    terms,
-                    kind,
-                    pd,
-                    rates,
-                    extra,
-                    &mut [],
+                run_loop::<D, K, $x, $e, true>(
+                    simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(

@@ -914,8 +914,8 @@ impl<const D: usize> Simulation<D> {
         // in a uniform run).
         let pair_data = 2 * v + 6 * r;
         let rates = std::mem::size_of::<Rates<D>>();
-        // The half-shell sums of a 3D run: acceleration, dρ/dt (2D runs gather instead).
-        let pair_sums = if D == 3 { v + r } else { 0 };
+        // The half-shell sums: acceleration, dρ/dt.
+        let pair_sums = v + r;
         let pos_at_sort = D * std::mem::size_of::<f32>();
         let pressure = r;
         let wall_state = 2 * r;

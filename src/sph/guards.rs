@@ -40,11 +40,18 @@ pub fn check<const D: usize>(
     rho: &[Real],
     press: &[Real],
 ) -> Result<(), Error> {
-    // A cheap test of every particle first; the fault is described only where one is found.
-    let found = (0..kind.len())
+    // A cheap test of every particle first, a chunk at a time and without branches (a
+    // per-particle `find_first` cost 8 % of a 2D step); the fault is described only where
+    // one is found: the first failing particle of the first failing chunk.
+    const CHUNK: usize = 4096;
+    let ok = |i: usize| particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]);
+    let found = (0..kind.len().div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(4096)
-        .find_first(|&i| !particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]))
+        .find_first(|&c| {
+            let chunk = c * CHUNK..((c + 1) * CHUNK).min(kind.len());
+            !chunk.fold(true, |all, i| all & ok(i))
+        })
+        .and_then(|c| (c * CHUNK..kind.len()).find(|&i| !ok(i)))
         .map(|i| {
             let fault = particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]);
             (
@@ -90,14 +97,20 @@ fn particle_ok<const D: usize>(
     rho: Real,
     press: Real,
 ) -> bool {
-    if !kind.is_fluid() {
-        return press.is_finite() && rho.is_finite();
-    }
     let (lo, hi) = &limits.domain;
     let [rlo, rhi] = limits.density_band;
-    // Written so that NaN fails every comparison.
-    let inside = (0..D).all(|k| x[k] >= lo[k] && x[k] <= hi[k]);
-    inside && v.iter().all(|c| c.is_finite()) && rho >= rlo && rho <= rhi
+    // Written so that NaN fails every comparison, and with `&` rather than `&&`, so that
+    // the test has no branch.
+    let mut fluid_ok = (rho >= rlo) & (rho <= rhi);
+    for k in 0..D {
+        fluid_ok &= (x[k] >= lo[k]) & (x[k] <= hi[k]) & v[k].is_finite();
+    }
+    let boundary_ok = press.is_finite() & rho.is_finite();
+    if kind.is_fluid() {
+        fluid_ok
+    } else {
+        boundary_ok
+    }
 }
 
 /// What is wrong with one particle, if anything. Boundary particles are only checked for a
@@ -188,4 +201,126 @@ pub fn inside_thin_body<const D: usize>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// 10,000 particles (three chunks of the scan), all valid except what `spoil` breaks.
+    fn run(
+        spoil: impl Fn(&mut [Kind], &mut [Vect<2>], &mut [Vect<2>], &mut [Real], &mut [Real]),
+    ) -> Result<(), Error> {
+        let n = 10_000;
+        let limits = GuardLimits {
+            domain: (Vect::<2>::new(0.0, 0.0), Vect::<2>::new(1.0, 1.0)),
+            density_band: [900.0, 1100.0],
+            dt_floor: 1e-9,
+        };
+        let mut kind: Vec<Kind> = (0..n)
+            .map(|i| if i % 7 == 0 { Kind::Wall } else { Kind::Fluid })
+            .collect();
+        let mut pos = vec![Vect::<2>::new(0.5, 0.5); n];
+        let mut vel = vec![Vect::<2>::new(1.0, -1.0); n];
+        let mut rho = vec![1000.0; n];
+        let mut press = vec![0.0; n];
+        spoil(&mut kind, &mut pos, &mut vel, &mut rho, &mut press);
+        let id: Vec<u32> = (0..n as u32).map(|i| i + 100).collect();
+        let at = StepInfo {
+            step: 3,
+            time: 0.1,
+            dt: 1e-5,
+        };
+        check(&limits, at, &id, &kind, &pos, &vel, &rho, &press)
+    }
+
+    fn fault(r: Result<(), Error>) -> (u32, GuardKind) {
+        match r {
+            Err(Error::Guard { particle, what, .. }) => (particle, what),
+            other => panic!("expected a guard error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn valid_particles_pass() {
+        assert!(run(|_, _, _, _, _| {}).is_ok());
+        // A boundary particle may sit outside the domain and carry any finite density.
+        assert!(run(|_, x, _, r, _| {
+            x[7] = Vect::<2>::new(-5.0, 2.0);
+            r[14] = 10.0;
+        })
+        .is_ok());
+    }
+
+    /// The first failing particle in particle order is named, wherever the chunks of the
+    /// scan fall, with the fault of that particle.
+    #[test]
+    fn the_first_fault_in_particle_order_is_reported() {
+        let (p, what) = fault(run(|_, _, v, r, _| {
+            v[9_000].x = Real::NAN;
+            r[4_097] = 2000.0;
+            r[8_192] = 800.0;
+        }));
+        assert_eq!(p, 4_197);
+        assert!(matches!(what, GuardKind::DensityBand { rho, .. } if rho == 2000.0));
+        let (p, what) = fault(run(|_, x, _, _, _| x[9_999].y = 1.5));
+        assert_eq!(p, 10_099);
+        assert!(matches!(what, GuardKind::LeftDomain { .. }));
+        let (p, what) = fault(run(|_, _, v, _, _| v[1].y = Real::INFINITY));
+        assert_eq!(p, 101);
+        assert!(matches!(
+            what,
+            GuardKind::NotFinite {
+                quantity: "velocity"
+            }
+        ));
+        let (p, what) = fault(run(|_, x, _, _, _| x[5].x = Real::NAN));
+        assert_eq!(p, 105);
+        assert!(matches!(
+            what,
+            GuardKind::NotFinite {
+                quantity: "position"
+            }
+        ));
+        let (p, what) = fault(run(|_, _, _, r, _| r[4_094] = Real::NAN));
+        assert_eq!(p, 4_194);
+        assert!(matches!(
+            what,
+            GuardKind::NotFinite {
+                quantity: "density"
+            }
+        ));
+        // Particle 7 is a wall particle: only its pressure and density are checked.
+        let (p, what) = fault(run(|_, _, _, _, pr| {
+            pr[7] = Real::NAN;
+            pr[8] = Real::NAN;
+        }));
+        assert_eq!(p, 107);
+        assert!(matches!(
+            what,
+            GuardKind::NotFinite {
+                quantity: "boundary pressure"
+            }
+        ));
+    }
+
+    #[test]
+    fn a_collapsed_time_step_is_reported_after_the_particles() {
+        let limits = GuardLimits {
+            domain: (Vect::<2>::new(0.0, 0.0), Vect::<2>::new(1.0, 1.0)),
+            density_band: [900.0, 1100.0],
+            dt_floor: 1e-9,
+        };
+        let at = StepInfo {
+            step: 3,
+            time: 0.1,
+            dt: 1e-12,
+        };
+        let x = [Vect::<2>::new(0.5, 0.5)];
+        let r = check(&limits, at, &[0], &[Kind::Fluid], &x, &x, &[1000.0], &[0.0]);
+        assert!(matches!(
+            fault(r),
+            (u32::MAX, GuardKind::TimeStepCollapse { .. })
+        ));
+    }
 }

@@ -17,9 +17,9 @@ pub const FALLBACK_MEMORY: u64 = 8 << 30;
 /// beyond this, seeding alone takes many minutes, whatever the memory.
 pub const MAX_SEEDING_POINTS: Real = 1e9;
 
-/// Bytes a cell of the cell list costs: four `u32` arrays (starts, fluid prefix, counts, fluid
-/// counts) of one entry per cell.
-const BYTES_PER_CELL: Real = 16.0;
+/// Bytes a cell of the cell list costs: its start (`u32`) and one bit for whether it holds
+/// fluid.
+const BYTES_PER_CELL: Real = 4.0 + 1.0 / 8.0;
 
 /// Cells searched on each side of a particle's own one (half-support cells, see
 /// `Simulation::new`).

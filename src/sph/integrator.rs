@@ -28,7 +28,7 @@
 //! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
 //! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
 
-use crate::sph::pairs::{ExtraRates, RateMaxima, Rates};
+use crate::sph::pairs::{ExtraRates, PairSums, RateMaxima, Rates};
 use serde::{Deserialize, Serialize};
 
 /// The time integrator a case selects.
@@ -46,7 +46,7 @@ pub enum Integrator {
     Leapfrog,
 }
 use crate::sph::math::{Real, Vect};
-use crate::sph::particles::{gather, Kind, PermuteScratch};
+use crate::sph::particles::{gather, gather_vectors, Kind, PermuteScratch};
 use rayon::prelude::*;
 
 /// State at the start of the step, kept for the corrector.
@@ -64,7 +64,7 @@ impl<const D: usize> SavedState<D> {
     /// never sorts within a step.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
         debug_assert!(self.pos.is_empty());
-        gather(&mut self.vel, perm, scratch);
+        gather_vectors(&mut self.vel, perm, scratch);
         gather(&mut self.rho, perm, scratch);
         if !self.energy.is_empty() {
             gather(&mut self.energy, perm, scratch);
@@ -151,7 +151,7 @@ pub fn predictor<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
-    rates: &[Rates<D>],
+    rates: &PairSums<D>,
     extra: &[ExtraRates<D>],
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
@@ -163,16 +163,16 @@ pub fn predictor<const D: usize>(
     saved.pos.clear();
     saved.pos.extend_from_slice(pos);
     saved.save(vel, rho, energy);
-    (pos, vel, rho, kind, rates)
+    (pos, vel, rho, kind)
         .into_par_iter()
         .with_min_len(512)
         .enumerate()
-        .for_each(|(i, (r, v, d, k, rt))| {
+        .for_each(|(i, (r, v, d, k))| {
             // The drift uses v^n, so it comes before the kick.
             if k.is_fluid() {
                 *r += drift_velocity(v, opt, extra, i) * half;
             }
-            half_kick(half, opt, k, rt, v, d);
+            half_kick(half, opt, k, &rates.rates(i), v, d);
         });
     half_kick_energy(half, extra, energy);
 }
@@ -183,7 +183,7 @@ pub fn corrector<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
-    rates: &[Rates<D>],
+    rates: &PairSums<D>,
     extra: &[ExtraRates<D>],
     saved: &SavedState<D>,
     pos: &mut [Vect<D>],
@@ -192,11 +192,12 @@ pub fn corrector<const D: usize>(
     energy: &mut [Real],
 ) {
     let half = 0.5 * dt;
-    (pos, vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
+    (pos, vel, rho, kind, &saved.vel[..], &saved.rho[..])
         .into_par_iter()
         .with_min_len(512)
         .enumerate()
-        .for_each(|(i, (r, v, d, k, rt, v0, d0))| {
+        .for_each(|(i, (r, v, d, k, v0, d0))| {
+            let rt = rates.rates(i);
             if k.is_fluid() {
                 *d = symplectic_density(*d0, *d, rt.drho, dt);
                 *v = v0 + rt.acc * dt;
@@ -221,7 +222,7 @@ pub fn leapfrog_kick_drift_predict<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
-    rates: &[Rates<D>],
+    rates: &PairSums<D>,
     extra: &[ExtraRates<D>],
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
@@ -234,19 +235,12 @@ pub fn leapfrog_kick_drift_predict<const D: usize>(
     saved.pos.clear();
     saved.vel.resize(n, Vect::<D>::zeros());
     saved.rho.resize(n, 0.0);
-    (
-        pos,
-        vel,
-        rho,
-        kind,
-        rates,
-        &mut saved.vel[..],
-        &mut saved.rho[..],
-    )
+    (pos, vel, rho, kind, &mut saved.vel[..], &mut saved.rho[..])
         .into_par_iter()
         .with_min_len(512)
         .enumerate()
-        .for_each(|(i, (r, v, d, k, rt, v_half, d_half))| {
+        .for_each(|(i, (r, v, d, k, v_half, d_half))| {
+            let rt = &rates.rates(i);
             half_kick(half, opt, k, rt, v, d);
             *v_half = *v;
             *d_half = *d;
@@ -272,7 +266,7 @@ pub fn leapfrog_kick<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
-    rates: &[Rates<D>],
+    rates: &PairSums<D>,
     extra: &[ExtraRates<D>],
     saved: &SavedState<D>,
     vel: &mut [Vect<D>],
@@ -280,10 +274,12 @@ pub fn leapfrog_kick<const D: usize>(
     energy: &mut [Real],
 ) {
     let half = 0.5 * dt;
-    (vel, rho, kind, rates, &saved.vel[..], &saved.rho[..])
+    (vel, rho, kind, &saved.vel[..], &saved.rho[..])
         .into_par_iter()
         .with_min_len(512)
-        .for_each(|(v, d, k, rt, v_half, d_half)| {
+        .enumerate()
+        .for_each(|(i, (v, d, k, v_half, d_half))| {
+            let rt = rates.rates(i);
             if k.is_fluid() {
                 *v = v_half + rt.acc * half;
                 *d = d_half + half * rt.drho;

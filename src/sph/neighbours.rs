@@ -45,9 +45,11 @@ pub struct CellList<const D: usize> {
     cell_start: Vec<u32>,
     /// Cell of each particle, in the current (sorted) order.
     cell_of: Vec<u32>,
-    /// `fluid_before[c]`: fluid particles in cells before c, so that a contiguous run of cells
-    /// can be skipped when it holds no fluid (boundary particles only interact with fluid).
-    fluid_before: Vec<u32>,
+    /// One bit a cell, set when the cell holds a fluid particle, so that a contiguous run of
+    /// cells can be skipped when it holds no fluid (boundary particles only interact with
+    /// fluid); [`CellList::any_fluid`]. (A prefix count of u32 a cell held 4 B a cell, 9 B a
+    /// particle on the 2D dam break's mostly empty tank.)
+    fluid_cells: Vec<u64>,
     /// Permutation found by the last [`CellList::sort`]: new slot k holds old particle perm[k].
     pub perm: Vec<u32>,
 }
@@ -135,7 +137,7 @@ impl<const D: usize> CellList<D> {
             },
             cell_start: vec![0; stride + 1],
             cell_of: Vec::new(),
-            fluid_before: vec![0; stride + 1],
+            fluid_cells: vec![0; stride.div_ceil(64)],
             perm: Vec::new(),
         }
     }
@@ -149,12 +151,27 @@ impl<const D: usize> CellList<D> {
         self.cell_start.len() - 1
     }
 
+    /// Whether any of cells a..b holds a fluid particle.
+    #[inline(always)]
+    pub fn any_fluid(&self, a: usize, b: usize) -> bool {
+        if a >= b {
+            return false;
+        }
+        let (first, last) = (a / 64, (b - 1) / 64);
+        let lo = !0u64 << (a % 64);
+        let hi = !0u64 >> (63 - (b - 1) % 64);
+        let w = &self.fluid_cells;
+        if first == last {
+            w[first] & lo & hi != 0
+        } else {
+            w[first] & lo != 0 || w[first + 1..last].iter().any(|&x| x != 0) || w[last] & hi != 0
+        }
+    }
+
     /// Heap bytes held by the grid and the per-particle arrays (capacities).
     pub fn heap_bytes(&self) -> usize {
-        4 * (self.cell_start.capacity()
-            + self.cell_of.capacity()
-            + self.fluid_before.capacity()
-            + self.perm.capacity())
+        4 * (self.cell_start.capacity() + self.cell_of.capacity() + self.perm.capacity())
+            + 8 * self.fluid_cells.capacity()
             + self.reach_of.capacity()
             + 8 * (self.blocks.hmax.capacity()
                 + self.blocks.dilated.capacity()
@@ -189,18 +206,17 @@ impl<const D: usize> CellList<D> {
             .zip(pos)
             .with_min_len(4096)
             .for_each(|(c, p)| *c = self.cell_index(p) as u32);
-        // Histograms of particles and of fluid, cell c counted at c + 1, then inclusive prefix
-        // sums in place: cell_start[c + 1] is where cell c ends, fluid_before[c + 1] the fluid
-        // up to its end.
+        // The histogram of particles, cell c counted at c + 1, then its inclusive prefix sum
+        // in place: cell_start[c + 1] is where cell c ends; and the cells holding fluid.
         self.cell_start.fill(0);
-        self.fluid_before.fill(0);
+        self.fluid_cells.fill(0);
         for (i, &c) in old.iter().enumerate() {
-            self.cell_start[c as usize + 1] += 1;
-            self.fluid_before[c as usize + 1] += is_fluid(i) as u32;
+            let c = c as usize;
+            self.cell_start[c + 1] += 1;
+            self.fluid_cells[c / 64] |= (is_fluid(i) as u64) << (c % 64);
         }
         for c in 1..self.cell_start.len() {
             self.cell_start[c] += self.cell_start[c - 1];
-            self.fluid_before[c] += self.fluid_before[c - 1];
         }
         // Stable scatter from the back: each particle, last first, takes the last free slot of
         // its cell, which moves cell_start[c + 1] down to where cell c starts. Shifting the
@@ -311,7 +327,7 @@ impl<const D: usize> CellList<D> {
     fn half_shell(&self, i: usize, fluid_only: bool) -> HalfShell<'_, D> {
         let (c, r) = (self.cell_of(i), self.reach_of(i));
         let e = c + r + 1;
-        let own = if !fluid_only || self.fluid_before[e] > self.fluid_before[c] {
+        let own = if !fluid_only || self.any_fluid(c, e) {
             (self.cell_start[c] as usize, self.cell_start[e] as usize)
         } else {
             (0, 0)
@@ -526,7 +542,7 @@ impl<const D: usize> Iterator for Ranges<'_, D> {
                 cl.cell_start[mid + r + 1] as usize,
             );
             let keep = if self.fluid_only {
-                cl.fluid_before[mid + r + 1] > cl.fluid_before[mid - r]
+                cl.any_fluid(mid - r, mid + r + 1)
             } else {
                 e > s
             };
@@ -550,6 +566,44 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as Real / (1u64 << 53) as Real
         }
+    }
+
+    /// `any_fluid` over runs of cells within one word, across two and across many agrees with
+    /// counting the fluid particles of the run.
+    #[test]
+    fn any_fluid_agrees_with_counting() {
+        let mut rnd = uniform(777u64);
+        let n = 400;
+        let pos: Vec<Vect<2>> = (0..n).map(|_| Vect::<2>::new(rnd(), rnd())).collect();
+        // One particle in 20 fluid, so that many runs hold none.
+        let fluid = |i: usize| i % 20 == 3;
+        let mut cl = CellList::<2>::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), 0.1, 2);
+        cl.sort(&pos, &[], fluid);
+        let cells = cl.cell_count();
+        assert!(cells > 3 * 64, "runs must cross words");
+        let counted = |a: usize, b: usize| {
+            (a..b).any(|c| {
+                (cl.cell_start[c]..cl.cell_start[c + 1])
+                    .any(|k| fluid(cl.perm[k as usize] as usize))
+            })
+        };
+        let (mut some, mut none) = (0, 0);
+        for a in 0..cells {
+            for len in [0, 1, 2, 5, 63, 64, 65, 130] {
+                let b = (a + len).min(cells);
+                let want = counted(a, b);
+                assert_eq!(cl.any_fluid(a, b), want, "cells {a}..{b}");
+                if want {
+                    some += 1
+                } else {
+                    none += 1
+                }
+            }
+        }
+        assert!(
+            some > 100 && none > 100,
+            "{some} runs with fluid, {none} without"
+        );
     }
 
     /// Every pair within the cut-off is found exactly once, compared with brute force.

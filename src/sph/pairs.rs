@@ -231,14 +231,66 @@ pub enum Pressure<'a> {
     FromEos(&'a mut [Real]),
 }
 
-/// One particle's entries of ρ, V, P/ρ², c and the fluid flag, as the fill writes them.
-type Slots<'a> = (
-    &'a mut Real,
-    &'a mut Real,
-    &'a mut Real,
-    &'a mut Real,
-    &'a mut Real,
-);
+/// Raw views of the [`PairData`] arrays for the chunks of [`PairData::fill`].
+struct FillPtrs<const D: usize> {
+    pos: [*mut Real; D],
+    vel: [*mut Real; D],
+    rho: *mut Real,
+    vol: *mut Real,
+    p_over_rho2: *mut Real,
+    cs: *mut Real,
+    fluid: *mut Real,
+    /// Dangling (an empty array's) unless the Fourtakas term is on.
+    rho_h: *mut Real,
+}
+
+// SAFETY: the fill's chunks are disjoint ranges of particles, so every entry has one writer.
+unsafe impl<const D: usize> Send for FillPtrs<D> {}
+unsafe impl<const D: usize> Sync for FillPtrs<D> {}
+
+impl<const D: usize> FillPtrs<D> {
+    /// Writes particle i's entries: position, velocity, [ρ, V, P/ρ², c, fluid flag] and, when
+    /// given, the hydrostatic density.
+    ///
+    /// # Safety
+    /// i is below the arrays' length (`rho_h`'s too when `rho_h` is given), and no other
+    /// thread accesses entry i meanwhile.
+    #[inline(always)]
+    unsafe fn write(&self, i: usize, x: &Vect<D>, v: &Vect<D>, s: [Real; 5], rho_h: Option<Real>) {
+        unsafe {
+            for k in 0..D {
+                *self.pos[k].add(i) = x[k];
+                *self.vel[k].add(i) = v[k];
+            }
+            for (p, value) in [self.rho, self.vol, self.p_over_rho2, self.cs, self.fluid]
+                .into_iter()
+                .zip(s)
+            {
+                *p.add(i) = value;
+            }
+            if let Some(r) = rho_h {
+                *self.rho_h.add(i) = r;
+            }
+        }
+    }
+}
+
+/// A pointer the fill's threads share, to write disjoint entries.
+#[derive(Clone, Copy)]
+struct SyncPtr(*mut Real);
+
+// SAFETY: as FillPtrs.
+unsafe impl Send for SyncPtr {}
+unsafe impl Sync for SyncPtr {}
+
+impl SyncPtr {
+    /// # Safety
+    /// As `pointer::add`.
+    #[inline(always)]
+    unsafe fn at(self, i: usize) -> *mut Real {
+        unsafe { self.0.add(i) }
+    }
+}
 
 /// Padding entries after the last particle (the widest lanes' width).
 pub const PAD: usize = 8;
@@ -322,61 +374,74 @@ impl<const D: usize> PairData<D> {
         {
             self.resize(n, hydrostatic.is_some(), variable_h);
         }
-        for k in 0..D {
-            self.pos[k][..n]
-                .par_iter_mut()
-                .zip(pos)
-                .with_min_len(2048)
-                .for_each(|(o, p)| *o = p[k]);
-            self.vel[k][..n]
-                .par_iter_mut()
-                .zip(vel)
-                .with_min_len(2048)
-                .for_each(|(o, v)| *o = v[k]);
-        }
-        // Particle i's entries at pressure `pr`; returns its sound speed.
-        let one = |i: usize, pr: Real, (r, v, q, c, f): Slots<'_>| {
-            *r = rho[i];
-            *v = mass[i] / rho[i];
-            *q = momentum::p_over_rho2(pr, rho[i]);
-            *c = eos.sound_speed(rho[i]);
-            *f = if kind[i].is_fluid() { 1.0 } else { 0.0 };
-            *c
+        // One pass over chunks of particles writes every array (a pass per array cost a
+        // fork-join and a sweep over the state each).
+        let out = FillPtrs {
+            pos: std::array::from_fn(|k| self.pos[k].as_mut_ptr()),
+            vel: std::array::from_fn(|k| self.vel[k].as_mut_ptr()),
+            rho: self.rho.as_mut_ptr(),
+            vol: self.vol.as_mut_ptr(),
+            p_over_rho2: self.p_over_rho2.as_mut_ptr(),
+            cs: self.cs.as_mut_ptr(),
+            fluid: self.fluid.as_mut_ptr(),
+            rho_h: self.rho_h.as_mut_ptr(),
         };
-        let slots = (
-            &mut self.rho[..n],
-            &mut self.vol[..n],
-            &mut self.p_over_rho2[..n],
-            &mut self.cs[..n],
-            &mut self.fluid[..n],
+        let (given, from_eos) = match press {
+            Pressure::Given(p) => (Some(p), None),
+            Pressure::FromEos(p) => {
+                assert!(p.len() >= n, "one pressure per particle");
+                (None, Some(SyncPtr(p.as_mut_ptr())))
+            }
+        };
+        assert!(
+            given.is_none_or(|p| p.len() >= n),
+            "one pressure per particle"
         );
-        self.max_cs = match press {
-            Pressure::Given(press) => slots
-                .into_par_iter()
-                .enumerate()
-                .with_min_len(2048)
-                .map(|(i, slots)| one(i, press[i], slots))
-                .reduce(|| 0.0, Real::max),
-            Pressure::FromEos(press) => (slots, &mut press[..n])
-                .into_par_iter()
-                .enumerate()
-                .with_min_len(2048)
-                .map(|(i, (slots, pr))| {
-                    *pr = eos.pressure(rho[i]);
-                    one(i, *pr, slots)
-                })
-                .reduce(|| 0.0, Real::max),
-        };
+        assert!(vel.len() == n && rho.len() == n && mass.len() == n && kind.len() == n);
+        const CHUNK: usize = 2048;
+        self.max_cs = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut largest: Real = 0.0;
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let pr = match (given, from_eos) {
+                        (Some(p), _) => p[i],
+                        (None, Some(q)) => {
+                            let pr = eos.pressure(rho[i]);
+                            // SAFETY: i < n ≤ the pressures' length (FromEos holds the run's
+                            // pressures); the chunks are disjoint, so i has one writer.
+                            unsafe { *q.at(i) = pr };
+                            pr
+                        }
+                        (None, None) => unreachable!("one of the two pressures"),
+                    };
+                    let c = eos.sound_speed(rho[i]);
+                    largest = largest.max(c);
+                    let rh = hydrostatic.map(|(g, surface)| {
+                        density_diffusion::hydrostatic_density(eos, g, surface, &pos[i])
+                    });
+                    // SAFETY: i < n and every array holds n + PAD entries (resized above, the
+                    // Fourtakas one when `hydrostatic` is given); the chunks are disjoint.
+                    unsafe {
+                        out.write(
+                            i,
+                            &pos[i],
+                            &vel[i],
+                            [
+                                rho[i],
+                                mass[i] / rho[i],
+                                momentum::p_over_rho2(pr, rho[i]),
+                                c,
+                                if kind[i].is_fluid() { 1.0 } else { 0.0 },
+                            ],
+                            rh,
+                        )
+                    };
+                }
+                largest
+            })
+            .reduce(|| 0.0, Real::max);
         self.fill_masses(mass);
-        if let Some((g, surface)) = hydrostatic {
-            self.rho_h[..n]
-                .par_iter_mut()
-                .zip(pos)
-                .with_min_len(1024)
-                .for_each(|(rh, x)| {
-                    *rh = density_diffusion::hydrostatic_density(eos, g, surface, x)
-                });
-        }
         if variable_h {
             self.h[..n].copy_from_slice(h);
         }
@@ -516,12 +581,11 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     kind: &[Kind],
     pd: &PairData<D>,
     sums: &mut PairSums<D>,
-    rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
 ) -> RateMaxima {
     if terms.xsph || terms.energy {
-        assert_eq!(extra.len(), rates.len(), "one extra rate per particle");
+        assert_eq!(extra.len(), kind.len(), "one extra rate per particle");
     }
     pd.assert_loadable(kind.len(), terms, cells);
     // XSPH and thermal energy are compile-time switches of the fluid loop, so that when they
@@ -533,11 +597,11 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
             if terms.variable_h {
                 assert_eq!(
                     interface.len(),
-                    rates.len(),
+                    kind.len(),
                     "one interface sum per particle"
                 );
                 run_loop::<D, K, $x, $e, true>(
-                    simd, kernel, cells, terms, kind, pd, sums, rates, extra, interface,
+                    simd, kernel, cells, terms, kind, pd, sums, extra, interface,
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(
@@ -548,7 +612,6 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     kind,
                     pd,
                     sums,
-                    rates,
                     extra,
                     &mut [],
                 )
@@ -659,9 +722,14 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
 /// The half-shell loop's sums, struct-of-arrays in the sorted order, n + [`PAD`] entries each:
 /// every pair adds its two sides here, particle i's own lanes summed at the end of its half
 /// shell, the partner's j..j+W lanes with one vector load-add-store per sum. The optional sums
-/// are empty unless their term is on. Then [`PairSums::finish`] turns them into the rates.
+/// are empty unless their term is on. Then [`PairSums::finish`] turns the acceleration and
+/// density sums into the rates in place, and they are the run's rates until the next pass
+/// ([`PairSums::acc`], [`PairSums::drho`]): no second per-particle array of rates (24 B a
+/// particle in 2D, 32 B in 3D).
 #[derive(Debug, Clone)]
 pub struct PairSums<const D: usize> {
+    /// Particles the sums are for (0 before the first pass).
+    n: usize,
     acc: [Vec<Real>; D],
     drho: Vec<Real>,
     du: Vec<Real>,
@@ -677,6 +745,7 @@ impl<const D: usize> Default for PairSums<D> {
     fn default() -> Self {
         let none = || std::array::from_fn(|_| Vec::new());
         Self {
+            n: 0,
             acc: none(),
             drho: Vec::new(),
             du: Vec::new(),
@@ -706,10 +775,46 @@ struct SumPtrs<const D: usize> {
 unsafe impl<const D: usize> Send for SumPtrs<D> {}
 unsafe impl<const D: usize> Sync for SumPtrs<D> {}
 
+impl<const D: usize> SumPtrs<D> {
+    /// Particle i's sums made its rates (see [`PairSums::finish`]); returns |a|² for a fluid
+    /// particle, else 0.
+    ///
+    /// # Safety
+    /// i is a particle of the arrays, and no other thread accesses its entries meanwhile.
+    #[inline(always)]
+    unsafe fn finish_rate(&self, i: usize, kind: Kind, t: &PairTerms<D>) -> Real {
+        unsafe {
+            let drho = self.drho.add(i);
+            match kind {
+                Kind::Fluid => {
+                    let mut a2 = 0.0;
+                    for k in 0..D {
+                        let a = self.acc[k].add(i);
+                        *a += t.gravity[k];
+                        a2 += *a * *a;
+                    }
+                    return a2;
+                }
+                Kind::Wall => {
+                    for k in 0..D {
+                        *self.acc[k].add(i) = 0.0;
+                    }
+                }
+                Kind::Body(_) => {}
+            }
+            if !t.boundary_continuity {
+                *drho = 0.0;
+            }
+            0.0
+        }
+    }
+}
+
 impl<const D: usize> PairSums<D> {
     /// Zeroes the sums a pass with these switches writes, for `n` particles plus padding;
     /// the others are freed.
     fn reset(&mut self, n: usize, xsph: bool, energy: bool, var: bool) {
+        self.n = n;
         let len = n + PAD;
         let zero = |v: &mut Vec<Real>, used: bool| {
             if used {
@@ -741,6 +846,59 @@ impl<const D: usize> PairSums<D> {
             grad_c: std::array::from_fn(|k| self.grad_c[k].as_mut_ptr()),
             mixed: p(&mut self.mixed),
         }
+    }
+
+    /// Particles whose rates the sums hold: those of the last pass, or 0 before the first.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// Particle i's dv/dt after the last pass (m/s², as [`Rates::acc`]).
+    #[inline(always)]
+    pub fn acc(&self, i: usize) -> Vect<D> {
+        Vect::<D>::from_fn(|k, _| self.acc[k][i])
+    }
+
+    /// Particle i's dρ/dt after the last pass (kg/m³/s, as [`Rates::drho`]).
+    #[inline(always)]
+    pub fn drho(&self, i: usize) -> Real {
+        self.drho[i]
+    }
+
+    /// Particle i's rates after the last pass.
+    #[inline(always)]
+    pub fn rates(&self, i: usize) -> Rates<D> {
+        Rates {
+            acc: self.acc(i),
+            drho: self.drho(i),
+        }
+    }
+
+    /// Appends a copy of particle m's rates as particle `len()` (a daughter of refinement
+    /// takes her mother's, which the leapfrog's next kick reads); the padding moves along.
+    pub fn push_copy(&mut self, m: usize) {
+        let n = self.n;
+        assert!(m < n, "particle {m} has no rates (of {n})");
+        for v in self.acc.iter_mut().chain([&mut self.drho]) {
+            let r = v[m];
+            v.truncate(n);
+            v.push(r);
+            v.resize(n + 1 + PAD, 0.0);
+        }
+        self.n = n + 1;
+    }
+
+    /// The rate arrays without their padding, to reorder them with a cell sort's permutation.
+    pub fn rate_arrays_mut(&mut self) -> impl Iterator<Item = &mut [Real]> {
+        let n = self.n;
+        self.acc
+            .iter_mut()
+            .chain([&mut self.drho])
+            .map(move |v| &mut v[..n])
     }
 
     /// Heap bytes held (capacities).
@@ -812,7 +970,6 @@ fn run_loop<
     kind: &[Kind],
     pd: &PairData<D>,
     sums: &mut PairSums<D>,
-    rates: &mut [Rates<D>],
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
 ) -> RateMaxima {
@@ -871,55 +1028,37 @@ fn run_loop<
         visc_dt = visc_dt.max(largest);
     }
     sums.slabs = slabs;
-    let acc = sums.finish::<K, XSPH, ENERGY, VAR>(kernel, terms, kind, pd, rates, extra, interface);
+    let acc = sums.finish::<K, XSPH, ENERGY, VAR>(kernel, terms, kind, pd, extra, interface);
     RateMaxima { acc, visc_dt }
 }
 
 impl<const D: usize> PairSums<D> {
-    /// The rates from the sums: gravity added to the fluid's accelerations; a wall particle
-    /// keeps only dρ/dt, and only when the wall model evolves its density; a body particle
-    /// its acceleration (the fluid's force over its mass) and that dρ/dt. Returns the largest
-    /// |a| over the fluid. The interface sums get the particle's own kernel value.
+    /// The rates from the sums, in place: gravity added to the fluid's accelerations; a wall
+    /// particle keeps only dρ/dt, and only when the wall model evolves its density; a body
+    /// particle its acceleration (the fluid's force over its mass) and that dρ/dt. Returns the
+    /// largest |a| over the fluid. The extra rates and interface sums are written out, the
+    /// latter with the particle's own kernel value.
     #[allow(clippy::too_many_arguments)]
     fn finish<K: KernelShape, const XSPH: bool, const ENERGY: bool, const VAR: bool>(
-        &self,
+        &mut self,
         kernel: &KernelFn<K>,
         t: &PairTerms<D>,
         kind: &[Kind],
         pd: &PairData<D>,
-        rates: &mut [Rates<D>],
         extra: &mut [ExtraRates<D>],
         interface: &mut [InterfaceSum<D>],
     ) -> Real {
-        let rate = |i: usize| -> Rates<D> {
-            let acc = Vect::<D>::from_fn(|k, _| self.acc[k][i]);
-            let drho = self.drho[i];
-            match kind[i] {
-                Kind::Fluid => Rates {
-                    acc: acc + t.gravity,
-                    drho,
-                },
-                Kind::Wall => Rates {
-                    drho: if t.boundary_continuity { drho } else { 0.0 },
-                    ..Rates::default()
-                },
-                Kind::Body(_) => Rates {
-                    acc,
-                    drho: if t.boundary_continuity { drho } else { 0.0 },
-                },
-            }
-        };
-        let acc2 = rates
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(2048)
-            .map(|(i, r)| {
-                *r = rate(i);
-                if kind[i].is_fluid() {
-                    r.acc.norm_squared()
-                } else {
-                    0.0
-                }
+        const CHUNK: usize = 2048;
+        let n = kind.len();
+        let out = self.ptrs();
+        let acc2 = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                (c * CHUNK..((c + 1) * CHUNK).min(n))
+                    // SAFETY: i < n ≤ the arrays' length; the chunks are disjoint, so every
+                    // entry has one writer, and nothing else reads the sums meanwhile.
+                    .map(|i| unsafe { out.finish_rate(i, kind[i], t) })
+                    .fold(0.0, Real::max)
             })
             .reduce(|| 0.0, Real::max);
         if XSPH || ENERGY {

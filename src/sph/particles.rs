@@ -175,8 +175,8 @@ impl<const D: usize> Particles<D> {
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
     /// The one scratch buffer is reused so that no allocation happens once warm.
     pub fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
-        gather(&mut self.pos, perm, scratch);
-        gather(&mut self.vel, perm, scratch);
+        gather_vectors(&mut self.pos, perm, scratch);
+        gather_vectors(&mut self.vel, perm, scratch);
         gather(&mut self.rho, perm, scratch);
         gather(&mut self.mass, perm, scratch);
         gather(&mut self.h, perm, scratch);
@@ -187,14 +187,15 @@ impl<const D: usize> Particles<D> {
         gather(&mut self.kind, perm, scratch);
         gather(&mut self.id, perm, scratch);
         if !self.local.is_empty() {
-            gather(&mut self.local, perm, scratch);
+            gather_vectors(&mut self.local, perm, scratch);
         }
     }
 }
 
-/// The one reusable buffer of [`Particles::permute`] and [`gather`]: as many bytes as the
-/// widest per-particle array needs (a vector per particle), shared by every array in turn
-/// instead of one buffer per element type (which held 33 B a particle in 2D, 41 B in 3D).
+/// The one reusable buffer of [`Particles::permute`], [`gather`] and [`gather_vectors`]: 8 B
+/// a particle (a float), shared by every array in turn; vectors go through it a component at
+/// a time. (One buffer per element type held 33 B a particle in 2D, 41 B in 3D; one as wide
+/// as a vector 16 and 24 B.)
 #[derive(Debug, Default)]
 pub struct PermuteScratch {
     /// 8-byte words, so that any element type aligned to 8 or less fits.
@@ -271,4 +272,56 @@ pub(crate) fn gather<T: Copy + Send + Sync>(
         .with_min_len(4096)
         // SAFETY: the loop above wrote every one of the v.len() slots.
         .for_each(|(o, s)| *o = unsafe { s.assume_init() });
+}
+
+/// [`gather`] for an array of vectors, one component at a time, so that the scratch holds a
+/// float a particle rather than a vector (−8 B a particle in 2D, −16 B in 3D, for D − 1 more
+/// passes over the array at a sort).
+pub(crate) fn gather_vectors<const D: usize>(
+    v: &mut [Vect<D>],
+    perm: &[u32],
+    scratch: &mut PermuteScratch,
+) {
+    use rayon::prelude::*;
+    assert_eq!(v.len(), perm.len(), "one permutation entry per element");
+    for k in 0..D {
+        let buf = scratch.slots::<Real>(v.len());
+        {
+            let src = &*v;
+            buf.par_iter_mut()
+                .zip(perm.par_iter())
+                .with_min_len(4096)
+                .for_each(|(o, &p)| {
+                    o.write(src[p as usize][k]);
+                });
+        }
+        v.par_iter_mut()
+            .zip(buf.par_iter())
+            .with_min_len(4096)
+            // SAFETY: the loop above wrote every one of the v.len() slots.
+            .for_each(|(o, s)| o[k] = unsafe { s.assume_init() });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Component by component gives what a whole-vector gather gives, and the scratch it
+    /// leaves holds a float a particle, not a vector.
+    #[test]
+    fn gather_vectors_matches_gather_with_a_float_of_scratch() {
+        let n = 10_000;
+        let perm: Vec<u32> = (0..n).map(|k| ((k * 7919 + 13) % n) as u32).collect();
+        let old: Vec<Vect<3>> = (0..n)
+            .map(|k| Vect::<3>::new(k as Real, -(k as Real) * 0.5, (k * k) as Real))
+            .collect();
+        let (mut whole, mut by_component) = (old.clone(), old.clone());
+        gather(&mut whole, &perm, &mut PermuteScratch::default());
+        let mut scratch = PermuteScratch::default();
+        gather_vectors(&mut by_component, &perm, &mut scratch);
+        assert_eq!(by_component, whole);
+        assert_eq!(whole[5], old[perm[5] as usize]);
+        assert_eq!(scratch.heap_bytes(), n * std::mem::size_of::<Real>());
+    }
 }

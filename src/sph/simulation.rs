@@ -8,7 +8,7 @@ use super::kernel::{KernelFn, KernelKind, KernelShape};
 use super::lanes::SimdPath;
 use super::math::{Real, Vect};
 use super::neighbours::CellList;
-use super::pairs::{self, ExtraRates, PairData, PairTerms, Pressure, Rates};
+use super::pairs::{self, ExtraRates, PairData, PairTerms, Pressure};
 use super::particles::{Kind, Particles, PermuteScratch};
 use super::physics::damping::{self, Damping};
 use super::physics::density_diffusion::DensityDiffusion;
@@ -93,10 +93,10 @@ pub struct Simulation<const D: usize> {
     cells: CellList<D>,
     permute_scratch: PermuteScratch,
     saved: SavedState<D>,
-    rates: Vec<Rates<D>>,
     /// The XSPH sums and du/dt with the rates (empty unless XSPH or thermal energy is on).
     extra: Vec<ExtraRates<D>>,
-    /// Whether `rates` hold the rates of the current state (the leapfrog reuses them).
+    /// Whether the rates (in `pair_sums`) are those of the current state (the leapfrog
+    /// reuses them).
     rates_current: bool,
     /// The largest fluid rates of the last evaluation, for the time step.
     rate_maxima: pairs::RateMaxima,
@@ -164,7 +164,6 @@ impl<const D: usize> Simulation<D> {
             cells,
             permute_scratch: PermuteScratch::default(),
             saved: SavedState::default(),
-            rates: vec![Rates::default(); n],
             extra: if params.xsph_epsilon.is_some() || params.thermal_energy {
                 vec![ExtraRates::default(); n]
             } else {
@@ -266,7 +265,7 @@ impl<const D: usize> Simulation<D> {
                     dt,
                     &opts,
                     &p.kind,
-                    &self.rates,
+                    &self.pair_sums,
                     &self.extra,
                     &mut p.pos,
                     &mut p.vel,
@@ -281,7 +280,7 @@ impl<const D: usize> Simulation<D> {
                     dt,
                     &opts,
                     &p.kind,
-                    &self.rates,
+                    &self.pair_sums,
                     &self.extra,
                     &self.saved,
                     &mut p.pos,
@@ -304,7 +303,7 @@ impl<const D: usize> Simulation<D> {
                     dt,
                     &opts,
                     &p.kind,
-                    &self.rates,
+                    &self.pair_sums,
                     &self.extra,
                     &mut p.pos,
                     &mut p.vel,
@@ -325,7 +324,7 @@ impl<const D: usize> Simulation<D> {
                     dt,
                     &opts,
                     &p.kind,
-                    &self.rates,
+                    &self.pair_sums,
                     &self.extra,
                     &self.saved,
                     &mut p.vel,
@@ -486,7 +485,6 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &self.pair_data,
             &mut self.pair_sums,
-            &mut self.rates,
             &mut self.extra,
             &mut self.interface,
         );
@@ -528,7 +526,7 @@ impl<const D: usize> Simulation<D> {
         let p = &self.particles;
         let cut = |v: &nalgebra::Vector3<Real>| Vect::<D>::from_fn(|i, _| v[i]);
         let (mut pressing, mut loads) = (Vec::new(), Vec::new());
-        let rates = &self.rates;
+        let rates = &self.pair_sums;
         let inverse = b.pose.rotation.inverse();
         probes::surface_loads(
             &samples.spread,
@@ -537,7 +535,13 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &p.local,
             &p.mass,
-            |i| rates.get(i).map_or(Vect::<D>::zeros(), |r| r.acc),
+            |i| {
+                if i < rates.len() {
+                    rates.acc(i)
+                } else {
+                    Vect::<D>::zeros()
+                }
+            },
             |f| inverse * f,
             &mut pressing,
             &mut loads,
@@ -575,7 +579,7 @@ impl<const D: usize> Simulation<D> {
         refinement.boxes(&self.bodies, &mut self.level_boxes);
         let gravity = self.params.gravity;
         let eos = self.params.eos;
-        let rates = &self.rates;
+        let rates = &self.pair_sums;
         let have_rates = rates.len() == self.particles.len();
         let press = &self.press;
         let births = &mut self.births;
@@ -588,7 +592,7 @@ impl<const D: usize> Simulation<D> {
                 if !p.kind[m].is_fluid() || !have_rates || m >= press.len() {
                     return p.rho[m];
                 }
-                let grad_p = (gravity - rates[m].acc) * p.rho[m];
+                let grad_p = (gravity - rates.acc(m)) * p.rho[m];
                 eos.density(press[m] + grad_p.dot(offset))
             },
             |m, d| births.push((m as u32, d as u32)),
@@ -598,9 +602,10 @@ impl<const D: usize> Simulation<D> {
         }
         // Daughters were appended in order, each after her mother.
         for &(m, d) in &self.births {
-            debug_assert_eq!(d as usize, self.rates.len());
-            let r = self.rates[m as usize];
-            self.rates.push(r);
+            if have_rates {
+                debug_assert_eq!(d as usize, self.pair_sums.len());
+                self.pair_sums.push_copy(m as usize);
+            }
             if !self.extra.is_empty() {
                 let e = self.extra[m as usize];
                 self.extra.push(e);
@@ -674,13 +679,13 @@ impl<const D: usize> Simulation<D> {
     fn sum_body_wrenches(&mut self) {
         if !self.bodies.is_empty() {
             let p = &self.particles;
-            let rates = &self.rates;
+            let rates = &self.pair_sums;
             rigid::sum_wrenches(
                 &mut self.bodies,
                 &p.kind,
                 &p.pos,
                 &p.mass,
-                |i| rates[i].acc,
+                |i| rates.acc(i),
                 self.params.symmetric,
             );
         }
@@ -761,7 +766,9 @@ impl<const D: usize> Simulation<D> {
                 .saved
                 .permute(&self.cells.perm, &mut self.permute_scratch),
             Carry::Rates => {
-                permute_in_place(&mut self.rates, &mut self.cells.perm);
+                for v in self.pair_sums.rate_arrays_mut() {
+                    permute_in_place(v, &mut self.cells.perm);
+                }
                 if !self.extra.is_empty() {
                     permute_in_place(&mut self.extra, &mut self.cells.perm);
                 }
@@ -821,8 +828,13 @@ impl<const D: usize> Simulation<D> {
     /// hydrodynamic force (in a half scene, that of the seeded half); per particle it shows
     /// where on the body the load acts. None for fluid and tank-wall particles.
     pub fn body_particle_force(&self, i: usize) -> Option<Vect<D>> {
-        matches!(self.particles.kind[i], Kind::Body(_))
-            .then(|| self.rates[i].acc * self.particles.mass[i])
+        matches!(self.particles.kind[i], Kind::Body(_)).then(|| {
+            if i < self.pair_sums.len() {
+                self.pair_sums.acc(i) * self.particles.mass[i]
+            } else {
+                Vect::<D>::zeros()
+            }
+        })
     }
 
     /// The energy budget now (`sph::energy`; J, per metre in 2D, of the whole scene);
@@ -884,7 +896,6 @@ impl<const D: usize> Simulation<D> {
             ("saved state", self.saved.heap_bytes()),
             ("pair data", self.pair_data.heap_bytes()),
             ("pair sums", self.pair_sums.heap_bytes()),
-            ("rates", b(&self.rates)),
             ("XSPH and energy rates", b(&self.extra)),
             ("positions at sort", b(&self.pos_at_sort)),
             ("pressure", b(&self.press)),
@@ -913,21 +924,19 @@ impl<const D: usize> Simulation<D> {
         // pos, vel; rho, vol, P/ρ², c, fluid, hydrostatic density (the masses are one value
         // in a uniform run).
         let pair_data = 2 * v + 6 * r;
-        let rates = std::mem::size_of::<Rates<D>>();
-        // The half-shell sums: acceleration, dρ/dt.
+        // The half-shell sums, which are the rates after the pass: acceleration, dρ/dt.
         let pair_sums = v + r;
         let pos_at_sort = D * std::mem::size_of::<f32>();
         let pressure = r;
         let wall_state = 2 * r;
-        // One buffer as wide as the widest array's element (a vector).
-        let permute_scratch = v;
+        // One buffer of a float a particle (vectors go through it a component at a time).
+        let permute_scratch = r;
         // cell of each particle (in the order before the sort while it sorts, then after), the
         // permutation.
         let cells = 2 * 4;
         particles
             + saved
             + pair_data
-            + rates
             + pair_sums
             + pos_at_sort
             + pressure

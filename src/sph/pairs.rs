@@ -375,7 +375,13 @@ impl<const D: usize> PairData<D> {
             self.resize(n, hydrostatic.is_some(), variable_h);
         }
         // One pass over chunks of particles writes every array (a pass per array cost a
-        // fork-join and a sweep over the state each).
+        // fork-join and a sweep over the state each). The EOS and the gravity are moved into
+        // the chunks' closure by value, so that the compiler sees that the stores through the
+        // arrays' pointers cannot change them and keeps their constants (1/γ, the series'
+        // coefficients) out of the loop: read through references, they were recomputed for
+        // every particle, three divisions each.
+        let eos = *eos;
+        let hydrostatic = hydrostatic.map(|(g, surface)| (*g, surface));
         let out = FillPtrs {
             pos: std::array::from_fn(|k| self.pos[k].as_mut_ptr()),
             vel: std::array::from_fn(|k| self.vel[k].as_mut_ptr()),
@@ -401,7 +407,8 @@ impl<const D: usize> PairData<D> {
         const CHUNK: usize = 2048;
         self.max_cs = (0..n.div_ceil(CHUNK))
             .into_par_iter()
-            .map(|c| {
+            .map(move |c| {
+                let eos = &eos;
                 let mut largest: Real = 0.0;
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let pr = match (given, from_eos) {
@@ -417,8 +424,8 @@ impl<const D: usize> PairData<D> {
                     };
                     let c = eos.sound_speed(rho[i]);
                     largest = largest.max(c);
-                    let rh = hydrostatic.map(|(g, surface)| {
-                        density_diffusion::hydrostatic_density(eos, g, surface, &pos[i])
+                    let rh = hydrostatic.as_ref().map(|(g, surface)| {
+                        density_diffusion::hydrostatic_density(eos, g, *surface, &pos[i])
                     });
                     // SAFETY: i < n and every array holds n + PAD entries (resized above, the
                     // Fourtakas one when `hydrostatic` is given); the chunks are disjoint.

@@ -207,16 +207,30 @@ pub fn inside_thin_body<const D: usize>(
 mod tests {
     use super::*;
 
+    /// The unit box, water's density band ±10 %.
+    fn limits() -> GuardLimits<2> {
+        GuardLimits {
+            domain: (Vect::<2>::new(0.0, 0.0), Vect::<2>::new(1.0, 1.0)),
+            density_band: [900.0, 1100.0],
+            dt_floor: 1e-9,
+        }
+    }
+
+    /// Step 3 at t = 0.1 s, with the next time step `dt`.
+    fn at(dt: Real) -> StepInfo {
+        StepInfo {
+            step: 3,
+            time: 0.1,
+            dt,
+        }
+    }
+
     /// 10,000 particles (three chunks of the scan), all valid except what `spoil` breaks.
     fn run(
         spoil: impl Fn(&mut [Kind], &mut [Vect<2>], &mut [Vect<2>], &mut [Real], &mut [Real]),
     ) -> Result<(), Error> {
         let n = 10_000;
-        let limits = GuardLimits {
-            domain: (Vect::<2>::new(0.0, 0.0), Vect::<2>::new(1.0, 1.0)),
-            density_band: [900.0, 1100.0],
-            dt_floor: 1e-9,
-        };
+        let limits = limits();
         let mut kind: Vec<Kind> = (0..n)
             .map(|i| if i % 7 == 0 { Kind::Wall } else { Kind::Fluid })
             .collect();
@@ -226,12 +240,7 @@ mod tests {
         let mut press = vec![0.0; n];
         spoil(&mut kind, &mut pos, &mut vel, &mut rho, &mut press);
         let id: Vec<u32> = (0..n as u32).map(|i| i + 100).collect();
-        let at = StepInfo {
-            step: 3,
-            time: 0.1,
-            dt: 1e-5,
-        };
-        check(&limits, at, &id, &kind, &pos, &vel, &rho, &press)
+        check(&limits, at(1e-5), &id, &kind, &pos, &vel, &rho, &press)
     }
 
     fn fault(r: Result<(), Error>) -> (u32, GuardKind) {
@@ -306,18 +315,18 @@ mod tests {
 
     #[test]
     fn a_collapsed_time_step_is_reported_after_the_particles() {
-        let limits = GuardLimits {
-            domain: (Vect::<2>::new(0.0, 0.0), Vect::<2>::new(1.0, 1.0)),
-            density_band: [900.0, 1100.0],
-            dt_floor: 1e-9,
-        };
-        let at = StepInfo {
-            step: 3,
-            time: 0.1,
-            dt: 1e-12,
-        };
+        let limits = limits();
         let x = [Vect::<2>::new(0.5, 0.5)];
-        let r = check(&limits, at, &[0], &[Kind::Fluid], &x, &x, &[1000.0], &[0.0]);
+        let r = check(
+            &limits,
+            at(1e-12),
+            &[0],
+            &[Kind::Fluid],
+            &x,
+            &x,
+            &[1000.0],
+            &[0.0],
+        );
         assert!(matches!(
             fault(r),
             (u32::MAX, GuardKind::TimeStepCollapse { .. })

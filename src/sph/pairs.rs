@@ -42,15 +42,6 @@ pub struct Rates<const D: usize> {
     pub drho: Real,
 }
 
-impl<const D: usize> Default for Rates<D> {
-    fn default() -> Self {
-        Self {
-            acc: Vect::<D>::zeros(),
-            drho: 0.0,
-        }
-    }
-}
-
 /// The rates of the optional terms, kept in their own array, which is empty (and costs
 /// nothing) unless XSPH or thermal energy is on.
 #[derive(Debug, Clone, Copy)]
@@ -242,6 +233,9 @@ struct FillPtrs<const D: usize> {
     fluid: *mut Real,
     /// Dangling (an empty array's) unless the Fourtakas term is on.
     rho_h: *mut Real,
+    /// The run's pressures, written when the fill computes them (`Pressure::FromEos`);
+    /// dangling otherwise.
+    press: *mut Real,
 }
 
 // SAFETY: the fill's chunks are disjoint ranges of particles, so every entry has one writer.
@@ -272,23 +266,6 @@ impl<const D: usize> FillPtrs<D> {
                 *self.rho_h.add(i) = r;
             }
         }
-    }
-}
-
-/// A pointer the fill's threads share, to write disjoint entries.
-#[derive(Clone, Copy)]
-struct SyncPtr(*mut Real);
-
-// SAFETY: as FillPtrs.
-unsafe impl Send for SyncPtr {}
-unsafe impl Sync for SyncPtr {}
-
-impl SyncPtr {
-    /// # Safety
-    /// As `pointer::add`.
-    #[inline(always)]
-    unsafe fn at(self, i: usize) -> *mut Real {
-        unsafe { self.0.add(i) }
     }
 }
 
@@ -382,6 +359,13 @@ impl<const D: usize> PairData<D> {
         // every particle, three divisions each.
         let eos = *eos;
         let hydrostatic = hydrostatic.map(|(g, surface)| (*g, surface));
+        let (given, press_out) = match press {
+            Pressure::Given(p) => (Some(p), std::ptr::NonNull::dangling().as_ptr()),
+            Pressure::FromEos(p) => {
+                assert!(p.len() >= n, "one pressure per particle");
+                (None, p.as_mut_ptr())
+            }
+        };
         let out = FillPtrs {
             pos: std::array::from_fn(|k| self.pos[k].as_mut_ptr()),
             vel: std::array::from_fn(|k| self.vel[k].as_mut_ptr()),
@@ -391,13 +375,7 @@ impl<const D: usize> PairData<D> {
             cs: self.cs.as_mut_ptr(),
             fluid: self.fluid.as_mut_ptr(),
             rho_h: self.rho_h.as_mut_ptr(),
-        };
-        let (given, from_eos) = match press {
-            Pressure::Given(p) => (Some(p), None),
-            Pressure::FromEos(p) => {
-                assert!(p.len() >= n, "one pressure per particle");
-                (None, Some(SyncPtr(p.as_mut_ptr())))
-            }
+            press: press_out,
         };
         assert!(
             given.is_none_or(|p| p.len() >= n),
@@ -411,16 +389,15 @@ impl<const D: usize> PairData<D> {
                 let eos = &eos;
                 let mut largest: Real = 0.0;
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                    let pr = match (given, from_eos) {
-                        (Some(p), _) => p[i],
-                        (None, Some(q)) => {
+                    let pr = match given {
+                        Some(p) => p[i],
+                        None => {
                             let pr = eos.pressure(rho[i]);
                             // SAFETY: i < n ≤ the pressures' length (FromEos holds the run's
                             // pressures); the chunks are disjoint, so i has one writer.
-                            unsafe { *q.at(i) = pr };
+                            unsafe { *out.press.add(i) = pr };
                             pr
                         }
-                        (None, None) => unreachable!("one of the two pressures"),
                     };
                     let c = eos.sound_speed(rho[i]);
                     largest = largest.max(c);
@@ -868,6 +845,17 @@ impl<const D: usize> PairSums<D> {
     #[inline(always)]
     pub fn acc(&self, i: usize) -> Vect<D> {
         Vect::<D>::from_fn(|k, _| self.acc[k][i])
+    }
+
+    /// [`PairSums::acc`], or zero for a particle without rates yet (before the first pass,
+    /// or split off since without them).
+    #[inline(always)]
+    pub fn acc_or_zero(&self, i: usize) -> Vect<D> {
+        if i < self.n {
+            self.acc(i)
+        } else {
+            Vect::<D>::zeros()
+        }
     }
 
     /// Particle i's dρ/dt after the last pass (kg/m³/s, as [`Rates::drho`]).

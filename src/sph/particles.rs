@@ -255,23 +255,7 @@ pub(crate) fn gather<T: Copy + Send + Sync>(
     perm: &[u32],
     scratch: &mut PermuteScratch,
 ) {
-    use rayon::prelude::*;
-    assert_eq!(v.len(), perm.len(), "one permutation entry per element");
-    let buf = scratch.slots::<T>(v.len());
-    {
-        let src = &*v;
-        buf.par_iter_mut()
-            .zip(perm.par_iter())
-            .with_min_len(4096)
-            .for_each(|(o, &p)| {
-                o.write(src[p as usize]);
-            });
-    }
-    v.par_iter_mut()
-        .zip(buf.par_iter())
-        .with_min_len(4096)
-        // SAFETY: the loop above wrote every one of the v.len() slots.
-        .for_each(|(o, s)| *o = unsafe { s.assume_init() });
+    gather_part(v, perm, scratch, |x| *x, |x, s| *x = s);
 }
 
 /// [`gather`] for an array of vectors, one component at a time, so that the scratch holds a
@@ -282,25 +266,37 @@ pub(crate) fn gather_vectors<const D: usize>(
     perm: &[u32],
     scratch: &mut PermuteScratch,
 ) {
+    for k in 0..D {
+        gather_part(v, perm, scratch, |x| x[k], |x, s| x[k] = s);
+    }
+}
+
+/// Reorders the part `get` reads of every element of `v` (`set` writes it back): new slot k
+/// takes old entry perm[k]'s, through `scratch`.
+fn gather_part<T: Send + Sync, P: Copy + Send + Sync>(
+    v: &mut [T],
+    perm: &[u32],
+    scratch: &mut PermuteScratch,
+    get: impl Fn(&T) -> P + Sync,
+    set: impl Fn(&mut T, P) + Sync,
+) {
     use rayon::prelude::*;
     assert_eq!(v.len(), perm.len(), "one permutation entry per element");
-    for k in 0..D {
-        let buf = scratch.slots::<Real>(v.len());
-        {
-            let src = &*v;
-            buf.par_iter_mut()
-                .zip(perm.par_iter())
-                .with_min_len(4096)
-                .for_each(|(o, &p)| {
-                    o.write(src[p as usize][k]);
-                });
-        }
-        v.par_iter_mut()
-            .zip(buf.par_iter())
+    let buf = scratch.slots::<P>(v.len());
+    {
+        let src = &*v;
+        buf.par_iter_mut()
+            .zip(perm.par_iter())
             .with_min_len(4096)
-            // SAFETY: the loop above wrote every one of the v.len() slots.
-            .for_each(|(o, s)| o[k] = unsafe { s.assume_init() });
+            .for_each(|(o, &p)| {
+                o.write(get(&src[p as usize]));
+            });
     }
+    v.par_iter_mut()
+        .zip(buf.par_iter())
+        .with_min_len(4096)
+        // SAFETY: the loop above wrote every one of the v.len() slots.
+        .for_each(|(o, s)| set(o, unsafe { s.assume_init() }));
 }
 
 #[cfg(test)]

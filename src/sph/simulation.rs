@@ -535,13 +535,7 @@ impl<const D: usize> Simulation<D> {
             &p.kind,
             &p.local,
             &p.mass,
-            |i| {
-                if i < rates.len() {
-                    rates.acc(i)
-                } else {
-                    Vect::<D>::zeros()
-                }
-            },
+            |i| rates.acc_or_zero(i),
             |f| inverse * f,
             &mut pressing,
             &mut loads,
@@ -828,13 +822,8 @@ impl<const D: usize> Simulation<D> {
     /// hydrodynamic force (in a half scene, that of the seeded half); per particle it shows
     /// where on the body the load acts. None for fluid and tank-wall particles.
     pub fn body_particle_force(&self, i: usize) -> Option<Vect<D>> {
-        matches!(self.particles.kind[i], Kind::Body(_)).then(|| {
-            if i < self.pair_sums.len() {
-                self.pair_sums.acc(i) * self.particles.mass[i]
-            } else {
-                Vect::<D>::zeros()
-            }
-        })
+        matches!(self.particles.kind[i], Kind::Body(_))
+            .then(|| self.pair_sums.acc_or_zero(i) * self.particles.mass[i])
     }
 
     /// The energy budget now (`sph::energy`; J, per metre in 2D, of the whole scene);

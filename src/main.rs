@@ -469,7 +469,7 @@ fn check_dim<const D: usize>(
         "time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s",
         p.cfl, case.end_time
     );
-    let mem = total * Simulation::<D>::bytes_per_particle(!case.bodies.is_empty());
+    let mem = total * Simulation::<D>::bytes_per_particle();
     println!(
         "memory          ~{:.1} MiB (estimated from the geometry {}, limit {})",
         mem as f64 / (1 << 20) as f64,

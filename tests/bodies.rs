@@ -83,7 +83,10 @@ fn kinematic_body_moves_at_its_prescribed_velocity() {
     for i in 0..p.len() {
         if p.kind[i] == Kind::Body(0) {
             assert_eq!((p.vel[i][0], p.vel[i][1]), (0.5, -2.0));
-            let expect = [1.0 + 0.5 * t + p.local[i][0], 1.5 - 2.0 * t + p.local[i][1]];
+            let expect = [
+                1.0 + 0.5 * t + p.local_of(i)[0],
+                1.5 - 2.0 * t + p.local_of(i)[1],
+            ];
             assert!(
                 (p.pos[i][0] - expect[0]).abs() < 1e-12 && (p.pos[i][1] - expect[1]).abs() < 1e-12
             );
@@ -125,7 +128,7 @@ fn external_body_goes_where_its_owner_puts_it() {
     let p = &sim.particles;
     let rot = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), w * t);
     for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Body(0)) {
-        let local = Vector3::new(p.local[i][0], p.local[i][1], 0.0);
+        let local = Vector3::new(p.local_of(i)[0], p.local_of(i)[1], 0.0);
         let r = rot * local;
         let expect = b.pose.origin + r;
         assert!((p.pos[i][0] - expect.x).abs() < 1e-12 && (p.pos[i][1] - expect.y).abs() < 1e-12);

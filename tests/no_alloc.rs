@@ -322,13 +322,13 @@ fn memory_estimate_matches(json: &serde_json::Value, bodies: bool) {
         // The cell list's per-particle arrays (two u32: the cells and the permutation); the
         // rest of it is per cell.
         + 8 * n;
-    let estimate = Simulation::<2>::bytes_per_particle(bodies) * n;
+    let estimate = Simulation::<2>::bytes_per_particle() * n;
     let ratio = held as f64 / estimate as f64;
     println!(
         "bodies {bodies}: held {:.1} B/particle (beside the grid), estimate {} B/particle: \
          {parts:?}",
         held as f64 / n as f64,
-        Simulation::<2>::bytes_per_particle(bodies)
+        Simulation::<2>::bytes_per_particle()
     );
     assert!((ratio - 1.0).abs() < 0.02, "held / estimate = {ratio}");
 }

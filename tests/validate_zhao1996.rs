@@ -44,7 +44,7 @@ fn run(name: &str, text: &str) -> Run {
             let p = &s.particles;
             for i in 0..p.len() {
                 if p.kind[i] == Kind::Body(0) {
-                    max_wall_pressure = max_wall_pressure.max(s.pressure()[i]);
+                    max_wall_pressure = max_wall_pressure.max(s.pressure_of(i));
                 }
             }
         },

@@ -178,7 +178,8 @@ pub fn seed_bodies<const D: usize>(
             let p = pose.origin + pose.rotation * s.local;
             particles.push(Kind::Body(k as u16), cut(&p), eos.rho0, mass, h, level);
             let last = particles.len() - 1;
-            particles.local[last] = cut(&s.local);
+            let id = particles.id[last];
+            particles.local.set(id, cut(&s.local));
             particles.vel[last] = cut(&(pose.linvel + pose.angvel.cross(&(p - pose.com))));
         }
         states[k].particles = seeds.len();

@@ -205,11 +205,10 @@ impl Case {
     pub fn estimate(&self) -> SizeEstimate {
         let d = self.dim();
         let dp = self.particle_spacing;
-        let bodies = !self.bodies.is_empty();
         let bpp = if d == 2 {
-            Simulation::<2>::bytes_per_particle(bodies)
+            Simulation::<2>::bytes_per_particle()
         } else {
-            Simulation::<3>::bytes_per_particle(bodies)
+            Simulation::<3>::bytes_per_particle()
         } as Real;
         let mut parts = Vec::new();
         // Along which axis a lattice of these counts is long, if it is far longer than wide: then
@@ -461,9 +460,9 @@ pub fn check_body(
 ) -> Result<(), CaseError> {
     let (particles, points) = body_size(e, dp, layers);
     let bpp = if dim == 2 {
-        Simulation::<2>::bytes_per_particle(true)
+        Simulation::<2>::bytes_per_body_particle()
     } else {
-        Simulation::<3>::bytes_per_particle(true)
+        Simulation::<3>::bytes_per_body_particle()
     } as Real;
     let bytes = particles * bpp;
     if bytes > limit_bytes as Real {

@@ -38,13 +38,13 @@ pub fn check<const D: usize>(
     pos: &[Vect<D>],
     vel: &[Vect<D>],
     rho: &[Real],
-    press: &[Real],
+    press: impl Fn(usize) -> Real + Sync,
 ) -> Result<(), Error> {
     // A cheap test of every particle first, a chunk at a time and without branches (a
     // per-particle `find_first` cost 8 % of a 2D step); the fault is described only where
     // one is found: the first failing particle of the first failing chunk.
     const CHUNK: usize = 4096;
-    let ok = |i: usize| particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]);
+    let ok = |i: usize| particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press(i));
     let found = (0..kind.len().div_ceil(CHUNK))
         .into_par_iter()
         .find_first(|&c| {
@@ -53,7 +53,7 @@ pub fn check<const D: usize>(
         })
         .and_then(|c| (c * CHUNK..kind.len()).find(|&i| !ok(i)))
         .map(|i| {
-            let fault = particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press[i]);
+            let fault = particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press(i));
             (
                 i,
                 fault.expect("a particle that fails the test has a fault"),
@@ -240,7 +240,9 @@ mod tests {
         let mut press = vec![0.0; n];
         spoil(&mut kind, &mut pos, &mut vel, &mut rho, &mut press);
         let id: Vec<u32> = (0..n as u32).map(|i| i + 100).collect();
-        check(&limits, at(1e-5), &id, &kind, &pos, &vel, &rho, &press)
+        check(&limits, at(1e-5), &id, &kind, &pos, &vel, &rho, |i| {
+            press[i]
+        })
     }
 
     fn fault(r: Result<(), Error>) -> (u32, GuardKind) {
@@ -325,7 +327,7 @@ mod tests {
             &x,
             &x,
             &[1000.0],
-            &[0.0],
+            |_| 0.0,
         );
         assert!(matches!(
             fault(r),

@@ -131,6 +131,16 @@ pub trait Lanes: Num + AddAssign + SubAssign {
     unsafe fn store_first_ptr(self, p: *mut f64, n: usize);
     /// Lanes j, j+1, …, j+W−1 as numbers (exact below 2^53).
     fn iota(j: usize) -> Self;
+    /// The lanes k whose index j + k lies in `lo..end` (the same lanes on every path: the
+    /// comparisons are exact).
+    #[inline(always)]
+    fn index_mask(j: usize, lo: usize, end: usize) -> Self::Mask {
+        let k = Self::iota(j);
+        Self::mask_and(
+            k.gt(Self::splat(lo as f64 - 1.0)),
+            k.lt(Self::splat(end as f64)),
+        )
+    }
     fn gt(self, o: Self) -> Self::Mask;
     fn mask_and(a: Self::Mask, b: Self::Mask) -> Self::Mask;
     fn mask_any(m: Self::Mask) -> bool;
@@ -701,6 +711,14 @@ mod x86 {
                 ))
             }
         }
+        /// On the integers: the bits below end − j, less those below lo − j (the lanes'
+        /// float compare and the conversion of j before it were a tenth of the 3D pair
+        /// loop's candidate test).
+        #[inline(always)]
+        fn index_mask(j: usize, lo: usize, end: usize) -> __mmask8 {
+            let below = |n: usize| ((1u32 << n.min(8)) - 1) as __mmask8;
+            below(end.saturating_sub(j)) & !below(lo.saturating_sub(j))
+        }
         #[inline(always)]
         fn gt(self, o: Self) -> __mmask8 {
             unsafe { _mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0) }
@@ -803,6 +821,50 @@ mod tests {
             );
             assert_eq!(g, w);
         }
+    }
+
+    /// The lanes of `index_mask` on one path, as booleans, for j, lo and end around a batch.
+    fn index_masks<V: Lanes>(bits: impl Fn(V::Mask) -> Vec<bool>) -> Vec<Vec<bool>> {
+        let mut out = Vec::new();
+        for j in [0usize, 5, 16] {
+            for lo in [0usize, 3, 5, 9, 16, 17, 30] {
+                for end in [0usize, 5, 7, 12, 16, 24, 40] {
+                    out.push(bits(V::index_mask(j, lo, end)));
+                }
+            }
+        }
+        out
+    }
+
+    /// The index mask: lane k set exactly when j + k lies in lo..end, on every path.
+    #[test]
+    fn index_masks_select_the_lanes_in_range_on_every_path() {
+        let want: Vec<Vec<bool>> = {
+            let mut out = Vec::new();
+            for j in [0usize, 5, 16] {
+                for lo in [0usize, 3, 5, 9, 16, 17, 30] {
+                    for end in [0usize, 5, 7, 12, 16, 24, 40] {
+                        out.push((0..8).map(|k| (lo..end).contains(&(j + k))).collect());
+                    }
+                }
+            }
+            out
+        };
+        let first4 =
+            |w: &Vec<Vec<bool>>| -> Vec<Vec<bool>> { w.iter().map(|m| m[..4].to_vec()).collect() };
+        assert_eq!(index_masks::<P4>(|m| m.to_vec()), first4(&want));
+        #[cfg(target_arch = "x86_64")]
+        if SimdPath::Avx512.available() {
+            // SAFETY: AVX-512F is present (checked).
+            let got = unsafe { avx512_index_masks() };
+            assert_eq!(got, want);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn avx512_index_masks() -> Vec<Vec<bool>> {
+        index_masks::<Avx512x8>(|m| (0..8).map(|k| m >> k & 1 == 1).collect())
     }
 
     #[cfg(target_arch = "x86_64")]

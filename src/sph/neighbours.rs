@@ -184,9 +184,12 @@ impl<const D: usize> CellList<D> {
     pub fn cell_index(&self, p: &Vect<D>) -> usize {
         let mut c = 0usize;
         for k in 0..D {
-            let f = ((p[k] - self.origin[k]) * self.inv_cell).floor();
-            let r = self.max_reach;
-            let i = (f.max(r as Real) as usize).min(self.dims[k] - 1 - r);
+            // Truncation is the floor for the coordinates that are not clamped (at least
+            // `max_reach`, the ghost layers); below, both clamp to the first interior cell, and
+            // so does NaN (`as` gives 0). (`floor` is a libm call on the portable build.)
+            let f = ((p[k] - self.origin[k]) * self.inv_cell) as i64;
+            let r = self.max_reach as i64;
+            let i = f.clamp(r, self.dims[k] as i64 - 1 - r) as usize;
             c += i * self.strides[k];
         }
         c
@@ -285,6 +288,48 @@ impl<const D: usize> CellList<D> {
     #[inline(always)]
     pub fn cell_of(&self, i: usize) -> usize {
         self.cell_of[i] as usize
+    }
+
+    /// How far (m) the point `x` lies outside the box of the cell particle `i` was sorted into
+    /// (0 inside): the list still finds every pair while no particle is farther than half the
+    /// cells' skin from its cell ([`crate::sph::simulation::Simulation`]'s re-sort test). Two
+    /// particles within κh of each other then lie in cells whose boxes are at most κh + skin
+    /// apart, which the search's reach covers. (Measured from the position at the sort instead,
+    /// the test needed a copy of every position, 8 B a particle in 2D and 12 B in 3D, and
+    /// was stricter: a particle sorted near a cell's face may drift further from the face's
+    /// other side.)
+    #[inline(always)]
+    pub fn outside_own_cell(&self, i: usize, x: &Vect<D>) -> Real {
+        // Most particles are still in their cell: the cell of x, without a division.
+        if self.cell_index(x) == self.cell_of[i] as usize {
+            return 0.0;
+        }
+        self.outside_cell(self.cell_of[i] as usize, x)
+    }
+
+    /// [`CellList::outside_own_cell`] for a point not in cell `cell`.
+    #[inline(never)]
+    fn outside_cell(&self, cell: usize, x: &Vect<D>) -> Real {
+        let mut rest = cell;
+        let mut d2 = 0.0;
+        for k in (0..D).rev() {
+            let c = rest / self.strides[k];
+            rest %= self.strides[k];
+            // The point's coordinate in cells; outside [c, c + 1] by `out` cells. The first
+            // and last interior cells also hold every point beyond them ([`Self::cell_index`]
+            // clamps), so their boxes are open on that side.
+            let u = (x[k] - self.origin[k]) * self.inv_cell;
+            let r = self.max_reach;
+            let below = if c == r { 0.0 } else { c as Real - u };
+            let above = if c == self.dims[k] - 1 - r {
+                0.0
+            } else {
+                u - (c + 1) as Real
+            };
+            let out = below.max(above).max(0.0);
+            d2 += out * out;
+        }
+        d2.sqrt() / self.inv_cell
     }
 
     /// The contiguous particle ranges that can hold neighbours of a point in cell `c`: the one
@@ -604,6 +649,59 @@ mod tests {
             some > 100 && none > 100,
             "{some} runs with fluid, {none} without"
         );
+    }
+
+    /// The re-sort test: 0 for the positions sorted, the distance out of the cell's box
+    /// otherwise, open beyond the grid's edge cells (clamped there); and while every particle
+    /// stays within half the skin of its cell, the old list still finds every pair.
+    #[test]
+    fn a_list_holds_while_particles_stay_within_half_the_skin_of_their_cells() {
+        let mut rnd = uniform(4242u64);
+        let (cut, skin) = (0.1, 1.3);
+        let n = 3000;
+        let pos: Vec<Vect<2>> = (0..n).map(|_| Vect::<2>::new(rnd(), rnd())).collect();
+        let mut cl = CellList::<2>::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), cut * skin, 2);
+        cl.sort(&pos, &[], |_| true);
+        let sorted: Vec<Vect<2>> = cl.perm.iter().map(|&p| pos[p as usize]).collect();
+        assert!(sorted
+            .iter()
+            .enumerate()
+            .all(|(i, x)| cl.outside_own_cell(i, x) == 0.0));
+        // Straight out of the cell across its upper x face, by 0.01: that far out (the
+        // cell's edge is 0.065, well inside the grid).
+        let edge = 1.0 / cl.inv_cell;
+        let c = cl.cell_of(0);
+        let x0 = cl.origin[0] + ((c % cl.strides[1]) as Real + 1.0) * edge + 0.01;
+        let probe = Vect::<2>::new(x0, sorted[0][1]);
+        if c % cl.strides[1] != cl.dims[0] - 1 - cl.max_reach {
+            assert!((cl.outside_own_cell(0, &probe) - 0.01).abs() < 1e-12);
+        }
+        // A particle of the last interior row, far beyond the grid's top: clamped, 0.
+        let top = (0..n)
+            .find(|&i| cl.cell_of(i) / cl.strides[1] == cl.dims[1] - 1 - cl.max_reach)
+            .expect("a particle in the top row");
+        let above = Vect::<2>::new(sorted[top][0], 5.0);
+        assert_eq!(cl.outside_own_cell(top, &above), 0.0);
+        // Random moves of up to a skin, kept where the test allows them.
+        let allowed = 0.5 * (skin - 1.0) * cut;
+        let mut moved = sorted.clone();
+        let mut kept = 0;
+        for (i, x) in moved.iter_mut().enumerate() {
+            let step = Vect::<2>::new(rnd() - 0.5, rnd() - 0.5) * (2.0 * skin * cut);
+            if cl.outside_own_cell(i, &(*x + step)) <= allowed {
+                *x += step;
+                kept += 1;
+            }
+        }
+        assert!(kept > n / 10 && kept < n, "{kept} of {n} moves kept");
+        for i in 0..n {
+            let found: Vec<usize> = cl.ranges(i).candidates().collect();
+            for j in 0..n {
+                if j != i && (moved[i] - moved[j]).norm() < cut {
+                    assert!(found.contains(&j), "pair {i}-{j} lost");
+                }
+            }
+        }
     }
 
     /// Every pair within the cut-off is found exactly once, compared with brute force.

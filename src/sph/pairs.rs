@@ -25,10 +25,10 @@
 
 use crate::sph::kernel::{pair_h, KernelFn, KernelShape};
 use crate::sph::lanes::{Lanes, SimdPath, P4};
-use crate::sph::math::{Real, Vect};
+use crate::sph::math::{Real, Vect, UP};
 use crate::sph::neighbours::CellList;
 use crate::sph::particles::Kind;
-use crate::sph::physics::density_diffusion::DensityDiffusion;
+use crate::sph::physics::density_diffusion::{DensityDiffusion, HydrostaticSeries};
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
 use rayon::prelude::*;
 
@@ -109,8 +109,12 @@ pub struct PairTerms<const D: usize> {
     pub boundary_viscosity: Real,
     /// 2δhc₀ for density diffusion, 0 when it is off.
     pub two_delta_h_c0: Real,
-    /// Use the Fourtakas dynamic density difference (needs `rho_h`).
+    /// Use the Fourtakas dynamic density difference: from `hydrostatic`, or with `rho_h` in a
+    /// tank too deep for its series.
     pub fourtakas: bool,
+    /// The hydrostatic density's series for the Fourtakas term, when it holds over the domain
+    /// ([`HydrostaticSeries::new`]): ρ^H_j − ρ^H_i is then found from r_ij in the loop.
+    pub hydrostatic: Option<HydrostaticSeries<D>>,
     /// Antuono's δ-SPH correction (needs `grad_rho`, [`density_gradients`]).
     pub antuono: bool,
     pub xsph: bool,
@@ -141,6 +145,12 @@ impl<const D: usize> PairTerms<D> {
                 .delta()
                 .map_or(0.0, |d| 2.0 * d * p.h * p.eos.c0),
             fourtakas: matches!(p.density_diffusion, DensityDiffusion::Fourtakas { .. }),
+            hydrostatic: matches!(p.density_diffusion, DensityDiffusion::Fourtakas { .. })
+                .then(|| {
+                    let (lo, hi) = &p.guards.domain;
+                    HydrostaticSeries::new(&p.eos, &p.gravity, p.still_water_level, (lo, hi))
+                })
+                .flatten(),
             antuono: matches!(p.density_diffusion, DensityDiffusion::Antuono { .. }),
             xsph: p.xsph_epsilon.is_some(),
             energy: p.thermal_energy,
@@ -174,12 +184,13 @@ pub struct PairData<const D: usize> {
     pub vol: Vec<Real>,
     /// P/ρ² (fluid from the EOS, boundary from the wall model).
     pub p_over_rho2: Vec<Real>,
-    /// Local sound speed.
+    /// Local sound speed, with the particle's kind in its sign: +c for fluid, −c for boundary
+    /// particles, 0 on the padding ([`Batch::fluid_and_cs`]; a separate 0/1 array of the
+    /// fluid flag cost 8 B a particle and a load a batch).
     pub cs: Vec<Real>,
-    /// Hydrostatic density at the particle's depth (Fourtakas term only, else zeros).
+    /// Hydrostatic density at the particle's depth: the Fourtakas term in a tank too deep for
+    /// [`PairTerms::hydrostatic`]'s series only, else empty.
     pub rho_h: Vec<Real>,
-    /// 1 for fluid, 0 for boundary particles.
-    pub fluid: Vec<Real>,
     /// Smoothing length h (m); filled only with variable resolution.
     pub h: Vec<Real>,
     /// Refinement level as a number; filled only with variable resolution.
@@ -203,7 +214,6 @@ impl<const D: usize> Default for PairData<D> {
             p_over_rho2: Vec::new(),
             cs: Vec::new(),
             rho_h: Vec::new(),
-            fluid: Vec::new(),
             h: Vec::new(),
             level: Vec::new(),
             grad_rho: std::array::from_fn(|_| Vec::new()),
@@ -217,9 +227,10 @@ pub enum Pressure<'a> {
     /// Computed before (the EOS pass, then the wall model's boundary pressures).
     Given(&'a [Real]),
     /// To compute in the fill from the EOS for every particle, fluid and boundary (dynamic
-    /// boundary particles, whose wall model needs no pressures of its own), written here: the
-    /// EOS pass folded into the fill.
-    FromEos(&'a mut [Real]),
+    /// boundary particles, whose wall model needs no pressures of its own): the EOS pass
+    /// folded into the fill. They are not kept: the run's pressure is then the EOS of its
+    /// density wherever it is read.
+    FromEos,
 }
 
 /// Raw views of the [`PairData`] arrays for the chunks of [`PairData::fill`].
@@ -230,12 +241,8 @@ struct FillPtrs<const D: usize> {
     vol: *mut Real,
     p_over_rho2: *mut Real,
     cs: *mut Real,
-    fluid: *mut Real,
     /// Dangling (an empty array's) unless the Fourtakas term is on.
     rho_h: *mut Real,
-    /// The run's pressures, written when the fill computes them (`Pressure::FromEos`);
-    /// dangling otherwise.
-    press: *mut Real,
 }
 
 // SAFETY: the fill's chunks are disjoint ranges of particles, so every entry has one writer.
@@ -243,20 +250,20 @@ unsafe impl<const D: usize> Send for FillPtrs<D> {}
 unsafe impl<const D: usize> Sync for FillPtrs<D> {}
 
 impl<const D: usize> FillPtrs<D> {
-    /// Writes particle i's entries: position, velocity, [ρ, V, P/ρ², c, fluid flag] and, when
-    /// given, the hydrostatic density.
+    /// Writes particle i's entries: position, velocity, [ρ, V, P/ρ², ±c] and, when given, the
+    /// hydrostatic density.
     ///
     /// # Safety
     /// i is below the arrays' length (`rho_h`'s too when `rho_h` is given), and no other
     /// thread accesses entry i meanwhile.
     #[inline(always)]
-    unsafe fn write(&self, i: usize, x: &Vect<D>, v: &Vect<D>, s: [Real; 5], rho_h: Option<Real>) {
+    unsafe fn write(&self, i: usize, x: &Vect<D>, v: &Vect<D>, s: [Real; 4], rho_h: Option<Real>) {
         unsafe {
             for k in 0..D {
                 *self.pos[k].add(i) = x[k];
                 *self.vel[k].add(i) = v[k];
             }
-            for (p, value) in [self.rho, self.vol, self.p_over_rho2, self.cs, self.fluid]
+            for (p, value) in [self.rho, self.vol, self.p_over_rho2, self.cs]
                 .into_iter()
                 .zip(s)
             {
@@ -287,7 +294,6 @@ impl<const D: usize> PairData<D> {
             &mut self.vol,
             &mut self.p_over_rho2,
             &mut self.cs,
-            &mut self.fluid,
         ] {
             v.resize(len, 0.0);
         }
@@ -312,7 +318,6 @@ impl<const D: usize> PairData<D> {
             self.vol[p] = 0.0;
             self.p_over_rho2[p] = 0.0;
             self.cs[p] = 0.0;
-            self.fluid[p] = 0.0;
             if rho_h {
                 self.rho_h[p] = 0.0;
             }
@@ -346,6 +351,7 @@ impl<const D: usize> PairData<D> {
         let n = pos.len();
         let variable_h = !h.is_empty();
         if self.rho.len() != n + PAD
+            || self.vol.len() != n + PAD
             || self.rho_h.is_empty() == hydrostatic.is_some()
             || self.h.is_empty() == variable_h
         {
@@ -359,12 +365,9 @@ impl<const D: usize> PairData<D> {
         // every particle, three divisions each.
         let eos = *eos;
         let hydrostatic = hydrostatic.map(|(g, surface)| (*g, surface));
-        let (given, press_out) = match press {
-            Pressure::Given(p) => (Some(p), std::ptr::NonNull::dangling().as_ptr()),
-            Pressure::FromEos(p) => {
-                assert!(p.len() >= n, "one pressure per particle");
-                (None, p.as_mut_ptr())
-            }
+        let given = match press {
+            Pressure::Given(p) => Some(p),
+            Pressure::FromEos => None,
         };
         let out = FillPtrs {
             pos: std::array::from_fn(|k| self.pos[k].as_mut_ptr()),
@@ -373,9 +376,7 @@ impl<const D: usize> PairData<D> {
             vol: self.vol.as_mut_ptr(),
             p_over_rho2: self.p_over_rho2.as_mut_ptr(),
             cs: self.cs.as_mut_ptr(),
-            fluid: self.fluid.as_mut_ptr(),
             rho_h: self.rho_h.as_mut_ptr(),
-            press: press_out,
         };
         assert!(
             given.is_none_or(|p| p.len() >= n),
@@ -391,13 +392,7 @@ impl<const D: usize> PairData<D> {
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let pr = match given {
                         Some(p) => p[i],
-                        None => {
-                            let pr = eos.pressure(rho[i]);
-                            // SAFETY: i < n ≤ the pressures' length (FromEos holds the run's
-                            // pressures); the chunks are disjoint, so i has one writer.
-                            unsafe { *out.press.add(i) = pr };
-                            pr
-                        }
+                        None => eos.pressure(rho[i]),
                     };
                     let c = eos.sound_speed(rho[i]);
                     largest = largest.max(c);
@@ -415,8 +410,7 @@ impl<const D: usize> PairData<D> {
                                 rho[i],
                                 mass[i] / rho[i],
                                 momentum::p_over_rho2(pr, rho[i]),
-                                c,
-                                if kind[i].is_fluid() { 1.0 } else { 0.0 },
+                                if kind[i].is_fluid() { c } else { -c },
                             ],
                             rh,
                         )
@@ -459,6 +453,24 @@ impl<const D: usize> PairData<D> {
         }
     }
 
+    /// The volume array, to serve a re-sort of `n` particles as its permutation scratch
+    /// ([`crate::sph::particles::PermuteScratch`]): between a sort and the next fill no pass
+    /// reads the pair data, and the fill rewrites every entry. It is made to hold the fill's
+    /// n + PAD first, so that neither use grows it again (a scratch of exactly n, grown by the
+    /// fill, doubled its capacity).
+    pub fn lend_scratch(&mut self, n: usize) -> Vec<Real> {
+        let mut v = std::mem::take(&mut self.vol);
+        v.reserve_exact((n + PAD).saturating_sub(v.len()));
+        v
+    }
+
+    /// Takes the array lent by [`PairData::lend_scratch`] back, emptied (its capacity kept),
+    /// so that the next fill resizes it and rewrites the padding, which the scratch spoilt.
+    pub fn return_scratch(&mut self, mut v: Vec<Real>) {
+        v.clear();
+        self.vol = v;
+    }
+
     /// Particle i's mass.
     #[inline(always)]
     pub fn mass_of(&self, i: usize) -> Real {
@@ -479,7 +491,6 @@ impl<const D: usize> PairData<D> {
                 &self.p_over_rho2,
                 &self.cs,
                 &self.rho_h,
-                &self.fluid,
                 &self.h,
                 &self.level,
             ]
@@ -499,11 +510,10 @@ impl<const D: usize> PairData<D> {
             &self.vol,
             &self.p_over_rho2,
             &self.cs,
-            &self.fluid,
         ]);
         let optional = [
             (self.uniform_mass.is_none(), &self.mass),
-            (terms.fourtakas, &self.rho_h),
+            (terms.fourtakas && terms.hydrostatic.is_none(), &self.rho_h),
             (terms.variable_h, &self.h),
             (terms.variable_h, &self.level),
         ]
@@ -531,7 +541,7 @@ impl<const D: usize> PairData<D> {
         (
             V::splat(self.rho[i]),
             V::splat(self.p_over_rho2[i]),
-            V::splat(self.cs[i]),
+            V::splat(self.cs[i].abs()),
         )
     }
 
@@ -1190,6 +1200,14 @@ impl<const D: usize, V: Lanes> Batch<D, V> {
         unsafe { V::load(a, self.j) }
     }
 
+    /// The lanes whose candidate is a fluid particle (not boundary or padding) and the
+    /// candidates' sound speeds, from the signed speeds of [`PairData::cs`].
+    #[inline(always)]
+    fn fluid_and_cs(&self, pd: &PairData<D>) -> (V::Mask, V) {
+        let cs = self.get(&pd.cs);
+        (cs.gt(V::splat(0.0)), cs.abs())
+    }
+
     /// The candidates' masses: the one mass splatted, or the array's lanes. (Padding lanes
     /// then carry a mass, but every term they enter is masked through F or W.)
     #[inline(always)]
@@ -1206,7 +1224,7 @@ impl<const D: usize, V: Lanes> Batch<D, V> {
 #[inline(always)]
 fn neighbour_mask<V: Lanes>(r2: V, support2: V, j: usize, end: usize) -> V::Mask {
     let inside = V::mask_and(r2.lt(support2), r2.gt(V::splat(0.0)));
-    V::mask_and(inside, V::iota(j).lt(V::splat(end as Real)))
+    V::mask_and(inside, V::index_mask(j, 0, end))
 }
 
 /// [`neighbour_mask`] in a half shell: also only the lanes after particle `i` (the own row
@@ -1214,10 +1232,8 @@ fn neighbour_mask<V: Lanes>(r2: V, support2: V, j: usize, end: usize) -> V::Mask
 /// lanes of the partners' sums as the one before).
 #[inline(always)]
 fn half_shell_mask<V: Lanes>(r2: V, support2: V, j: usize, i: usize, end: usize) -> V::Mask {
-    V::mask_and(
-        neighbour_mask(r2, support2, j, end),
-        V::iota(j).gt(V::splat(i as Real)),
-    )
+    let inside = V::mask_and(r2.lt(support2), r2.gt(V::splat(0.0)));
+    V::mask_and(inside, V::index_mask(j, i + 1, end))
 }
 
 /// The one walk over a particle's neighbours that both sides of the pair loop use: candidates
@@ -1268,7 +1284,7 @@ fn for_each_neighbour_batch<
                 neighbour_mask(r2, support2, j, e)
             };
             if fluid_only {
-                m = V::mask_and(m, unsafe { V::load(&pd.fluid, j) }.gt(zero));
+                m = V::mask_and(m, unsafe { V::load(&pd.cs, j) }.gt(zero));
             }
             if V::mask_any(m) {
                 let r = r2.sqrt();
@@ -1310,10 +1326,11 @@ fn bracket_with_viscosity<const D: usize, V: Lanes>(
     pd: &PairData<D>,
     alpha_ij: V,
     (rhoi, prhoi, ci): (V, V, V),
+    cj: V,
 ) -> (V, V) {
     let rho_sum = rhoi + l.get(&pd.rho);
     let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
-    let pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + l.get(&pd.cs));
+    let pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + cj);
     (
         momentum::pressure_bracket(prhoi, l.get(&pd.p_over_rho2)) + pi_ij,
         viscosity::inv_r2_eta2(inv, rho_sum),
@@ -1358,11 +1375,20 @@ fn half_shell<
     let own = pd.own_lanes::<V>(i);
     let rhoi = own.0;
     let (mi, voli) = (V::splat(pd.mass_of(i)), V::splat(pd.vol[i]));
-    let rhohi = V::splat(if t.fourtakas { pd.rho_h[i] } else { 0.0 });
+    // The Fourtakas term's ρ^H_j − ρ^H_i: from the series about particle i and δ = −k·r_ij,
+    // or from the particles' ρ^H.
+    let series = t.hydrostatic.map(|s| {
+        let xi = s.x_at(&Vect::<D>::from_fn(|k, _| pd.pos[k][i]));
+        (V::splat(-s.k_up()), s.coefficients(xi).map(V::splat))
+    });
+    let rhohi = V::splat(if t.fourtakas && series.is_none() {
+        pd.rho_h[i]
+    } else {
+        0.0
+    });
     let grad_i: [V; D] =
         std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
     let alpha = V::splat(t.alpha);
-    let boundary_factor = V::splat(t.boundary_viscosity);
     let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
     let tdhc_run = V::splat(t.two_delta_h_c0);
     let tdc = V::splat(t.two_delta_c0);
@@ -1400,13 +1426,14 @@ fn half_shell<
             let (mj, rhoj) = (l.mass(pd), l.get(&pd.rho));
             let mut drho_j = continuity::continuity(mi, vdg);
             drho += continuity::continuity(mj, vdg);
-            let fl = l.get(&pd.fluid);
+            let (fluid_j, cj) = l.fluid_and_cs(pd);
+            // α, times the boundary factor when either particle is a boundary one.
             let alpha_ij = if FLUID {
-                alpha * (fl + (one - fl) * boundary_factor)
+                V::select(fluid_j, alpha, alpha_b)
             } else {
                 alpha_b
             };
-            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own);
+            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own, cj);
             let bf = bracket * l.fac;
             let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {
@@ -1423,21 +1450,29 @@ fn half_shell<
             vmax = vmax.max(V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
             if diffusion {
                 let psi = if t.fourtakas {
-                    density_diffusion::fourtakas_psi(rhoi, rhoj, rhohi, l.get(&pd.rho_h))
+                    let difference = match &series {
+                        // δ = x_j − x_i = −k·r_ij, k along the vertical.
+                        Some((minus_k, c)) => {
+                            density_diffusion::hydrostatic_difference(*c, *minus_k * l.dx[UP])
+                        }
+                        None => l.get(&pd.rho_h) - rhohi,
+                    };
+                    density_diffusion::fourtakas_psi(rhoi, rhoj, difference)
                 } else {
                     rhoj - rhoi
                 };
                 let tdhc = if VAR { tdc * l.h } else { tdhc_run };
                 // Per unit volume of the partner, fluid partners only; odd in the pair.
                 let mut d =
-                    density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, fl);
+                    density_diffusion::molteni_colagrossi(tdhc, psi, l.fac, l.r2, inv_r2e, one);
                 if t.antuono {
                     let mut gr = zero;
                     for k in 0..D {
                         gr += (grad_i[k] + l.get(&pd.grad_rho[k])) * l.dx[k];
                     }
-                    d += density_diffusion::antuono_correction(tdhc, l.fac, gr, fl);
+                    d += density_diffusion::antuono_correction(tdhc, l.fac, gr, one);
                 }
+                let d = V::select(fluid_j, d, zero);
                 drho += d * l.get(&pd.vol);
                 drho_j -= d * voli;
             }
@@ -1454,7 +1489,7 @@ fn half_shell<
                     V::select(l.m, kernel.w_unmasked(l.r), zero)
                 };
                 let rho_mean = half * (rhoi + rhoj);
-                let wi = xsph::xsph_weight(mj, rho_mean, w * fl);
+                let wi = xsph::xsph_weight(mj, rho_mean, V::select(fluid_j, w, zero));
                 let wj = xsph::xsph_weight(mi, rho_mean, w);
                 for k in 0..D {
                     xs[k] += l.dv[k] * wi;

@@ -40,9 +40,55 @@ pub struct Particles<const D: usize> {
     pub kind: Vec<Kind>,
     /// Creation index, stable across reorderings.
     pub id: Vec<u32>,
-    /// Body-frame coordinates of body particles (zero for the others); empty in a simulation
-    /// without body particles ([`Particles::shrink_to_fit`]).
-    pub local: Vec<Vect<D>>,
+    /// Body-frame coordinates of the body particles, by creation index
+    /// ([`Particles::local_of`]); empty in a simulation without body particles.
+    pub local: BodyCoords<D>,
+}
+
+/// Body-frame coordinates by creation index: entry k is particle `base + k`'s. A body's
+/// particles are seeded one after another, so the entries span the body particles' ids and
+/// little else; kept by id, they need no reordering at a sort, and the fluid and walls hold
+/// none (in an array beside every particle they were 24 B a particle in 3D).
+#[derive(Debug, Clone, Default)]
+pub struct BodyCoords<const D: usize> {
+    base: u32,
+    coords: Vec<Vect<D>>,
+}
+
+impl<const D: usize> BodyCoords<D> {
+    /// The coordinates of the particle with creation index `id` (zero for one that has none).
+    #[inline]
+    pub fn of(&self, id: u32) -> Vect<D> {
+        let k = id.wrapping_sub(self.base) as usize;
+        self.coords.get(k).copied().unwrap_or_else(Vect::<D>::zeros)
+    }
+
+    /// Sets the coordinates of the particle with creation index `id`, widening the span of
+    /// ids held to reach it.
+    pub fn set(&mut self, id: u32, x: Vect<D>) {
+        if self.coords.is_empty() {
+            self.base = id;
+        } else if id < self.base {
+            let shift = (self.base - id) as usize;
+            self.coords
+                .splice(0..0, std::iter::repeat_n(Vect::<D>::zeros(), shift));
+            self.base = id;
+        }
+        let k = (id - self.base) as usize;
+        if k >= self.coords.len() {
+            self.coords.resize(k + 1, Vect::<D>::zeros());
+        }
+        self.coords[k] = x;
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.coords.is_empty()
+    }
+
+    /// Heap bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        capacity_bytes(&self.coords)
+    }
 }
 
 /// What the neighbour passes read of every particle, in the current (sorted) order.
@@ -85,7 +131,6 @@ impl<const D: usize> Particles<D> {
         self.h.push(h);
         self.level.push(level);
         self.kind.push(kind);
-        self.local.push(Vect::<D>::zeros());
     }
 
     /// Appends a copy of particle `i` with a new id (the next creation index) and returns
@@ -103,8 +148,9 @@ impl<const D: usize> Particles<D> {
             self.energy.push(self.energy[i]);
         }
         self.kind.push(self.kind[i]);
-        if !self.local.is_empty() {
-            self.local.push(self.local[i]);
+        if matches!(self.kind[i], Kind::Body(_)) {
+            let x = self.local.of(self.id[i]);
+            self.local.set(n as u32, x);
         }
         n
     }
@@ -120,6 +166,13 @@ impl<const D: usize> Particles<D> {
     /// Removes the particles for which `drop` is true (before the run starts).
     pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
         let idx: Vec<usize> = (0..self.len()).filter(|&i| keep(i)).collect();
+        // The body particles' coordinates under their new ids (the positions kept).
+        let bodies: Vec<(u32, Vect<D>)> = idx
+            .iter()
+            .enumerate()
+            .filter(|&(_, &i)| matches!(self.kind[i], Kind::Body(_)))
+            .map(|(new, &i)| (new as u32, self.local.of(self.id[i])))
+            .collect();
         macro_rules! take {
             ($v:expr) => {
                 if !$v.is_empty() {
@@ -135,9 +188,20 @@ impl<const D: usize> Particles<D> {
         take!(self.level);
         take!(self.energy);
         take!(self.kind);
-        take!(self.local);
         self.id = (0..idx.len() as u32).collect();
+        self.local = BodyCoords::default();
+        for (id, x) in bodies {
+            self.local.set(id, x);
+        }
     }
+
+    /// Body-frame coordinates of particle `i` (current order); zero unless it is a body
+    /// particle.
+    #[inline]
+    pub fn local_of(&self, i: usize) -> Vect<D> {
+        self.local.of(self.id[i])
+    }
+
     pub fn fluid_count(&self) -> usize {
         self.kind.iter().filter(|k| k.is_fluid()).count()
     }
@@ -154,12 +218,8 @@ impl<const D: usize> Particles<D> {
     }
 
     /// Gives back the capacity the arrays hold beyond their length (seeding pushes one
-    /// particle at a time, which leaves up to half of each array spare), and the body-frame
-    /// coordinates altogether when no particle belongs to a body.
+    /// particle at a time, which leaves up to half of each array spare).
     pub fn shrink_to_fit(&mut self) {
-        if !self.kind.iter().any(|k| matches!(k, Kind::Body(_))) {
-            self.local = Vec::new();
-        }
         self.pos.shrink_to_fit();
         self.vel.shrink_to_fit();
         self.rho.shrink_to_fit();
@@ -169,7 +229,7 @@ impl<const D: usize> Particles<D> {
         self.energy.shrink_to_fit();
         self.kind.shrink_to_fit();
         self.id.shrink_to_fit();
-        self.local.shrink_to_fit();
+        self.local.coords.shrink_to_fit();
     }
 
     /// Reorders every array so that new slot `k` holds old particle `perm[k]`.
@@ -186,20 +246,26 @@ impl<const D: usize> Particles<D> {
         }
         gather(&mut self.kind, perm, scratch);
         gather(&mut self.id, perm, scratch);
-        if !self.local.is_empty() {
-            gather_vectors(&mut self.local, perm, scratch);
-        }
     }
 }
 
 /// The one reusable buffer of [`Particles::permute`], [`gather`] and [`gather_vectors`]: 8 B
 /// a particle (a float), shared by every array in turn; vectors go through it a component at
 /// a time. (One buffer per element type held 33 B a particle in 2D, 41 B in 3D; one as wide
-/// as a vector 16 and 24 B.)
+/// as a vector 16 and 24 B.) The simulation lends it an array that is dead during a sort
+/// ([`crate::sph::pairs::PairData::lend_scratch`]), so that it costs no memory of its own.
 #[derive(Debug, Default)]
 pub struct PermuteScratch {
-    /// 8-byte words, so that any element type aligned to 8 or less fits.
-    words: Vec<u64>,
+    /// 8-byte words (floats, as the array lent is one), so that any element type aligned to
+    /// 8 or less fits.
+    words: Vec<Real>,
+}
+
+impl From<Vec<Real>> for PermuteScratch {
+    /// The buffer of `v` as scratch (its values are overwritten).
+    fn from(v: Vec<Real>) -> Self {
+        Self { words: v }
+    }
 }
 
 /// Heap bytes of a vector's capacity.
@@ -220,7 +286,7 @@ impl<const D: usize> Particles<D> {
             + b(&self.energy)
             + b(&self.kind)
             + b(&self.id)
-            + b(&self.local)
+            + self.local.heap_bytes()
     }
 }
 
@@ -230,12 +296,17 @@ impl PermuteScratch {
         capacity_bytes(&self.words)
     }
 
+    /// The buffer back, holding garbage.
+    pub fn into_inner(self) -> Vec<Real> {
+        self.words
+    }
+
     /// The buffer as `n` uninitialised slots of `T`, grown (only) when it is too short.
     fn slots<T: Copy>(&mut self, n: usize) -> &mut [std::mem::MaybeUninit<T>] {
-        assert!(std::mem::align_of::<T>() <= std::mem::align_of::<u64>());
+        assert!(std::mem::align_of::<T>() <= std::mem::align_of::<Real>());
         let words = (n * std::mem::size_of::<T>()).div_ceil(8);
         if self.words.len() < words {
-            self.words.resize(words, 0);
+            self.words.resize(words, 0.0);
         }
         // SAFETY: the buffer holds at least n·size_of::<T>() bytes, aligned to 8 ≥ align_of::<T>(),
         // and the slots are MaybeUninit, so no value of T is claimed to be there.

@@ -101,7 +101,7 @@ pub fn surface_loads<const D: usize>(
     normals: &[Vector3<Real>],
     body: usize,
     kind: &[Kind],
-    local: &[Vect<D>],
+    local: impl Fn(usize) -> Vect<D>,
     mass: &[Real],
     acc: impl Fn(usize) -> Vect<D>,
     to_body: impl Fn(&Vector3<Real>) -> Vector3<Real>,
@@ -117,7 +117,7 @@ pub fn surface_loads<const D: usize>(
             continue;
         }
         let f = to_body(&(pad(&acc(i)) * mass[i]));
-        for &(s, w) in spread.weights(&pad(&local[i])) {
+        for &(s, w) in spread.weights(&pad(&local(i))) {
             pressing[s as usize] += w * (-f.dot(&normals[s as usize])).max(0.0);
         }
     }

@@ -4,7 +4,7 @@
 //! their forces.
 
 use super::math::{Real, Vect};
-use super::particles::Kind;
+use super::particles::{BodyCoords, Kind};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -220,14 +220,15 @@ fn cut<const D: usize>(v: &Vector3<Real>) -> Vect<D> {
 pub fn place<const D: usize>(
     states: &[BodyState],
     kind: &[Kind],
-    local: &[Vect<D>],
+    id: &[u32],
+    local: &BodyCoords<D>,
     pos: &mut [Vect<D>],
     vel: &mut [Vect<D>],
 ) {
     for i in 0..kind.len() {
         if let Kind::Body(k) = kind[i] {
             let p = &states[k as usize].pose;
-            let r = p.origin + p.rotation * pad3(&local[i]);
+            let r = p.origin + p.rotation * pad3(&local.of(id[i]));
             pos[i] = cut(&r);
             vel[i] = cut(&(p.linvel + p.angvel.cross(&(r - p.com))));
         }

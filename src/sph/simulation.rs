@@ -91,7 +91,6 @@ pub struct Simulation<const D: usize> {
     /// The time step the last step took (s).
     pub last_dt: Real,
     cells: CellList<D>,
-    permute_scratch: PermuteScratch,
     saved: SavedState<D>,
     /// The XSPH sums and du/dt with the rates (empty unless XSPH or thermal energy is on).
     extra: Vec<ExtraRates<D>>,
@@ -100,10 +99,6 @@ pub struct Simulation<const D: usize> {
     rates_current: bool,
     /// The largest fluid rates of the last evaluation, for the time step.
     rate_maxima: pairs::RateMaxima,
-    /// Positions at the last sort by cell, to know when the cell list must be rebuilt, in
-    /// single precision: the test allows for their rounding ([`Simulation::update_cells`]),
-    /// which is a few 1e-7 m against a skin of a tenth of a spacing.
-    pos_at_sort: Vec<[f32; D]>,
     /// Sorts by cell so far.
     pub sorts: u64,
     press: Vec<Real>,
@@ -162,7 +157,6 @@ impl<const D: usize> Simulation<D> {
             dt: dt0,
             last_dt: 0.0,
             cells,
-            permute_scratch: PermuteScratch::default(),
             saved: SavedState::default(),
             extra: if params.xsph_epsilon.is_some() || params.thermal_energy {
                 vec![ExtraRates::default(); n]
@@ -171,9 +165,14 @@ impl<const D: usize> Simulation<D> {
             },
             rates_current: false,
             rate_maxima: pairs::RateMaxima::default(),
-            pos_at_sort: Vec::with_capacity(n),
             sorts: 0,
-            press: vec![0.0; n],
+            // With dynamic boundary particles every pressure is the EOS of the density, found
+            // where it is needed ([`Simulation::pressure_of`]) rather than kept (8 B a particle).
+            press: if params.wall_model.evolves_density() {
+                Vec::new()
+            } else {
+                vec![0.0; n]
+            },
             pair_data: PairData::default(),
             pair_sums: pairs::PairSums::default(),
             wall_state: if params.wall_model.evolves_density() {
@@ -379,6 +378,11 @@ impl<const D: usize> Simulation<D> {
             time: self.time,
             dt: self.dt,
         };
+        // Pressures not kept are the EOS of the densities, which the guard checks (finite, and
+        // the fluid's within its band): finite for any density below 10⁴⁴ ρ₀ (a boundary
+        // particle beyond that makes the fluid around it fail the next check).
+        let press = &self.press;
+        let stored = !press.is_empty();
         guards::check(
             &self.params.guards,
             at,
@@ -387,7 +391,7 @@ impl<const D: usize> Simulation<D> {
             &p.pos,
             &p.vel,
             &p.rho,
-            &self.press,
+            |i| if stored { press[i] } else { 0.0 },
         )?;
         if let Some(dynamics) = self.dynamics.as_deref() {
             guards::inside_thin_body(at, &self.bodies, dynamics, &p.id, &p.kind, &p.pos)?;
@@ -455,12 +459,11 @@ impl<const D: usize> Simulation<D> {
             },
             &p.kind,
             if fold_eos {
-                Pressure::FromEos(&mut self.press)
+                Pressure::FromEos
             } else {
                 Pressure::Given(&self.press)
             },
-            terms
-                .fourtakas
+            (terms.fourtakas && terms.hydrostatic.is_none())
                 .then_some((&self.params.gravity, self.params.still_water_level)),
         );
         if terms.antuono {
@@ -533,7 +536,7 @@ impl<const D: usize> Simulation<D> {
             &samples.normal,
             k,
             &p.kind,
-            &p.local,
+            |i| p.local_of(i),
             &p.mass,
             |i| rates.acc_or_zero(i),
             |f| inverse * f,
@@ -583,11 +586,19 @@ impl<const D: usize> Simulation<D> {
             &mut self.particles,
             |p, m, offset| {
                 // ∇P = ρ(g − a) at the mother, from the momentum equation.
-                if !p.kind[m].is_fluid() || !have_rates || m >= press.len() {
+                if !p.kind[m].is_fluid() || !have_rates {
                     return p.rho[m];
                 }
+                // The mother's pressure: kept by the wall model's runs, else from the EOS.
+                let pm = if press.is_empty() {
+                    eos.pressure(p.rho[m])
+                } else if m < press.len() {
+                    press[m]
+                } else {
+                    return p.rho[m];
+                };
                 let grad_p = (gravity - rates.acc(m)) * p.rho[m];
-                eos.density(press[m] + grad_p.dot(offset))
+                eos.density(pm + grad_p.dot(offset))
             },
             |m, d| births.push((m as u32, d as u32)),
         );
@@ -607,14 +618,15 @@ impl<const D: usize> Simulation<D> {
         }
         self.split_particles += added;
         let n = self.particles.len();
-        self.press.resize(n, 0.0);
+        if !self.press.is_empty() {
+            self.press.resize(n, 0.0);
+        }
         if !self.wall_state.is_empty() {
             self.wall_state.resize(n, (0.0, 0.0));
         }
         if !self.filtered.is_empty() {
             self.filtered.resize(n, 0.0);
         }
-        self.pos_at_sort.clear();
     }
 
     /// Step stage 4: shifts the fluid particles at level interfaces (none without refinement).
@@ -665,7 +677,14 @@ impl<const D: usize> Simulation<D> {
                 *a = (Vect::<D>::from_fn(|k, _| b.pose.linvel[k]) - *a) / dt;
             }
             let p = &mut self.particles;
-            rigid::place(&self.bodies, &p.kind, &p.local, &mut p.pos, &mut p.vel);
+            rigid::place(
+                &self.bodies,
+                &p.kind,
+                &p.id,
+                &p.local,
+                &mut p.pos,
+                &mut p.vel,
+            );
         }
     }
 
@@ -696,16 +715,20 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Keeps the cell list valid for the current positions and `lookahead` (m) of further
-    /// motion: the list built at the last sort still finds every neighbour while no particle has
-    /// moved more than half the cells' skin since, |r − r_sort| + lookahead ≤ (CELL_SKIN − 1)κh/2
-    /// (two particles then close by at most the whole skin). Otherwise sorts again.
+    /// motion: the list built at the last sort still finds every neighbour while no particle is
+    /// farther than half the cells' skin from the cell it was sorted into, d + lookahead ≤
+    /// (CELL_SKIN − 1)κh/2 ([`CellList::outside_own_cell`]). Otherwise sorts again (also when
+    /// particles have been added since the sort).
     fn update_cells(&mut self, carry: Carry, lookahead: Real) {
         let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h_min;
-        let moved = if self.pos_at_sort.len() == self.particles.len() {
-            (&self.particles.pos[..], &self.pos_at_sort[..])
-                .into_par_iter()
+        let cells = &self.cells;
+        let moved = if cells.sorted_len() == self.particles.len() {
+            self.particles
+                .pos
+                .par_iter()
+                .enumerate()
                 .with_min_len(4096)
-                .map(|(a, b)| moved_since_sort(a, b))
+                .map(|(i, x)| cells.outside_own_cell(i, x))
                 .reduce(|| 0.0, Real::max)
         } else {
             Real::INFINITY
@@ -744,21 +767,12 @@ impl<const D: usize> Simulation<D> {
             .sort(&self.particles.pos, &self.particles.h, |i| {
                 kind[i].is_fluid()
             });
-        self.particles
-            .permute(&self.cells.perm, &mut self.permute_scratch);
-        self.pos_at_sort.clear();
-        self.pos_at_sort.extend(
-            self.particles
-                .pos
-                .iter()
-                .map(|x| std::array::from_fn(|k| x[k] as f32)),
-        );
+        let mut scratch = PermuteScratch::from(self.pair_data.lend_scratch(self.particles.len()));
+        self.particles.permute(&self.cells.perm, &mut scratch);
         self.sorts += 1;
         match carry {
             Carry::Nothing => self.rates_current = false,
-            Carry::Saved => self
-                .saved
-                .permute(&self.cells.perm, &mut self.permute_scratch),
+            Carry::Saved => self.saved.permute(&self.cells.perm, &mut scratch),
             Carry::Rates => {
                 for v in self.pair_sums.rate_arrays_mut() {
                     permute_in_place(v, &mut self.cells.perm);
@@ -768,6 +782,7 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
+        self.pair_data.return_scratch(scratch.into_inner());
     }
 
     /// Pairs within the kernel support in the current state (each ordered pair counted once),
@@ -811,10 +826,32 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
-    /// Pressure of every particle from the last evaluation (Pa), in the current order; for
-    /// boundary particles, the wall model's.
-    pub fn pressure(&self) -> &[Real] {
-        &self.press
+    /// Pressure of every particle (Pa), in the current order: with dynamic boundary particles
+    /// the EOS of each density, fluid and boundary alike (computed here, so that a run keeps no
+    /// array of them); otherwise the last evaluation's, the wall model's for boundary
+    /// particles.
+    pub fn pressure(&self) -> std::borrow::Cow<'_, [Real]> {
+        if self.press.is_empty() {
+            let eos = &self.params.eos;
+            std::borrow::Cow::Owned(
+                self.particles
+                    .rho
+                    .iter()
+                    .map(|&r| eos.pressure(r))
+                    .collect(),
+            )
+        } else {
+            std::borrow::Cow::Borrowed(&self.press)
+        }
+    }
+
+    /// Pressure of particle `i` (Pa), as [`Simulation::pressure`] gives it.
+    pub fn pressure_of(&self, i: usize) -> Real {
+        if self.press.is_empty() {
+            self.params.eos.pressure(self.particles.rho[i])
+        } else {
+            self.press[i]
+        }
     }
 
     /// The fluid's force on body particle `i` from the last evaluation (N; N/m in 2D): m_i a_i,
@@ -886,7 +923,6 @@ impl<const D: usize> Simulation<D> {
             ("pair data", self.pair_data.heap_bytes()),
             ("pair sums", self.pair_sums.heap_bytes()),
             ("XSPH and energy rates", b(&self.extra)),
-            ("positions at sort", b(&self.pos_at_sort)),
             ("pressure", b(&self.press)),
             ("wall state", b(&self.wall_state)),
             ("Shepard scratch", b(&self.filtered)),
@@ -894,60 +930,41 @@ impl<const D: usize> Simulation<D> {
             ("shifts", b(&self.shifts)),
             ("interface sums", b(&self.interface)),
             ("gradient scratch", b(&self.grad_scratch)),
-            ("permutation scratch", self.permute_scratch.heap_bytes()),
             ("cell list", self.cells.heap_bytes()),
         ]
     }
 
+    /// [`Simulation::bytes_per_particle`] for a body particle, which also holds its
+    /// body-frame coordinates.
+    pub fn bytes_per_body_particle() -> usize {
+        Self::bytes_per_particle() + std::mem::size_of::<Vect<D>>()
+    }
+
     /// Approximate memory held per particle (bytes), for `check`: the buffers of
     /// [`Simulation::heap_breakdown`] of a uniform run with the default options (Fourtakas
-    /// diffusion, extrapolated walls, no XSPH, thermal energy or Shepard filter), per particle,
-    /// with or without bodies (their particles' body-frame coordinates); the grid adds 8 B per
-    /// cell (`tests/no_alloc.rs` holds it to the measured figure).
-    pub fn bytes_per_particle(bodies: bool) -> usize {
+    /// diffusion in a tank shallow enough for its series, extrapolated walls, no XSPH, thermal
+    /// energy or Shepard filter), per particle; the grid adds 8 B per cell, and a body particle
+    /// its body-frame coordinates ([`Simulation::bytes_per_body_particle`])
+    /// (`tests/no_alloc.rs` holds it to the measured figure).
+    pub fn bytes_per_particle() -> usize {
         let v = std::mem::size_of::<Vect<D>>();
         let r = std::mem::size_of::<Real>();
-        // pos, vel, local (with bodies); rho, mass, h; level, kind, id.
-        let particles = (2 + bodies as usize) * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
+        // pos, vel; rho, mass, h; level, kind, id.
+        let particles = 2 * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
         let saved = v + r;
-        // pos, vel; rho, vol, P/ρ², c, fluid, hydrostatic density (the masses are one value
-        // in a uniform run).
-        let pair_data = 2 * v + 6 * r;
+        // pos, vel; rho, vol (also the permutation scratch of a sort), P/ρ², ±c (the masses
+        // are one value in a uniform run; the hydrostatic density of the Fourtakas term is
+        // kept only in a tank too deep for its series).
+        let pair_data = 2 * v + 4 * r;
         // The half-shell sums, which are the rates after the pass: acceleration, dρ/dt.
         let pair_sums = v + r;
-        let pos_at_sort = D * std::mem::size_of::<f32>();
         let pressure = r;
         let wall_state = 2 * r;
-        // One buffer of a float a particle (vectors go through it a component at a time).
-        let permute_scratch = r;
         // cell of each particle (in the order before the sort while it sorts, then after), the
         // permutation.
         let cells = 2 * 4;
-        particles
-            + saved
-            + pair_data
-            + pair_sums
-            + pos_at_sort
-            + pressure
-            + wall_state
-            + permute_scratch
-            + cells
+        particles + saved + pair_data + pair_sums + pressure + wall_state + cells
     }
-}
-
-/// An upper bound of how far a particle now at `x` has moved from `at_sort`, its position at
-/// the last sort rounded to single precision: |x − s| plus the rounding, at most half an ulp of
-/// f32 (2⁻²⁴ relative) in each component of s.
-#[inline]
-fn moved_since_sort<const D: usize>(x: &Vect<D>, at_sort: &[f32; D]) -> Real {
-    let mut d2 = 0.0;
-    let mut largest: Real = 0.0;
-    for k in 0..D {
-        let s = Real::from(at_sort[k]);
-        d2 += (x[k] - s).powi(2);
-        largest = largest.max(s.abs());
-    }
-    d2.sqrt() + (D as Real).sqrt() * largest * Real::from(f32::EPSILON) * 0.5
 }
 
 /// What a re-sort of the particles carries along besides [`Particles`].

@@ -128,10 +128,12 @@ pub fn renormalised_gradient<const D: usize>(
 }
 
 /// Fourtakas: ψ_ij = (ρ_j − ρ_i) − (ρ^H_j − ρ^H_i), ρ^H the hydrostatic density at each
-/// particle's depth [Fourtakas, Dominguez, Vacondio & Rogers 2019, Comput. Fluids 190:346].
+/// particle's depth [Fourtakas, Dominguez, Vacondio & Rogers 2019, Comput. Fluids 190:346];
+/// `rho_h_difference` is ρ^H_j − ρ^H_i (from [`hydrostatic_difference`], or the two
+/// particles' ρ^H in a tank too deep for the series).
 #[inline(always)]
-pub fn fourtakas_psi<T: Num>(rho_i: T, rho_j: T, rho_h_i: T, rho_h_j: T) -> T {
-    (rho_j - rho_i) - (rho_h_j - rho_h_i)
+pub fn fourtakas_psi<T: Num>(rho_i: T, rho_j: T, rho_h_difference: T) -> T {
+    (rho_j - rho_i) - rho_h_difference
 }
 
 /// Hydrostatic density at a point: ρ^H = ρ₀(1 + x)^(1/γ), x = ρ₀ g·(r − r_s)/B, r_s on the
@@ -159,6 +161,90 @@ pub fn hydrostatic_density<const D: usize>(
     }
 }
 
+/// The binomial series of [`hydrostatic_density`], ρ^H = ρ₀ p(x), p(x) = 1 + a₁x + a₂x² + a₃x³,
+/// x = ρ₀ g·(r − r_s)/B, set up so that the pair loop finds the Fourtakas difference
+/// ρ^H_j − ρ^H_i from the pair's separation alone ([`hydrostatic_difference`]) instead of
+/// loading each particle's ρ^H from an array (8 B a particle).
+#[derive(Debug, Clone, Copy)]
+pub struct HydrostaticSeries<const D: usize> {
+    /// ρ₀ g/B (1/m): x = k·(r − r_s).
+    k: Vect<D>,
+    /// The still-water level (m, along [`UP`]).
+    surface: Real,
+    rho0: Real,
+    /// a₁ = 1/γ, a₂ = a₁(a₁ − 1)/2, a₃ = a₁(a₁ − 1)(a₁ − 2)/6.
+    a: [Real; 3],
+}
+
+impl<const D: usize> HydrostaticSeries<D> {
+    /// The series of a run whose fluid stays within the box `[lo, hi]`, when it is the one
+    /// [`hydrostatic_density`] takes there (|x| ≤ 0.05 everywhere in the box: x is linear in
+    /// position, so at every corner) and gravity is vertical (x then varies along [`UP`]
+    /// only, a multiplication a pair); otherwise `None`, and the loop takes ρ^H per particle.
+    pub fn new(
+        eos: &crate::sph::eos::Tait,
+        g: &Vect<D>,
+        surface: Real,
+        (lo, hi): (&Vect<D>, &Vect<D>),
+    ) -> Option<Self> {
+        let a1 = 1.0 / eos.gamma;
+        let series = Self {
+            k: g * (eos.rho0 / eos.b),
+            surface,
+            rho0: eos.rho0,
+            a: [
+                a1,
+                0.5 * a1 * (a1 - 1.0),
+                a1 * (a1 - 1.0) * (a1 - 2.0) / 6.0,
+            ],
+        };
+        let inside = (0..1usize << D).all(|corner| {
+            let r = Vect::<D>::from_fn(|k, _| if corner >> k & 1 == 1 { hi[k] } else { lo[k] });
+            series.x_at(&r).abs() <= 0.05
+        });
+        let vertical = (0..D).all(|k| k == UP || g[k] == 0.0);
+        (inside && vertical).then_some(series)
+    }
+
+    /// x = ρ₀ g·(r − r_s)/B at `r`.
+    pub fn x_at(&self, r: &Vect<D>) -> Real {
+        let mut rs = *r;
+        rs[UP] -= self.surface;
+        self.k.dot(&rs)
+    }
+
+    /// ρ₀ g/B per axis, to turn a separation into δ = x_j − x_i = −k·r_ij.
+    pub fn k(&self) -> &Vect<D> {
+        &self.k
+    }
+
+    /// The vertical component of [`HydrostaticSeries::k`], the only one (gravity is vertical):
+    /// δ = −k_up (r_ij)_up.
+    pub fn k_up(&self) -> Real {
+        self.k[UP]
+    }
+
+    /// The coefficients of [`hydrostatic_difference`] at particle i, where x = `x_i`:
+    /// ρ₀ (a₁ + 2a₂x + 3a₃x²), ρ₀ (a₂ + 3a₃x), ρ₀ a₃.
+    pub fn coefficients(&self, x_i: Real) -> [Real; 3] {
+        let [a1, a2, a3] = self.a;
+        [
+            self.rho0 * (a1 + x_i * (2.0 * a2 + 3.0 * a3 * x_i)),
+            self.rho0 * (a2 + 3.0 * a3 * x_i),
+            self.rho0 * a3,
+        ]
+    }
+}
+
+/// ρ^H_j − ρ^H_i = ρ₀ [p(x_i + δ) − p(x_i)] = δ (c₀ + δ (c₁ + δ c₂)), δ = x_j − x_i, with the
+/// coefficients c of [`HydrostaticSeries::coefficients`] at x_i: the difference of the cubic
+/// of [`hydrostatic_density`] expanded about particle i, exact for it (and free of the
+/// cancellation of subtracting two nearly equal densities) [Fourtakas et al. 2019].
+#[inline(always)]
+pub fn hydrostatic_difference<T: Num>([c0, c1, c2]: [T; 3], delta: T) -> T {
+    delta * c2.mul_add(delta, c1).mul_add(delta, c0)
+}
+
 /// The exact inverse EOS, out of line: otherwise the vectoriser if-converts the branch above and
 /// calls `powf` for every particle.
 #[cold]
@@ -171,6 +257,54 @@ fn deep_hydrostatic_density(eos: &crate::sph::eos::Tait, p: Real) -> Real {
 mod tests {
     use super::*;
     use crate::sph::eos::Tait;
+
+    #[test]
+    fn hydrostatic_difference_matches_the_difference_of_densities() {
+        let eos = Tait::new(1000.0, 20.0 * (9.81f64 * 0.3).sqrt(), 7.0);
+        let g = Vect::<3>::new(0.0, -9.81, 0.0);
+        let (lo, hi) = (
+            Vect::<3>::new(-0.1, -0.1, -0.1),
+            Vect::<3>::new(1.7, 0.8, 1.0),
+        );
+        let series = HydrostaticSeries::new(&eos, &g, 0.3, (&lo, &hi)).expect("shallow tank");
+        let mut largest: Real = 0.0;
+        for k in 0..200 {
+            let t = k as Real;
+            let ri = Vect::<3>::new(
+                (t * 0.37).sin().abs(),
+                0.7 * (t * 0.07).sin().abs(),
+                (t * 0.11).cos().abs() * 0.6,
+            );
+            let rij = Vect::<3>::new(
+                0.01 * (t * 1.3).sin(),
+                0.012 * (t * 2.1).sin(),
+                0.01 * (t * 0.7).cos(),
+            );
+            let rj = ri - rij;
+            let exact =
+                hydrostatic_density(&eos, &g, 0.3, &rj) - hydrostatic_density(&eos, &g, 0.3, &ri);
+            let delta = -series.k().dot(&rij);
+            let c = series.coefficients(series.x_at(&ri));
+            let got = hydrostatic_difference(c, delta);
+            // Both sides are the same cubic; the subtraction of two densities near 1000 leaves
+            // rounding of a few 1e-13 kg/m³.
+            assert!((got - exact).abs() < 1e-12 * 1000.0, "{got} vs {exact}");
+            largest = largest.max(exact.abs());
+        }
+        assert!(
+            largest > 0.05,
+            "the pairs span depth differences: {largest}"
+        );
+        // Gravity off the vertical: no series (the loop's δ takes the vertical alone).
+        let tilted = Vect::<3>::new(0.5, -9.8, 0.0);
+        assert!(HydrostaticSeries::new(&eos, &tilted, 0.3, (&lo, &hi)).is_none());
+        // A tank deep enough for the exact inverse EOS: no series.
+        let deep = (
+            Vect::<3>::new(0.0, -100.0, 0.0),
+            Vect::<3>::new(1.0, 0.3, 1.0),
+        );
+        assert!(HydrostaticSeries::new(&eos, &g, 0.3, (&deep.0, &deep.1)).is_none());
+    }
 
     #[test]
     fn hydrostatic_density_series_matches_the_inverse_eos() {

@@ -38,6 +38,8 @@ struct Figure {
     bytes: usize,
     simd: &'static str,
     threads: usize,
+    /// Sorts by cell in the timed steps.
+    sorts: u64,
 }
 
 impl Figure {
@@ -45,7 +47,7 @@ impl Figure {
         let ps = self.particles as f64 * self.steps as f64 / self.wall;
         println!(
             "figure {:<24} particles {:>8}  steps {:>5}  wall {:>8.3} s  {:>7.3} M particle-steps/s  \
-             {:>6.1} M pair interactions/s ({:.1} M evaluated)  {:>4} bytes/particle  simd {}  threads {}",
+             {:>6.1} M pair interactions/s ({:.1} M evaluated)  {:>4} bytes/particle  simd {}  threads {}  sorts {}",
             self.name,
             self.particles,
             self.steps,
@@ -55,7 +57,8 @@ impl Figure {
             self.passes * self.pair_steps as f64 / self.wall / 1e6,
             self.bytes / self.particles.max(1),
             self.simd,
-            self.threads
+            self.threads,
+            self.sorts
         );
     }
 }
@@ -75,6 +78,7 @@ fn measure<const D: usize>(
     let first = sim.step_count;
     let (mut pair_steps, mut wall) = (0u64, 0.0f64);
     sim.refresh_cells();
+    let sorts = sim.sorts;
     let mut pairs = sim.count_pairs();
     let done = |sim: &Simulation<D>| {
         sim.time >= end || max_steps.is_some_and(|m| sim.step_count - first >= m)
@@ -113,6 +117,7 @@ fn measure<const D: usize>(
         bytes: sim.heap_bytes(),
         simd: sim.params.simd.name(),
         threads: rayon::current_num_threads(),
+        sorts: sim.sorts - sorts,
     }
 }
 

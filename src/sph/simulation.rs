@@ -101,6 +101,9 @@ pub struct Simulation<const D: usize> {
     rate_maxima: pairs::RateMaxima,
     /// Sorts by cell so far.
     pub sorts: u64,
+    /// Σ dt·max|v| over the steps since the last sort (m): how far any particle can have
+    /// moved since ([`Simulation::update_cells`]).
+    travelled: Real,
     press: Vec<Real>,
     pair_data: PairData<D>,
     /// The half-shell pair loop's sums (scratch of the evaluation).
@@ -166,6 +169,7 @@ impl<const D: usize> Simulation<D> {
             rates_current: false,
             rate_maxima: pairs::RateMaxima::default(),
             sorts: 0,
+            travelled: 0.0,
             // With dynamic boundary particles every pressure is the EOS of the density, found
             // where it is needed ([`Simulation::pressure_of`]) rather than kept (8 B a particle).
             press: if params.wall_model.evolves_density() {
@@ -718,11 +722,19 @@ impl<const D: usize> Simulation<D> {
     /// motion: the list built at the last sort still finds every neighbour while no particle is
     /// farther than half the cells' skin from the cell it was sorted into, d + lookahead ≤
     /// (CELL_SKIN − 1)κh/2 ([`CellList::outside_own_cell`]). Otherwise sorts again (also when
-    /// particles have been added since the sort).
+    /// particles have been added since the sort), and also once the fastest particle could
+    /// have moved that far since the sort (`travelled`, the sum of dt·max|v| over the steps
+    /// since), at least as often as the test on each particle's displacement since the sort
+    /// that this one replaced (which needed a copy of every position): a list that is still
+    /// valid but lists particles in cells they have long left makes more of the pair loop's
+    /// candidate batches hold a neighbour. (2D dam break to 0.1 s: 192 sorts in 3,181 steps;
+    /// sorting only when the list would fail, 115 or fewer; when 1 particle in 512 had left
+    /// its cell, 1,087. Neither measured faster, within this machine's noise.)
     fn update_cells(&mut self, carry: Carry, lookahead: Real) {
         let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h_min;
         let cells = &self.cells;
-        let moved = if cells.sorted_len() == self.particles.len() {
+        let n = self.particles.len();
+        let moved = if cells.sorted_len() == n {
             self.particles
                 .pos
                 .par_iter()
@@ -733,9 +745,10 @@ impl<const D: usize> Simulation<D> {
         } else {
             Real::INFINITY
         };
+        self.travelled += self.dt * self.max_speed();
         // Written so that a NaN distance also rebuilds the list.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        let stale = !(moved + lookahead <= allowed);
+        let stale = !(moved + lookahead <= allowed) || self.travelled + lookahead > allowed;
         if stale {
             self.sort_by_cell(carry);
         }
@@ -770,6 +783,7 @@ impl<const D: usize> Simulation<D> {
         let mut scratch = PermuteScratch::from(self.pair_data.lend_scratch(self.particles.len()));
         self.particles.permute(&self.cells.perm, &mut scratch);
         self.sorts += 1;
+        self.travelled = 0.0;
         match carry {
             Carry::Nothing => self.rates_current = false,
             Carry::Saved => self.saved.permute(&self.cells.perm, &mut scratch),

@@ -745,7 +745,12 @@ impl<const D: usize> Simulation<D> {
         } else {
             Real::INFINITY
         };
-        self.travelled += self.dt * self.max_speed();
+        // The symplectic step's lookahead is this step's dt·max|v| already.
+        self.travelled += if lookahead > 0.0 {
+            lookahead
+        } else {
+            self.dt * self.max_speed()
+        };
         // Written so that a NaN distance also rebuilds the list.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let stale = !(moved + lookahead <= allowed) || self.travelled + lookahead > allowed;

@@ -19,4 +19,5 @@ pub mod probes;
 pub mod refinement;
 pub mod rigid;
 pub mod simulation;
+pub mod staggered;
 pub mod walls;

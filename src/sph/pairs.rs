@@ -30,6 +30,7 @@ use crate::sph::neighbours::CellList;
 use crate::sph::particles::Kind;
 use crate::sph::physics::density_diffusion::{DensityDiffusion, HydrostaticSeries};
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
+use crate::sph::staggered::Staggered;
 use rayon::prelude::*;
 
 /// Time derivatives of one particle from one evaluation of the pair loop.
@@ -171,33 +172,33 @@ impl<const D: usize> PairTerms<D> {
 /// Filled once per evaluation by [`PairData::fill`].
 #[derive(Debug, Clone)]
 pub struct PairData<const D: usize> {
-    pub pos: [Vec<Real>; D],
-    pub vel: [Vec<Real>; D],
-    pub rho: Vec<Real>,
+    pub pos: [Staggered; D],
+    pub vel: [Staggered; D],
+    pub rho: Staggered,
     /// Mass of each particle; empty when every particle has the same mass (a run without
     /// refinement), which `uniform_mass` then holds.
-    pub mass: Vec<Real>,
+    pub mass: Staggered,
     /// The one mass of every particle, when they share it (the loop splats it instead of
     /// loading an array: 8 B a particle less).
     pub uniform_mass: Option<Real>,
     /// Volume m/ρ.
-    pub vol: Vec<Real>,
+    pub vol: Staggered,
     /// P/ρ² (fluid from the EOS, boundary from the wall model).
-    pub p_over_rho2: Vec<Real>,
+    pub p_over_rho2: Staggered,
     /// Local sound speed, with the particle's kind in its sign: +c for fluid, −c for boundary
     /// particles, 0 on the padding ([`Batch::fluid_and_cs`]; a separate 0/1 array of the
     /// fluid flag cost 8 B a particle and a load a batch).
-    pub cs: Vec<Real>,
+    pub cs: Staggered,
     /// Hydrostatic density at the particle's depth: the Fourtakas term in a tank too deep for
     /// [`PairTerms::hydrostatic`]'s series only, else empty.
-    pub rho_h: Vec<Real>,
+    pub rho_h: Staggered,
     /// Smoothing length h (m); filled only with variable resolution.
-    pub h: Vec<Real>,
+    pub h: Staggered,
     /// Refinement level as a number; filled only with variable resolution.
-    pub level: Vec<Real>,
+    pub level: Staggered,
     /// Renormalised density gradient ⟨∇ρ⟩ᴸ (kg/m⁴) per axis; filled only for Antuono's
     /// diffusion ([`density_gradients`]), else empty.
-    pub grad_rho: [Vec<Real>; D],
+    pub grad_rho: [Staggered; D],
     /// The largest of `cs` (m/s), kept by the fill for the time step.
     max_cs: Real,
 }
@@ -205,18 +206,19 @@ pub struct PairData<const D: usize> {
 impl<const D: usize> Default for PairData<D> {
     fn default() -> Self {
         Self {
-            pos: std::array::from_fn(|_| Vec::new()),
-            vel: std::array::from_fn(|_| Vec::new()),
-            rho: Vec::new(),
-            mass: Vec::new(),
+            // Colours 0..17 (the sums take 18..30): every array the pair loop reads its own.
+            pos: std::array::from_fn(|k| Staggered::new(k as u8)),
+            vel: std::array::from_fn(|k| Staggered::new(3 + k as u8)),
+            rho: Staggered::new(6),
+            mass: Staggered::new(7),
             uniform_mass: None,
-            vol: Vec::new(),
-            p_over_rho2: Vec::new(),
-            cs: Vec::new(),
-            rho_h: Vec::new(),
-            h: Vec::new(),
-            level: Vec::new(),
-            grad_rho: std::array::from_fn(|_| Vec::new()),
+            vol: Staggered::new(8),
+            p_over_rho2: Staggered::new(9),
+            cs: Staggered::new(10),
+            rho_h: Staggered::new(11),
+            h: Staggered::new(12),
+            level: Staggered::new(13),
+            grad_rho: std::array::from_fn(|k| Staggered::new(14 + k as u8)),
             max_cs: 0.0,
         }
     }
@@ -305,7 +307,7 @@ impl<const D: usize> PairData<D> {
             if used {
                 v.resize(len, 0.0);
             } else {
-                *v = Vec::new();
+                v.free();
             }
         }
         // Inert padding: far away, massless, not fluid, finite everywhere.
@@ -439,7 +441,7 @@ impl<const D: usize> PairData<D> {
             .all(|&m| m.to_bits() == first.to_bits());
         if uniform {
             self.uniform_mass = Some(first);
-            self.mass = Vec::new();
+            self.mass.free();
         } else {
             self.uniform_mass = None;
             let n = mass.len();
@@ -459,16 +461,14 @@ impl<const D: usize> PairData<D> {
     /// n + PAD first, so that neither use grows it again (a scratch of exactly n, grown by the
     /// fill, doubled its capacity).
     pub fn lend_scratch(&mut self, n: usize) -> Vec<Real> {
-        let mut v = std::mem::take(&mut self.vol);
-        v.reserve_exact((n + PAD).saturating_sub(v.len()));
-        v
+        self.vol.reserve_exact(n + PAD);
+        self.vol.take_buffer()
     }
 
     /// Takes the array lent by [`PairData::lend_scratch`] back, emptied (its capacity kept),
     /// so that the next fill resizes it and rewrites the padding, which the scratch spoilt.
-    pub fn return_scratch(&mut self, mut v: Vec<Real>) {
-        v.clear();
-        self.vol = v;
+    pub fn return_scratch(&mut self, v: Vec<Real>) {
+        self.vol.restore_buffer(v);
     }
 
     /// Particle i's mass.
@@ -482,7 +482,7 @@ impl<const D: usize> PairData<D> {
 
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
-        use crate::sph::particles::capacity_bytes as b;
+        let b = Staggered::heap_bytes;
         self.pos.iter().chain(&self.vel).map(b).sum::<usize>()
             + [
                 &self.rho,
@@ -724,29 +724,30 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
 pub struct PairSums<const D: usize> {
     /// Particles the sums are for (0 before the first pass).
     n: usize,
-    acc: [Vec<Real>; D],
-    drho: Vec<Real>,
-    du: Vec<Real>,
-    xsph: [Vec<Real>; D],
-    csum: Vec<Real>,
-    grad_c: [Vec<Real>; D],
-    mixed: Vec<Real>,
+    acc: [Staggered; D],
+    drho: Staggered,
+    du: Staggered,
+    xsph: [Staggered; D],
+    csum: Staggered,
+    grad_c: [Staggered; D],
+    mixed: Staggered,
     /// The slabs of the last pass ([`CellList::slabs`]).
     slabs: Vec<(usize, usize)>,
 }
 
 impl<const D: usize> Default for PairSums<D> {
     fn default() -> Self {
-        let none = || std::array::from_fn(|_| Vec::new());
+        // Colours 18..30, after the pair data's.
+        let from = |c: u8| std::array::from_fn(|k| Staggered::new(c + k as u8));
         Self {
             n: 0,
-            acc: none(),
-            drho: Vec::new(),
-            du: Vec::new(),
-            xsph: none(),
-            csum: Vec::new(),
-            grad_c: none(),
-            mixed: Vec::new(),
+            acc: from(18),
+            drho: Staggered::new(21),
+            du: Staggered::new(22),
+            xsph: from(23),
+            csum: Staggered::new(26),
+            grad_c: from(27),
+            mixed: Staggered::new(30),
             slabs: Vec::new(),
         }
     }
@@ -810,12 +811,12 @@ impl<const D: usize> PairSums<D> {
     fn reset(&mut self, n: usize, xsph: bool, energy: bool, var: bool) {
         self.n = n;
         let len = n + PAD;
-        let zero = |v: &mut Vec<Real>, used: bool| {
+        let zero = |v: &mut Staggered, used: bool| {
             if used {
                 v.clear();
                 v.resize(len, 0.0);
             } else {
-                *v = Vec::new();
+                v.free();
             }
         };
         for k in 0..D {
@@ -830,7 +831,7 @@ impl<const D: usize> PairSums<D> {
     }
 
     fn ptrs(&mut self) -> SumPtrs<D> {
-        let p = |v: &mut Vec<Real>| v.as_mut_ptr();
+        let p = |v: &mut Staggered| v.as_mut_ptr();
         SumPtrs {
             acc: std::array::from_fn(|k| self.acc[k].as_mut_ptr()),
             drho: p(&mut self.drho),
@@ -908,7 +909,7 @@ impl<const D: usize> PairSums<D> {
 
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
-        use crate::sph::particles::capacity_bytes as b;
+        let b = Staggered::heap_bytes;
         self.acc
             .iter()
             .chain(&self.xsph)

@@ -13,7 +13,7 @@ use crate::sph::particles::{Kind, Particles};
 use crate::sph::probes::Probe;
 use crate::sph::refinement::{self, LevelBox, Place, Refinement, Region};
 use crate::sph::rigid::BodyDynamics;
-use crate::sph::simulation::{Params, Simulation, CELL_SKIN};
+use crate::sph::simulation::{cell_skin, Params, Simulation};
 
 /// How [`Simulation::from_case_with`] builds a case.
 #[derive(Debug, Clone, Default)]
@@ -162,7 +162,7 @@ impl<const D: usize> Simulation<D> {
         }
 
         let (lo, hi) = case.domain::<D>();
-        let search = case.sph.kernel.kappa() * h * CELL_SKIN;
+        let search = case.sph.kernel.kappa() * h * cell_skin(D);
         // The grid covers the tank with its walls and a margin of two supports; particles
         // beyond it (spray above an open top) are clamped into the edge cells, which keeps the
         // search exact (clamping never separates two neighbours) at some cost in candidates.

@@ -8,7 +8,7 @@ use super::body::ShapeSpec;
 use super::Case;
 use crate::error::CaseError;
 use crate::sph::math::{Real, UP};
-use crate::sph::simulation::{Simulation, CELL_SKIN};
+use crate::sph::simulation::{cell_skin, Simulation};
 
 /// Memory assumed available when `/proc/meminfo` cannot be read (8 GiB).
 pub const FALLBACK_MEMORY: u64 = 8 << 30;
@@ -305,14 +305,14 @@ impl Case {
         });
 
         // The cell grid as `setup` builds it: the tank, its wall layers and two supports on each
-        // side, in cells of edge κh·CELL_SKIN/reach, plus `reach` ghost layers per side.
+        // side, in cells of edge κh·cell_skin/reach, plus `reach` ghost layers per side.
         // With refinement the cells are sized by the finest h and the ghost layers by the
         // coarsest particles' reach.
-        let search = self.sph.kernel.kappa() * self.finest_smoothing_length() * CELL_SKIN;
+        let search = self.sph.kernel.kappa() * self.finest_smoothing_length() * cell_skin(d);
         let edge = search / CELL_REACH;
         let ghosts = CELL_REACH * (1u32 << self.max_refinement_level()) as Real;
         let margin =
-            layers * dp + 2.0 * self.sph.kernel.kappa() * self.smoothing_length() * CELL_SKIN;
+            layers * dp + 2.0 * self.sph.kernel.kappa() * self.smoothing_length() * cell_skin(d);
         let cell_counts: Vec<Real> = (0..d)
             .map(|k| {
                 let ext = self.tank.max[k] - self.tank.min[k] + 2.0 * margin;
@@ -511,7 +511,7 @@ mod tests {
             sim.particles.len()
         );
         let (lo, hi) = sim.params.grid;
-        let search = case.sph.kernel.kappa() * sim.params.h * CELL_SKIN;
+        let search = case.sph.kernel.kappa() * sim.params.h * cell_skin(3);
         let cells = crate::sph::neighbours::CellList::new(lo, hi, search, CELL_REACH as usize);
         assert_eq!(est.cells as usize, cells.cell_count());
     }

@@ -6,6 +6,7 @@
 
 use crate::sph::eos::Tait;
 use crate::sph::math::{Real, Vect};
+use crate::sph::particles::Column;
 use crate::sph::particles::Kind;
 use crate::sph::rigid::{BodyState, Drive};
 use rayon::prelude::*;
@@ -73,7 +74,7 @@ pub fn fluid_energy<const D: usize>(
     gravity: &Vect<D>,
     mirror: bool,
     kind: &[Kind],
-    mass: &[Real],
+    mass: &Column,
     pos: &[Vect<D>],
     vel: &[Vect<D>],
     rho: &[Real],

@@ -261,6 +261,77 @@ pub fn leapfrog_kick_drift_predict<const D: usize>(
     }
 }
 
+/// The state the leapfrog's evaluation sees, predicted from the half step: particle i's
+/// (v*, ρ*) = (v^{n+½}, ρ^{n+½}) advanced by the same half kick with the last rates, computed where
+/// it is read ([`crate::sph::pairs::PairData::fill`]) rather than stored (the same arithmetic as
+/// [`leapfrog_kick_drift_predict`]'s, so the values are the same to the bit).
+#[inline(always)]
+pub fn predicted<const D: usize>(
+    half_dt: Real,
+    opt: &StepOptions,
+    k: &Kind,
+    rt: &Rates<D>,
+    mut v: Vect<D>,
+    mut d: Real,
+) -> (Vect<D>, Real) {
+    half_kick(half_dt, opt, k, rt, &mut v, &mut d);
+    (v, d)
+}
+
+/// Leapfrog, first half, keeping the half step in the particles: kick v, ρ and u by ½dt with
+/// the rates of the last step and drift by dt. The evaluation then reads v and ρ predicted to
+/// n+1 from them and the rates ([`predicted`]), which therefore must survive until it
+/// (a re-sort carries them), and [`leapfrog_kick_half_step`] closes the step: the scheme of
+/// [`leapfrog_kick_drift_predict`] and [`leapfrog_kick`] without the copy of v and ρ they keep
+/// (32 B a particle in 3D). Thermal energy feeds no evaluation, so u needs no prediction.
+#[allow(clippy::too_many_arguments)]
+pub fn leapfrog_kick_drift<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &PairSums<D>,
+    extra: &[ExtraRates<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (pos, vel, rho, kind)
+        .into_par_iter()
+        .with_min_len(512)
+        .enumerate()
+        .for_each(|(i, (r, v, d, k))| {
+            half_kick(half, opt, k, &rates.rates(i), v, d);
+            if k.is_fluid() {
+                *r += drift_velocity(v, opt, extra, i) * dt;
+            }
+        });
+    half_kick_energy(half, extra, energy);
+}
+
+/// Leapfrog, second half, from the half step held in the particles
+/// ([`leapfrog_kick_drift`]): kick v, ρ and u by ½dt with the new rates.
+#[allow(clippy::too_many_arguments)]
+pub fn leapfrog_kick_half_step<const D: usize>(
+    dt: Real,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &PairSums<D>,
+    extra: &[ExtraRates<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    energy: &mut [Real],
+) {
+    let half = 0.5 * dt;
+    (vel, rho, kind)
+        .into_par_iter()
+        .with_min_len(512)
+        .enumerate()
+        .for_each(|(i, (v, d, k))| half_kick(half, opt, k, &rates.rates(i), v, d));
+    half_kick_energy(half, extra, energy);
+}
+
 /// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.
 pub fn leapfrog_kick<const D: usize>(
     dt: Real,

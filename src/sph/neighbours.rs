@@ -14,6 +14,7 @@
 //! run costs.
 
 use crate::sph::math::{Real, Vect};
+use crate::sph::particles::Column;
 use rayon::prelude::*;
 
 /// The grid and the cell ranges of the current particle order.
@@ -199,7 +200,7 @@ impl<const D: usize> CellList<D> {
     /// counts the fluid particles per cell (`is_fluid` of the particle's index before sorting).
     /// With variable resolution, `h` (smoothing lengths before sorting) sets each particle's
     /// reach. The caller then permutes its arrays with `self.perm`.
-    pub fn sort(&mut self, pos: &[Vect<D>], h: &[Real], is_fluid: impl Fn(usize) -> bool + Sync) {
+    pub fn sort(&mut self, pos: &[Vect<D>], h: &Column, is_fluid: impl Fn(usize) -> bool + Sync) {
         let n = pos.len();
         // Cell of every particle in the order before the sort (parallel), in `cell_of`'s
         // buffer until the scatter, then the histograms of particles and of fluid.
@@ -249,7 +250,7 @@ impl<const D: usize> CellList<D> {
 
     /// Each particle's reach from the largest h within `max_reach` cells of its own:
     /// ⌈reach·(h_i + H)/(2 h_min)⌉ (see the module doc).
-    fn set_reaches(&mut self, h: &[Real]) {
+    fn set_reaches(&mut self, h: &Column) {
         // Per block: the largest h of its particles, then dilated over the blocks around.
         let b = &mut self.blocks;
         b.hmax.fill(0.0);
@@ -623,7 +624,7 @@ mod tests {
         // One particle in 20 fluid, so that many runs hold none.
         let fluid = |i: usize| i % 20 == 3;
         let mut cl = CellList::<2>::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), 0.1, 2);
-        cl.sort(&pos, &[], fluid);
+        cl.sort(&pos, &Column::default(), fluid);
         let cells = cl.cell_count();
         assert!(cells > 3 * 64, "runs must cross words");
         let counted = |a: usize, b: usize| {
@@ -661,7 +662,7 @@ mod tests {
         let n = 3000;
         let pos: Vec<Vect<2>> = (0..n).map(|_| Vect::<2>::new(rnd(), rnd())).collect();
         let mut cl = CellList::<2>::new(Vect::<2>::zeros(), Vect::<2>::repeat(1.0), cut * skin, 2);
-        cl.sort(&pos, &[], |_| true);
+        cl.sort(&pos, &Column::default(), |_| true);
         let sorted: Vec<Vect<2>> = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         assert!(sorted
             .iter()
@@ -712,7 +713,7 @@ mod tests {
         let cut = 0.13;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         let mut cl = CellList::<D>::new(lo, hi, cut, reach);
-        cl.sort(&pos, &[], |_| true);
+        cl.sort(&pos, &Column::default(), |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         for i in 0..n {
             // The fluid-only ranges hold every neighbour when every particle is fluid.
@@ -759,7 +760,7 @@ mod tests {
         let lo = Vect::<D>::zeros();
         let hi = Vect::<D>::repeat(1.0);
         let mut cl = CellList::<D>::with_levels(lo, hi, kappa * h_min, 2, h_min, 4.0 * h_min);
-        cl.sort(&pos, &h, |_| true);
+        cl.sort(&pos, &Column::from(h.clone()), |_| true);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         h = cl.perm.iter().map(|&p| h[p as usize]).collect();
         let near = |i: usize, j: usize| {
@@ -796,7 +797,7 @@ mod tests {
         let drift = 0.999 * (search - support) / 2.0;
         let mut pos: Vec<Vect<D>> = (0..n).map(|_| Vect::<D>::from_fn(|_, _| rnd())).collect();
         let mut cl = CellList::<D>::new(Vect::<D>::zeros(), Vect::<D>::repeat(1.0), search, reach);
-        cl.sort(&pos, &[], |i| i % 3 != 0);
+        cl.sort(&pos, &Column::default(), |i| i % 3 != 0);
         pos = cl.perm.iter().map(|&p| pos[p as usize]).collect();
         let fluid: Vec<bool> = cl.perm.iter().map(|&p| p % 3 != 0).collect();
         // Move every particle by `drift` in a random direction.

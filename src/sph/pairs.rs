@@ -27,7 +27,7 @@ use crate::sph::kernel::{pair_h, KernelFn, KernelShape};
 use crate::sph::lanes::{Lanes, SimdPath, P4};
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::neighbours::CellList;
-use crate::sph::particles::Kind;
+use crate::sph::particles::{Column, Kind};
 use crate::sph::physics::density_diffusion::{DensityDiffusion, HydrostaticSeries};
 use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
 use crate::sph::staggered::Staggered;
@@ -332,7 +332,10 @@ impl<const D: usize> PairData<D> {
     }
 
     /// Fills the arrays from the particle state and this evaluation's pressures (given, or
-    /// computed here from the EOS for every particle, [`Pressure`]); the sound speed is the
+    /// computed here from the EOS for every particle, [`Pressure`]). `state(i)` is particle
+    /// i's velocity and density: the stored ones, or the leapfrog's prediction from its half
+    /// step ([`crate::sph::integrator::predicted`]), made here so that it needs no array of
+    /// its own; the EOS pressure is of that density. The sound speed is the
     /// Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). With `hydrostatic` = (g, still-water
     /// level) it also computes each particle's hydrostatic density for the Fourtakas term
     /// ([`density_diffusion::hydrostatic_density`]); `h` and `level` are empty in a uniform run.
@@ -341,17 +344,16 @@ impl<const D: usize> PairData<D> {
         &mut self,
         eos: &crate::sph::eos::Tait,
         pos: &[Vect<D>],
-        vel: &[Vect<D>],
-        rho: &[Real],
-        mass: &[Real],
-        h: &[Real],
+        state: impl Fn(usize) -> (Vect<D>, Real) + Sync,
+        mass: &Column,
+        h: Option<&Column>,
         level: &[u8],
         kind: &[Kind],
         press: Pressure<'_>,
         hydrostatic: Option<(&Vect<D>, Real)>,
     ) {
         let n = pos.len();
-        let variable_h = !h.is_empty();
+        let variable_h = h.is_some();
         if self.rho.len() != n + PAD
             || self.vol.len() != n + PAD
             || self.rho_h.is_empty() == hydrostatic.is_some()
@@ -384,7 +386,8 @@ impl<const D: usize> PairData<D> {
             given.is_none_or(|p| p.len() >= n),
             "one pressure per particle"
         );
-        assert!(vel.len() == n && rho.len() == n && mass.len() == n && kind.len() == n);
+        assert!(mass.len() == n && kind.len() == n);
+        let state = &state;
         const CHUNK: usize = 2048;
         self.max_cs = (0..n.div_ceil(CHUNK))
             .into_par_iter()
@@ -392,11 +395,12 @@ impl<const D: usize> PairData<D> {
                 let eos = &eos;
                 let mut largest: Real = 0.0;
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let (vel, rho) = state(i);
                     let pr = match given {
                         Some(p) => p[i],
-                        None => eos.pressure(rho[i]),
+                        None => eos.pressure(rho),
                     };
-                    let c = eos.sound_speed(rho[i]);
+                    let c = eos.sound_speed(rho);
                     largest = largest.max(c);
                     let rh = hydrostatic.as_ref().map(|(g, surface)| {
                         density_diffusion::hydrostatic_density(eos, g, *surface, &pos[i])
@@ -407,11 +411,11 @@ impl<const D: usize> PairData<D> {
                         out.write(
                             i,
                             &pos[i],
-                            &vel[i],
+                            &vel,
                             [
-                                rho[i],
-                                mass[i] / rho[i],
-                                momentum::p_over_rho2(pr, rho[i]),
+                                rho,
+                                mass[i] / rho,
+                                momentum::p_over_rho2(pr, rho),
                                 if kind[i].is_fluid() { c } else { -c },
                             ],
                             rh,
@@ -422,8 +426,10 @@ impl<const D: usize> PairData<D> {
             })
             .reduce(|| 0.0, Real::max);
         self.fill_masses(mass);
-        if variable_h {
-            self.h[..n].copy_from_slice(h);
+        if let Some(h) = h {
+            for (o, v) in self.h[..n].iter_mut().zip(h.iter()) {
+                *o = v;
+            }
         }
         for (o, &l) in self.level[..level.len()].iter_mut().zip(level) {
             *o = Real::from(l);
@@ -433,14 +439,20 @@ impl<const D: usize> PairData<D> {
     /// The masses: one value when every particle has the same (the array is then freed),
     /// else the array with massless padding. Checked at every fill, since a program may
     /// change the particles between steps.
-    fn fill_masses(&mut self, mass: &[Real]) {
-        let first = mass.first().copied().unwrap_or(0.0);
-        let uniform = mass
-            .par_iter()
-            .with_min_len(8192)
-            .all(|&m| m.to_bits() == first.to_bits());
-        if uniform {
-            self.uniform_mass = Some(first);
+    fn fill_masses(&mut self, column: &Column) {
+        let (shared, mass) = match column.values() {
+            None => (Some(column.uniform().unwrap_or(0.0)), &[][..]),
+            Some(mass) => {
+                let first = mass.first().copied().unwrap_or(0.0);
+                let uniform = mass
+                    .par_iter()
+                    .with_min_len(8192)
+                    .all(|&m| m.to_bits() == first.to_bits());
+                (uniform.then_some(first), mass)
+            }
+        };
+        if let Some(m) = shared {
+            self.uniform_mass = Some(m);
             self.mass.free();
         } else {
             self.uniform_mass = None;

@@ -29,10 +29,11 @@ pub struct Particles<const D: usize> {
     pub vel: Vec<Vect<D>>,
     /// Density ρ (kg/m³).
     pub rho: Vec<Real>,
-    /// Mass m (kg; kg per metre of span in 2D).
-    pub mass: Vec<Real>,
-    /// Smoothing length h (m): the case's h at level 0, halved at each refinement level.
-    pub h: Vec<Real>,
+    /// Mass m (kg; kg per metre of span in 2D); one value while every particle has it.
+    pub mass: Column,
+    /// Smoothing length h (m): the case's h at level 0, halved at each refinement level; one
+    /// value while every particle has it.
+    pub h: Column,
     /// Refinement level: 0 at the case's spacing, ℓ at dp/2^ℓ (see `sph::refinement`).
     pub level: Vec<u8>,
     /// Specific thermal energy u (J/kg); empty unless the case switches thermal energy on.
@@ -43,6 +44,120 @@ pub struct Particles<const D: usize> {
     /// Body-frame coordinates of the body particles, by creation index
     /// ([`Particles::local_of`]); empty in a simulation without body particles.
     pub local: BodyCoords<D>,
+}
+
+/// A per-particle float stored once while every particle has the same value (mass and h
+/// in a run without refinement: 16 B a particle), as an array once they differ. Reads index
+/// it as an array; a write through `IndexMut` or [`Column::as_mut_slice`] makes it one.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Column {
+    len: usize,
+    /// Every particle's value while `each` is empty.
+    value: Real,
+    each: Vec<Real>,
+}
+
+impl Column {
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The one value of every particle, if they share one.
+    #[inline(always)]
+    pub fn uniform(&self) -> Option<Real> {
+        (self.each.is_empty() && self.len > 0).then_some(self.value)
+    }
+
+    /// The array, unless the particles share one value ([`Column::uniform`]).
+    pub fn values(&self) -> Option<&[Real]> {
+        (!self.each.is_empty()).then_some(&self.each[..])
+    }
+
+    /// Appends a value; one that differs from the shared value makes the column an array.
+    pub fn push(&mut self, v: Real) {
+        if self.len == 0 {
+            self.value = v;
+        } else if !self.each.is_empty() || v != self.value {
+            self.spread();
+            self.each.push(v);
+        }
+        self.len += 1;
+    }
+
+    /// The column as an array (allocates it if the particles shared one value).
+    pub fn as_mut_slice(&mut self) -> &mut [Real] {
+        self.spread();
+        &mut self.each
+    }
+
+    /// Makes the array, when the value is shared.
+    fn spread(&mut self) {
+        if self.each.is_empty() && self.len > 0 {
+            self.each = vec![self.value; self.len];
+        }
+    }
+
+    /// The values in order.
+    pub fn iter(&self) -> impl Iterator<Item = Real> + '_ {
+        (0..self.len).map(|i| self[i])
+    }
+
+    /// Keeps the entries `idx` lists, in its order.
+    fn select(&mut self, idx: &[usize]) {
+        if !self.each.is_empty() {
+            self.each = idx.iter().map(|&i| self.each[i]).collect();
+        }
+        self.len = idx.len();
+    }
+
+    fn permute(&mut self, perm: &[u32], scratch: &mut PermuteScratch) {
+        if !self.each.is_empty() {
+            gather(&mut self.each, perm, scratch);
+        }
+    }
+
+    fn shrink_to_fit(&mut self) {
+        self.each.shrink_to_fit();
+    }
+
+    /// Heap bytes held (capacity).
+    pub fn heap_bytes(&self) -> usize {
+        capacity_bytes(&self.each)
+    }
+}
+
+impl From<Vec<Real>> for Column {
+    /// The values as an array (or shared, when they are all equal).
+    fn from(v: Vec<Real>) -> Self {
+        let mut c = Column::default();
+        for x in v {
+            c.push(x);
+        }
+        c
+    }
+}
+
+impl std::ops::Index<usize> for Column {
+    type Output = Real;
+    #[inline(always)]
+    fn index(&self, i: usize) -> &Real {
+        if self.each.is_empty() {
+            assert!(i < self.len, "index {i} of a column of {}", self.len);
+            &self.value
+        } else {
+            &self.each[i]
+        }
+    }
+}
+
+impl std::ops::IndexMut<usize> for Column {
+    fn index_mut(&mut self, i: usize) -> &mut Real {
+        &mut self.as_mut_slice()[i]
+    }
 }
 
 /// Body-frame coordinates by creation index: entry k is particle `base + k`'s. A body's
@@ -96,9 +211,9 @@ impl<const D: usize> BodyCoords<D> {
 pub struct View<'a, const D: usize> {
     pub pos: &'a [Vect<D>],
     pub rho: &'a [Real],
-    pub mass: &'a [Real],
+    pub mass: &'a Column,
     /// Smoothing lengths (m).
-    pub h: &'a [Real],
+    pub h: &'a Column,
     pub kind: &'a [Kind],
 }
 
@@ -183,8 +298,8 @@ impl<const D: usize> Particles<D> {
         take!(self.pos);
         take!(self.vel);
         take!(self.rho);
-        take!(self.mass);
-        take!(self.h);
+        self.mass.select(&idx);
+        self.h.select(&idx);
         take!(self.level);
         take!(self.energy);
         take!(self.kind);
@@ -238,8 +353,8 @@ impl<const D: usize> Particles<D> {
         gather_vectors(&mut self.pos, perm, scratch);
         gather_vectors(&mut self.vel, perm, scratch);
         gather(&mut self.rho, perm, scratch);
-        gather(&mut self.mass, perm, scratch);
-        gather(&mut self.h, perm, scratch);
+        self.mass.permute(perm, scratch);
+        self.h.permute(perm, scratch);
         gather(&mut self.level, perm, scratch);
         if !self.energy.is_empty() {
             gather(&mut self.energy, perm, scratch);
@@ -280,8 +395,8 @@ impl<const D: usize> Particles<D> {
         b(&self.pos)
             + b(&self.vel)
             + b(&self.rho)
-            + b(&self.mass)
-            + b(&self.h)
+            + self.mass.heap_bytes()
+            + self.h.heap_bytes()
             + b(&self.level)
             + b(&self.energy)
             + b(&self.kind)
@@ -373,6 +488,41 @@ fn gather_part<T: Send + Sync, P: Copy + Send + Sync>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A column holds one value until a different one arrives, then every value in order;
+    /// writes, selection and permutation keep what indexing reads.
+    #[test]
+    fn column_is_shared_until_values_differ() {
+        let mut c = Column::default();
+        for _ in 0..5 {
+            c.push(2.0);
+        }
+        assert_eq!((c.len(), c.uniform(), c.heap_bytes()), (5, Some(2.0), 0));
+        assert_eq!(c[4], 2.0);
+        c.push(3.0);
+        assert_eq!(c.uniform(), None);
+        assert_eq!(c.iter().collect::<Vec<_>>(), [2.0, 2.0, 2.0, 2.0, 2.0, 3.0]);
+        let mut d = Column::from(vec![1.0; 4]);
+        assert_eq!(d.uniform(), Some(1.0));
+        d[2] = 7.0;
+        assert_eq!(d.values(), Some(&[1.0, 1.0, 7.0, 1.0][..]));
+        let mut scratch = PermuteScratch::default();
+        d.permute(&[2, 0, 3, 1], &mut scratch);
+        assert_eq!(d.values(), Some(&[7.0, 1.0, 1.0, 1.0][..]));
+        d.select(&[0, 3]);
+        assert_eq!((d.len(), d[0], d[1]), (2, 7.0, 1.0));
+        let mut u = Column::from(vec![4.0; 3]);
+        u.permute(&[1, 2, 0], &mut scratch);
+        u.select(&[2]);
+        assert_eq!((u.len(), u.uniform()), (1, Some(4.0)));
+    }
+
+    #[test]
+    #[should_panic(expected = "index 3 of a column of 3")]
+    fn a_shared_column_checks_its_bounds() {
+        let c = Column::from(vec![1.0; 3]);
+        let _ = c[3];
+    }
 
     /// Component by component gives what a whole-vector gather gives, and the scratch it
     /// leaves holds a float a particle, not a vector.

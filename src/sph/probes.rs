@@ -4,6 +4,7 @@ use crate::sph::eos::Tait;
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::math::{Real, Vect};
 use crate::sph::neighbours::CellList;
+use crate::sph::particles::Column;
 use crate::sph::particles::{Kind, View};
 use crate::sph::rigid::LoadSpread;
 use nalgebra::Vector3;
@@ -102,7 +103,7 @@ pub fn surface_loads<const D: usize>(
     body: usize,
     kind: &[Kind],
     local: impl Fn(usize) -> Vect<D>,
-    mass: &[Real],
+    mass: &Column,
     acc: impl Fn(usize) -> Vect<D>,
     to_body: impl Fn(&Vector3<Real>) -> Vector3<Real>,
     pressing: &mut Vec<Real>,

@@ -5,6 +5,7 @@
 
 use super::math::{Real, Vect};
 use super::particles::{BodyCoords, Kind};
+use crate::sph::particles::Column;
 use nalgebra::{UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -242,7 +243,7 @@ pub fn sum_wrenches<const D: usize>(
     states: &mut [BodyState],
     kind: &[Kind],
     pos: &[Vect<D>],
-    mass: &[Real],
+    mass: &Column,
     acc: impl Fn(usize) -> Vect<D>,
     symmetric: bool,
 ) {

@@ -9,7 +9,7 @@ use super::lanes::SimdPath;
 use super::math::{Real, Vect};
 use super::neighbours::CellList;
 use super::pairs::{self, ExtraRates, PairData, PairTerms, Pressure};
-use super::particles::{Kind, Particles, PermuteScratch};
+use super::particles::{gather, Kind, Particles, PermuteScratch};
 use super::physics::damping::{self, Damping};
 use super::physics::density_diffusion::DensityDiffusion;
 use super::physics::shepard;
@@ -145,7 +145,7 @@ impl<const D: usize> Simulation<D> {
         let mut particles = particles;
         particles.shrink_to_fit();
         let n = particles.len();
-        let search = params.kernel.kappa() * params.h_min * CELL_SKIN;
+        let search = params.kernel.kappa() * params.h_min * cell_skin(D);
         let (lo, hi) = params.grid;
         let cells = if params.refinement.is_some() {
             CellList::with_levels(lo, hi, search, CELL_REACH, params.h_min, params.h)
@@ -210,14 +210,17 @@ impl<const D: usize> Simulation<D> {
     ///
     /// Symplectic integrator:
     /// 1. Sort particles by cell (memory locality) and rebuild the cell list, unless the last
-    ///    list still holds for the whole step (cells carry a skin of [`CELL_SKIN`]).
+    ///    list still holds for the whole step (cells carry a skin of [`cell_skin`]).
     /// 2. Predictor: pressure from the EOS and the wall model at state n, pair loop, half step.
     /// 3. Corrector: the same at state n+½, then the full step.
     ///
     /// Leapfrog integrator (one pair-loop evaluation):
     /// 1. One pass with the last rates: kick by ½dt, keep the half step, drift by dt, and
-    ///    predict v and ρ to n+1 for the velocity-dependent terms.
-    /// 2. Re-sort by cell if particles have moved too far for the last cell list.
+    ///    predict v and ρ to n+1 for the velocity-dependent terms. With dynamic walls the
+    ///    particles keep the half step and the fill of 3 predicts from it and the rates
+    ///    (no copy of v and ρ: 32 B a particle in 3D).
+    /// 2. Re-sort by cell if particles have moved too far for the last cell list (the half
+    ///    step, or the rates the prediction reads, move along).
     /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt from the half step.
     ///
     /// Then, for both:
@@ -262,7 +265,7 @@ impl<const D: usize> Simulation<D> {
                 let lookahead = dt * self.max_speed();
                 self.update_cells(Carry::Nothing, lookahead);
                 // 2. Predictor.
-                self.evaluate_rates(&kernel);
+                self.evaluate_rates(&kernel, None);
                 let p = &mut self.particles;
                 integrator::predictor(
                     dt,
@@ -277,7 +280,7 @@ impl<const D: usize> Simulation<D> {
                     &mut self.saved,
                 );
                 // 3. Corrector.
-                self.evaluate_rates(&kernel);
+                self.evaluate_rates(&kernel, None);
                 let p = &mut self.particles;
                 integrator::corrector(
                     dt,
@@ -296,44 +299,82 @@ impl<const D: usize> Simulation<D> {
             Integrator::Leapfrog => {
                 if !self.rates_current {
                     self.sort_by_cell(Carry::Nothing);
-                    self.evaluate_rates(&kernel);
+                    self.evaluate_rates(&kernel, None);
                     self.sum_body_wrenches();
                 }
+                // Dynamic boundary particles: the evaluation reads v and ρ in the fill
+                // alone, which predicts them from the half step the particles keep.
+                let in_fill = self.params.wall_model.evolves_density();
                 // 1. Kick, drift and predict with the last rates, keeping the half step in
-                //    `saved`; the rates are spent.
+                //    `saved` (or in the particles, the rates kept for the fill's prediction).
                 let p = &mut self.particles;
-                integrator::leapfrog_kick_drift_predict(
-                    dt,
-                    &opts,
-                    &p.kind,
-                    &self.pair_sums,
-                    &self.extra,
-                    &mut p.pos,
-                    &mut p.vel,
-                    &mut p.rho,
-                    &mut p.energy,
-                    &mut self.saved,
-                );
+                if in_fill {
+                    integrator::leapfrog_kick_drift(
+                        dt,
+                        &opts,
+                        &p.kind,
+                        &self.pair_sums,
+                        &self.extra,
+                        &mut p.pos,
+                        &mut p.vel,
+                        &mut p.rho,
+                        &mut p.energy,
+                    );
+                } else {
+                    integrator::leapfrog_kick_drift_predict(
+                        dt,
+                        &opts,
+                        &p.kind,
+                        &self.pair_sums,
+                        &self.extra,
+                        &mut p.pos,
+                        &mut p.vel,
+                        &mut p.rho,
+                        &mut p.energy,
+                        &mut self.saved,
+                    );
+                }
                 self.rates_current = false;
                 // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
                 self.advance_bodies(dt);
-                // 2. The cell list for the new positions (the half step moves along).
-                self.update_cells(Carry::Saved, 0.0);
+                // 2. The cell list for the new positions (the half step, or the rates the
+                //    prediction reads, move along).
+                self.update_cells(
+                    if in_fill {
+                        Carry::Prediction
+                    } else {
+                        Carry::Saved
+                    },
+                    0.0,
+                );
                 // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
-                self.evaluate_rates(&kernel);
+                self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)));
                 self.sum_body_wrenches();
                 let p = &mut self.particles;
-                integrator::leapfrog_kick(
-                    dt,
-                    &opts,
-                    &p.kind,
-                    &self.pair_sums,
-                    &self.extra,
-                    &self.saved,
-                    &mut p.vel,
-                    &mut p.rho,
-                    &mut p.energy,
-                );
+                if in_fill {
+                    integrator::leapfrog_kick_half_step(
+                        dt,
+                        &opts,
+                        &p.kind,
+                        &self.pair_sums,
+                        &self.extra,
+                        &mut p.vel,
+                        &mut p.rho,
+                        &mut p.energy,
+                    );
+                } else {
+                    integrator::leapfrog_kick(
+                        dt,
+                        &opts,
+                        &p.kind,
+                        &self.pair_sums,
+                        &self.extra,
+                        &self.saved,
+                        &mut p.vel,
+                        &mut p.rho,
+                        &mut p.energy,
+                    );
+                }
                 self.rates_current = true;
             }
         }
@@ -410,7 +451,16 @@ impl<const D: usize> Simulation<D> {
     /// 3. the pair loop over the packed neighbour data (filled with the hydrostatic reference
     ///    density of the Fourtakas term, when it is on), which also reduces the time step's
     ///    maxima.
-    fn evaluate_rates<K: KernelShape>(&mut self, kernel: &KernelFn<K>) {
+    ///
+    /// `predict` = (½dt, options): the particles hold the leapfrog's half step and
+    /// `pair_sums` the last rates, from which the fill predicts v and ρ to n+1
+    /// ([`integrator::leapfrog_kick_drift`]; dynamic boundary particles only, whose
+    /// evaluation reads v and ρ in the fill alone).
+    fn evaluate_rates<K: KernelShape>(
+        &mut self,
+        kernel: &KernelFn<K>,
+        predict: Option<(Real, StepOptions)>,
+    ) {
         let eos = self.params.eos;
         let p = &mut self.particles;
         // 1. Equation of state, and 2. the wall model's boundary state. Dynamic boundary
@@ -445,17 +495,19 @@ impl<const D: usize> Simulation<D> {
         }
         // 3. Pair loop.
         let terms = PairTerms::new(&self.params);
+        debug_assert!(predict.is_none() || fold_eos);
+        let (vel, rho, kind, rates) = (&p.vel, &p.rho, &p.kind, &self.pair_sums);
         self.pair_data.fill(
             &eos,
             &p.pos,
-            &p.vel,
-            &p.rho,
-            &p.mass,
-            if self.params.refinement.is_some() {
-                &p.h
-            } else {
-                &[]
+            |i| match &predict {
+                None => (vel[i], rho[i]),
+                Some((half, opts)) => {
+                    integrator::predicted(*half, opts, &kind[i], &rates.rates(i), vel[i], rho[i])
+                }
             },
+            &p.mass,
+            self.params.refinement.is_some().then_some(&p.h),
             if self.params.refinement.is_some() {
                 &p.level
             } else {
@@ -721,7 +773,7 @@ impl<const D: usize> Simulation<D> {
     /// Keeps the cell list valid for the current positions and `lookahead` (m) of further
     /// motion: the list built at the last sort still finds every neighbour while no particle is
     /// farther than half the cells' skin from the cell it was sorted into, d + lookahead ≤
-    /// (CELL_SKIN − 1)κh/2 ([`CellList::outside_own_cell`]). Otherwise sorts again (also when
+    /// (cell_skin − 1)κh/2 ([`CellList::outside_own_cell`]). Otherwise sorts again (also when
     /// particles have been added since the sort), and also once the fastest particle could
     /// have moved that far since the sort (`travelled`, the sum of dt·max|v| over the steps
     /// since), at least as often as the test on each particle's displacement since the sort
@@ -731,7 +783,7 @@ impl<const D: usize> Simulation<D> {
     /// sorting only when the list would fail, 115 or fewer; when 1 particle in 512 had left
     /// its cell, 1,087. Neither measured faster, within this machine's noise.)
     fn update_cells(&mut self, carry: Carry, lookahead: Real) {
-        let allowed = 0.5 * (CELL_SKIN - 1.0) * self.params.kernel.kappa() * self.params.h_min;
+        let allowed = 0.5 * (cell_skin(D) - 1.0) * self.params.kernel.kappa() * self.params.h_min;
         let cells = &self.cells;
         let n = self.particles.len();
         let moved = if cells.sorted_len() == n {
@@ -778,7 +830,13 @@ impl<const D: usize> Simulation<D> {
         if let Some(r) = &self.params.refinement {
             r.boxes(&self.bodies, &mut self.level_boxes);
             let p = &mut self.particles;
-            r.update_smoothing_lengths(&self.level_boxes, &p.kind, &p.level, &p.pos, &mut p.h);
+            r.update_smoothing_lengths(
+                &self.level_boxes,
+                &p.kind,
+                &p.level,
+                &p.pos,
+                p.h.as_mut_slice(),
+            );
         }
         let kind = &self.particles.kind;
         self.cells
@@ -792,6 +850,11 @@ impl<const D: usize> Simulation<D> {
         match carry {
             Carry::Nothing => self.rates_current = false,
             Carry::Saved => self.saved.permute(&self.cells.perm, &mut scratch),
+            Carry::Prediction => {
+                for v in self.pair_sums.rate_arrays_mut() {
+                    gather(v, &self.cells.perm, &mut scratch);
+                }
+            }
             Carry::Rates => {
                 for v in self.pair_sums.rate_arrays_mut() {
                     permute_in_place(v, &mut self.cells.perm);
@@ -968,8 +1031,10 @@ impl<const D: usize> Simulation<D> {
     pub fn bytes_per_particle() -> usize {
         let v = std::mem::size_of::<Vect<D>>();
         let r = std::mem::size_of::<Real>();
-        // pos, vel; rho, mass, h; level, kind, id.
-        let particles = 2 * v + 3 * r + 1 + std::mem::size_of::<Kind>() + 4;
+        // pos, vel; rho; level, kind, id (mass and h are one value each without refinement).
+        let particles = 2 * v + r + 1 + std::mem::size_of::<Kind>() + 4;
+        // The leapfrog's half step, kept apart from the particles unless the walls are
+        // dynamic (then the fill predicts from it, `integrator::leapfrog_kick_drift`).
         let saved = v + r;
         // pos, vel; rho, vol (also the permutation scratch of a sort), P/ρ², ±c (the masses
         // are one value in a uniform run; the hydrostatic density of the Fourtakas term is
@@ -993,6 +1058,9 @@ enum Carry {
     Nothing,
     /// The leapfrog's half step (`saved`), between its first pass and the evaluation.
     Saved,
+    /// The last rates' acceleration and dρ/dt, from which the evaluation predicts the state
+    /// (the leapfrog with its half step in the particles; the extra rates are spent).
+    Prediction,
     /// The last rates (a re-sort between steps, which the leapfrog's next kick reads).
     Rates,
 }
@@ -1025,10 +1093,20 @@ fn permute_in_place<T: Copy>(v: &mut [T], perm: &mut [u32]) {
     }
 }
 
-/// Cells are this factor wider than the kernel support, so that a cell list stays valid while
-/// particles move (see `Simulation::update_cells`): at CFL 0.2 and Mach 0.1 a particle moves
-/// about 0.02 h a step, so the list is rebuilt every two to three steps instead of every step.
-pub const CELL_SKIN: Real = 1.05;
+/// Cells are this factor wider than the kernel support in `d` dimensions, so that a cell list
+/// stays valid while particles move (see `Simulation::update_cells`): it is sorted again once a
+/// particle could be half the skin out of its cell. A wider skin sorts less often and tests
+/// more candidates, (skin)^d of them, so 3D takes a thinner one: 1.02 against 1.05 made the 3D
+/// obstacle case 5-10 % faster in five runs of six back to back (95 sorts in 0.05 s against 41),
+/// while the 2D dam break, whose sort costs more against its pair loop, showed no gain from
+/// 1.03 or from 1.12 within this machine's noise.
+pub fn cell_skin(d: usize) -> Real {
+    if d >= 3 {
+        1.02
+    } else {
+        1.05
+    }
+}
 
 /// Cells searched on each side of a particle's own (cells of edge search / reach).
 pub const CELL_REACH: usize = 2;

@@ -24,13 +24,18 @@ pub const STRIDE: usize = 128;
 pub const COLOURS: u8 = (PAGE / STRIDE) as u8;
 /// Elements allocated beyond the capacity asked for, to move the start anywhere in a page.
 const SLACK: usize = PAGE / std::mem::size_of::<Real>();
+/// Arrays shorter than this (64 KiB) are not placed: the allocator takes them from its heap
+/// at no particular offset (glibc maps only chunks of 128 KiB and more), and the slack would be
+/// a large part of them.
+pub const PLACED_FROM: usize = 8192;
 
 /// A growable array of floats whose element 0 sits at `colour · STRIDE` bytes mod [`PAGE`].
 /// It derefs to the slice of its `len` elements; the buffer around them is allocated and
 /// initialised (to zero) when it grows, never inside a step once warm.
 #[derive(Debug, Clone, Default)]
 pub struct Staggered {
-    /// The whole allocation, initialised, `SLACK` longer than the capacity.
+    /// The whole allocation, initialised, `SLACK` longer than the capacity (from
+    /// [`PLACED_FROM`] elements on).
     buf: Vec<Real>,
     /// Index in `buf` of element 0.
     off: usize,
@@ -66,10 +71,12 @@ impl Staggered {
         self.buf.len().saturating_sub(self.off)
     }
 
-    /// Moves to a buffer of `cap` elements (and the slack), keeping the elements.
+    /// Moves to a buffer of `cap` elements (and the slack, from [`PLACED_FROM`] on), keeping
+    /// the elements.
     fn reallocate(&mut self, cap: usize) {
-        let buf = vec![0.0; cap + SLACK];
-        let off = self.offset_in(&buf);
+        let placed = cap >= PLACED_FROM;
+        let buf = vec![0.0; if placed { cap + SLACK } else { cap }];
+        let off = if placed { self.offset_in(&buf) } else { 0 };
         let mut new = Self {
             buf,
             off,
@@ -131,7 +138,11 @@ impl Staggered {
 
     /// Takes a buffer back (from [`Staggered::take_buffer`]), empty, placed for this colour.
     pub fn restore_buffer(&mut self, buf: Vec<Real>) {
-        self.off = self.offset_in(&buf).min(buf.len());
+        self.off = if buf.len() >= PLACED_FROM + SLACK {
+            self.offset_in(&buf)
+        } else {
+            0
+        };
         self.buf = buf;
         self.len = 0;
     }
@@ -175,7 +186,7 @@ mod tests {
             let want = (colour % COLOURS) as usize * STRIDE;
             let mut a = Staggered::new(colour);
             a.resize(1000, 2.0);
-            assert_eq!(start(&a), want, "colour {colour}");
+            assert_eq!(a.heap_bytes(), 1000 * 8, "short arrays are not placed");
             a[999] = 5.0;
             a.resize(100_000, 3.0);
             assert_eq!(start(&a), want, "colour {colour} grown");
@@ -218,6 +229,7 @@ mod tests {
         a.reserve_exact(10_000);
         assert!(a.capacity() >= 10_000);
         assert_eq!(a.heap_bytes(), (10_000 + SLACK) * 8);
+        assert_eq!(a.as_ptr() as usize % PAGE, 5 * STRIDE);
         a.free();
         assert_eq!(a.heap_bytes(), 0);
     }

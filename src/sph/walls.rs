@@ -7,6 +7,7 @@ use crate::sph::eos::Tait;
 use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::math::{Real, Vect};
 use crate::sph::neighbours::CellList;
+use crate::sph::particles::Column;
 use crate::sph::particles::{Kind, View};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -61,8 +62,8 @@ impl WallModel {
         press: &mut [Real],
         kind: &[Kind],
         pos: &[Vect<D>],
-        mass: &[Real],
-        h: &[Real],
+        mass: &Column,
+        h: &Column,
         scratch: &mut [(Real, Real)],
     ) {
         match self {

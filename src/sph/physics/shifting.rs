@@ -2,6 +2,7 @@
 
 use crate::sph::math::{Real, Vect};
 use crate::sph::pairs::InterfaceSum;
+use crate::sph::particles::Column;
 use crate::sph::particles::Kind;
 use rayon::prelude::*;
 
@@ -28,7 +29,7 @@ pub const FULL_SUPPORT: Real = 0.9;
 /// for the others).
 pub fn fickian_shift<const D: usize>(
     kind: &[Kind],
-    h: &[Real],
+    h: &Column,
     sums: &[InterfaceSum<D>],
     spacing: impl Fn(usize) -> Real + Sync,
     out: &mut [Vect<D>],

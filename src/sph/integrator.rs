@@ -213,58 +213,11 @@ pub fn corrector<const D: usize>(
     }
 }
 
-/// Leapfrog, first half, in one pass: kick by ½dt with the rates of the last step, keep
-/// (v^{n+½}, ρ^{n+½}, u^{n+½}) in `saved`, drift by dt, and predict v and ρ to n+1 with the same
-/// half kick for the velocity-dependent terms of the evaluation. The rates are not needed after
-/// it, so a re-sort of the particles that follows carries `saved` instead of them.
-#[allow(clippy::too_many_arguments)]
-pub fn leapfrog_kick_drift_predict<const D: usize>(
-    dt: Real,
-    opt: &StepOptions,
-    kind: &[Kind],
-    rates: &PairSums<D>,
-    extra: &[ExtraRates<D>],
-    pos: &mut [Vect<D>],
-    vel: &mut [Vect<D>],
-    rho: &mut [Real],
-    energy: &mut [Real],
-    saved: &mut SavedState<D>,
-) {
-    let half = 0.5 * dt;
-    let n = vel.len();
-    saved.pos.clear();
-    saved.vel.resize(n, Vect::<D>::zeros());
-    saved.rho.resize(n, 0.0);
-    (pos, vel, rho, kind, &mut saved.vel[..], &mut saved.rho[..])
-        .into_par_iter()
-        .with_min_len(512)
-        .enumerate()
-        .for_each(|(i, (r, v, d, k, v_half, d_half))| {
-            let rt = &rates.rates(i);
-            half_kick(half, opt, k, rt, v, d);
-            *v_half = *v;
-            *d_half = *d;
-            if k.is_fluid() {
-                *r += drift_velocity(v, opt, extra, i) * dt;
-            }
-            half_kick(half, opt, k, rt, v, d);
-        });
-    saved.energy.resize(energy.len(), 0.0);
-    if !energy.is_empty() {
-        (energy, extra, &mut saved.energy[..])
-            .into_par_iter()
-            .for_each(|(u, ex, u_half)| {
-                *u += half * ex.du;
-                *u_half = *u;
-                *u += half * ex.du;
-            });
-    }
-}
-
 /// The state the leapfrog's evaluation sees, predicted from the half step: particle i's
-/// (v*, ρ*) = (v^{n+½}, ρ^{n+½}) advanced by the same half kick with the last rates, computed where
-/// it is read ([`crate::sph::pairs::PairData::fill`]) rather than stored (the same arithmetic as
-/// [`leapfrog_kick_drift_predict`]'s, so the values are the same to the bit).
+/// (v*, ρ*) = (v^{n+½}, ρ^{n+½}) advanced by the same half kick with the last rates. With
+/// dynamic walls it is computed where it is read ([`crate::sph::pairs::PairData::fill`])
+/// rather than stored by [`leapfrog_kick_drift`] (the same arithmetic, so the same values to
+/// the bit).
 #[inline(always)]
 pub fn predicted<const D: usize>(
     half_dt: Real,
@@ -278,12 +231,14 @@ pub fn predicted<const D: usize>(
     (v, d)
 }
 
-/// Leapfrog, first half, keeping the half step in the particles: kick v, ρ and u by ½dt with
-/// the rates of the last step and drift by dt. The evaluation then reads v and ρ predicted to
-/// n+1 from them and the rates ([`predicted`]), which therefore must survive until it
-/// (a re-sort carries them), and [`leapfrog_kick_half_step`] closes the step: the scheme of
-/// [`leapfrog_kick_drift_predict`] and [`leapfrog_kick`] without the copy of v and ρ they keep
-/// (32 B a particle in 3D). Thermal energy feeds no evaluation, so u needs no prediction.
+/// Leapfrog, first half, in one pass: kick v, ρ and u by ½dt with the rates of the last step
+/// and drift by dt. With `keep`, (v^{n+½}, ρ^{n+½}, u^{n+½}) go into it and v, ρ, u are
+/// predicted to n+1 with the same half kick for the velocity-dependent terms of the
+/// evaluation; the rates are then not needed after it, so a re-sort that follows carries
+/// `keep` instead of them. Without, the particles keep the half step and the evaluation
+/// predicts from it and the rates ([`predicted`]), which must then survive until it (a
+/// re-sort carries them): no copy of v and ρ (32 B a particle in 3D). Thermal energy feeds no
+/// evaluation, so u is kept at the half step either way. [`leapfrog_kick`] closes the step.
 #[allow(clippy::too_many_arguments)]
 pub fn leapfrog_kick_drift<const D: usize>(
     dt: Real,
@@ -295,30 +250,68 @@ pub fn leapfrog_kick_drift<const D: usize>(
     vel: &mut [Vect<D>],
     rho: &mut [Real],
     energy: &mut [Real],
+    keep: Option<&mut SavedState<D>>,
 ) {
     let half = 0.5 * dt;
-    (pos, vel, rho, kind)
-        .into_par_iter()
-        .with_min_len(512)
-        .enumerate()
-        .for_each(|(i, (r, v, d, k))| {
-            half_kick(half, opt, k, &rates.rates(i), v, d);
-            if k.is_fluid() {
-                *r += drift_velocity(v, opt, extra, i) * dt;
+    // One particle; `half_step` takes its state at n+½ and asks for the prediction.
+    let particle = |i: usize,
+                    (r, v, d, k): (&mut Vect<D>, &mut Vect<D>, &mut Real, &Kind),
+                    half_step: Option<(&mut Vect<D>, &mut Real)>| {
+        let rt = &rates.rates(i);
+        half_kick(half, opt, k, rt, v, d);
+        if k.is_fluid() {
+            *r += drift_velocity(v, opt, extra, i) * dt;
+        }
+        if let Some((v_half, d_half)) = half_step {
+            *v_half = *v;
+            *d_half = *d;
+            half_kick(half, opt, k, rt, v, d);
+        }
+    };
+    let state = (pos, vel, rho, kind);
+    match keep {
+        Some(saved) => {
+            let n = state.1.len();
+            saved.pos.clear();
+            saved.vel.resize(n, Vect::<D>::zeros());
+            saved.rho.resize(n, 0.0);
+            (state, &mut saved.vel[..], &mut saved.rho[..])
+                .into_par_iter()
+                .with_min_len(512)
+                .enumerate()
+                .for_each(|(i, (p, vh, dh))| particle(i, p, Some((vh, dh))));
+            saved.energy.resize(energy.len(), 0.0);
+            if !energy.is_empty() {
+                (energy, extra, &mut saved.energy[..])
+                    .into_par_iter()
+                    .for_each(|(u, ex, u_half)| {
+                        *u += half * ex.du;
+                        *u_half = *u;
+                        *u += half * ex.du;
+                    });
             }
-        });
-    half_kick_energy(half, extra, energy);
+        }
+        None => {
+            state
+                .into_par_iter()
+                .with_min_len(512)
+                .enumerate()
+                .for_each(|(i, p)| particle(i, p, None));
+            half_kick_energy(half, extra, energy);
+        }
+    }
 }
 
-/// Leapfrog, second half, from the half step held in the particles
-/// ([`leapfrog_kick_drift`]): kick v, ρ and u by ½dt with the new rates.
+/// Leapfrog, second half: kick by ½dt with the new rates from the half step, the one kept in
+/// `saved` by [`leapfrog_kick_drift`] or, without, the particles' own.
 #[allow(clippy::too_many_arguments)]
-pub fn leapfrog_kick_half_step<const D: usize>(
+pub fn leapfrog_kick<const D: usize>(
     dt: Real,
     opt: &StepOptions,
     kind: &[Kind],
     rates: &PairSums<D>,
     extra: &[ExtraRates<D>],
+    saved: Option<&SavedState<D>>,
     vel: &mut [Vect<D>],
     rho: &mut [Real],
     energy: &mut [Real],
@@ -328,40 +321,24 @@ pub fn leapfrog_kick_half_step<const D: usize>(
         .into_par_iter()
         .with_min_len(512)
         .enumerate()
-        .for_each(|(i, (v, d, k))| half_kick(half, opt, k, &rates.rates(i), v, d));
-    half_kick_energy(half, extra, energy);
-}
-
-/// Leapfrog, second half: kick by ½dt with the new rates from the saved half-step state.
-pub fn leapfrog_kick<const D: usize>(
-    dt: Real,
-    opt: &StepOptions,
-    kind: &[Kind],
-    rates: &PairSums<D>,
-    extra: &[ExtraRates<D>],
-    saved: &SavedState<D>,
-    vel: &mut [Vect<D>],
-    rho: &mut [Real],
-    energy: &mut [Real],
-) {
-    let half = 0.5 * dt;
-    (vel, rho, kind, &saved.vel[..], &saved.rho[..])
-        .into_par_iter()
-        .with_min_len(512)
-        .enumerate()
-        .for_each(|(i, (v, d, k, v_half, d_half))| {
-            let rt = rates.rates(i);
-            if k.is_fluid() {
-                *v = v_half + rt.acc * half;
-                *d = d_half + half * rt.drho;
-            } else if opt.boundary_density {
-                *d = (d_half + half * rt.drho).max(opt.rho0);
+        .for_each(|(i, (v, d, k))| {
+            // Back to the kept half step where the kick applies (a body particle's velocity
+            // is its body's, set since).
+            if let Some(s) = saved {
+                if k.is_fluid() {
+                    *v = s.vel[i];
+                    *d = s.rho[i];
+                } else if opt.boundary_density {
+                    *d = s.rho[i];
+                }
             }
+            half_kick(half, opt, k, &rates.rates(i), v, d);
         });
-    if !energy.is_empty() {
-        (energy, extra, &saved.energy[..])
+    match saved {
+        Some(s) if !energy.is_empty() => (energy, extra, &s.energy[..])
             .into_par_iter()
-            .for_each(|(u, ex, u_half)| *u = u_half + half * ex.du);
+            .for_each(|(u, ex, u_half)| *u = u_half + half * ex.du),
+        _ => half_kick_energy(half, extra, energy),
     }
 }
 

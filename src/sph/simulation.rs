@@ -308,32 +308,18 @@ impl<const D: usize> Simulation<D> {
                 // 1. Kick, drift and predict with the last rates, keeping the half step in
                 //    `saved` (or in the particles, the rates kept for the fill's prediction).
                 let p = &mut self.particles;
-                if in_fill {
-                    integrator::leapfrog_kick_drift(
-                        dt,
-                        &opts,
-                        &p.kind,
-                        &self.pair_sums,
-                        &self.extra,
-                        &mut p.pos,
-                        &mut p.vel,
-                        &mut p.rho,
-                        &mut p.energy,
-                    );
-                } else {
-                    integrator::leapfrog_kick_drift_predict(
-                        dt,
-                        &opts,
-                        &p.kind,
-                        &self.pair_sums,
-                        &self.extra,
-                        &mut p.pos,
-                        &mut p.vel,
-                        &mut p.rho,
-                        &mut p.energy,
-                        &mut self.saved,
-                    );
-                }
+                integrator::leapfrog_kick_drift(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.pair_sums,
+                    &self.extra,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                    (!in_fill).then_some(&mut self.saved),
+                );
                 self.rates_current = false;
                 // Bodies to n+1 with the wrench of the last evaluation (body::coupling).
                 self.advance_bodies(dt);
@@ -351,30 +337,17 @@ impl<const D: usize> Simulation<D> {
                 self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)));
                 self.sum_body_wrenches();
                 let p = &mut self.particles;
-                if in_fill {
-                    integrator::leapfrog_kick_half_step(
-                        dt,
-                        &opts,
-                        &p.kind,
-                        &self.pair_sums,
-                        &self.extra,
-                        &mut p.vel,
-                        &mut p.rho,
-                        &mut p.energy,
-                    );
-                } else {
-                    integrator::leapfrog_kick(
-                        dt,
-                        &opts,
-                        &p.kind,
-                        &self.pair_sums,
-                        &self.extra,
-                        &self.saved,
-                        &mut p.vel,
-                        &mut p.rho,
-                        &mut p.energy,
-                    );
-                }
+                integrator::leapfrog_kick(
+                    dt,
+                    &opts,
+                    &p.kind,
+                    &self.pair_sums,
+                    &self.extra,
+                    (!in_fill).then_some(&self.saved),
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut p.energy,
+                );
                 self.rates_current = true;
             }
         }

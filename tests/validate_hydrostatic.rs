@@ -3,7 +3,9 @@
 //!
 //! Reference: p = ρ₀ g (H − y), `cases/reference/hydrostatic_column.csv` (exact).
 //! Tolerances from the issue's acceptance criteria: every probe within 2 % of ρ₀g(1 − y), and
-//! the largest particle speed below 1 % of sqrt(g·1 m).
+//! the largest particle speed below 1 % of sqrt(g·1 m). Then 10 s (issues 14 and 12): the
+//! speed over the last second below 0.1 % of sqrt(gH), the probes within 1 %, and the free
+//! surface within 0.5 dp of its start, with the case's options and with Antuono δ-SPH.
 
 use splashdown::sph::integrator::Integrator;
 use splashdown::sph::walls::WallModel;
@@ -71,29 +73,37 @@ fn hydrostatic_tank_dynamic_boundary_particles() {
     check(WallModel::Dynamic, Integrator::Leapfrog);
 }
 
-/// Long run (issue 14): the same tank for 10 s with the shipped options. Issue 14's limits:
-/// the largest speed below 0.1 % of sqrt(gH) and every probe within 1 % of ρ₀g(H − y). The
-/// speed is taken over the last second, after the start's transient has decayed (the
-/// lattice's first settling is a start-up effect, checked by the 2 s tests above); the
-/// largest speed over the whole run is printed.
-///
-/// 28 s. Last run: speed over the last second 0.00052 m/s (limit 0.00313); the probes' means
-/// over the last second +0.19 to +0.44 %, no single reading beyond 0.44 %.
-///
-/// What broke: without the case's `gradient_correction: lattice` the probes read +0.95 to
-/// +1.19 % and fail. The bias is the kernel's, not the resolution's (+0.83 to +1.32 % at
-/// dp = 1/80 m): on the lattice, the Wendland second moment κ_L = −Σ_j V_j F x_j² is 0.9922 at
-/// h = √2 dp, so the SPH pressure gradient is κ_L times the true one and still water stands
-/// on a gradient 1/κ_L too steep (+0.78 %). The rest, growing with depth, is a
-/// compressibility term: the deep particles' volumes m/ρ are short of their lattice cells
-/// by ρ/ρ₀ − 1 (0.2 % at the bottom); it falls with a larger c₀. Masses set from the
-/// hydrostatic density instead (m/ρ = the cell) were tried: +0.84 to +0.90 % here, but the
-/// floating box's 20 s draft went from −1.94 % to −2.60 %, so they are not in.
-#[test]
-fn hydrostatic_tank_ten_seconds() {
-    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
-    let mut sim = Simulation::<2>::from_case(&case).unwrap();
-    let (rho0, g, depth) = (1000.0, 9.81, 1.0);
+/// Mean height of the fluid's free surface: in every column of the lattice (width dp) the
+/// highest fluid particle, averaged over the columns at least 3 dp from the side walls.
+fn surface_level(sim: &Simulation<2>, dp: f64, width: f64) -> f64 {
+    let columns = (width / dp).round() as usize;
+    let mut top = vec![f64::NEG_INFINITY; columns];
+    let p = &sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i].is_fluid() {
+            let c = ((p.pos[i][0] / dp).floor().max(0.0) as usize).min(columns - 1);
+            top[c] = top[c].max(p.pos[i][1]);
+        }
+    }
+    let inner = &top[3..columns - 3];
+    inner.iter().sum::<f64>() / inner.len() as f64
+}
+
+/// What a 10 s run of the still-water tank measured.
+struct TenSeconds {
+    /// Largest fluid speed over the last second (m/s).
+    vmax_late: f64,
+    /// Each probe's mean relative error over the last second.
+    means: Vec<(String, f64)>,
+    /// The free surface's mean height at the start and at 10 s (m).
+    level: (f64, f64),
+}
+
+fn ten_seconds(case: &Case, label: &str) -> TenSeconds {
+    let mut sim = Simulation::<2>::from_case(case).unwrap();
+    let (rho0, g, depth, width) = (1000.0, 9.81, 1.0, 1.0);
+    let dp = case.particle_spacing;
+    let level_start = surface_level(&sim, dp, width);
     let (mut vmax_all, mut vmax_late) = (0.0f64, 0.0f64);
     let mut by_second = Vec::new();
     let mut worst_probe = 0.0f64;
@@ -120,7 +130,7 @@ fn hydrostatic_tank_ten_seconds() {
             }
         }
     }
-    let limit = 0.001 * (g * depth).sqrt();
+    let level_end = surface_level(&sim, dp, width);
     let means: Vec<(String, f64)> = sim
         .probes
         .iter()
@@ -131,20 +141,81 @@ fn hydrostatic_tank_ten_seconds() {
         })
         .collect();
     println!(
-        "10 s: largest speed over the last second {vmax_late:.5} m/s (limit {limit:.5}), over the run \
+        "{label}, 10 s: largest speed over the last second {vmax_late:.5} m/s, over the run \
          {vmax_all:.5}; at each whole second {:?}; probes' mean error over the last second {:?}, \
-         worst single reading {:.3} %",
-        by_second.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>(),
+         worst single reading {:.3} %; free surface {level_start:.5} m at the start, \
+         {level_end:.5} m at 10 s ({:+.3} dp)",
+        by_second
+            .iter()
+            .map(|v| format!("{v:.5}"))
+            .collect::<Vec<_>>(),
         means
             .iter()
             .map(|(n, e)| format!("{n} {:+.3} %", 100.0 * e))
             .collect::<Vec<_>>(),
-        100.0 * worst_probe
+        100.0 * worst_probe,
+        (level_end - level_start) / dp,
     );
-    assert!(vmax_late < limit, "speed {vmax_late} ≥ {limit}");
+    TenSeconds {
+        vmax_late,
+        means,
+        level: (level_start, level_end),
+    }
+}
+
+/// Issue 14's limits on the largest speed over the last second (0.1 % of sqrt(gH)) and issue
+/// 12's on the free surface (within 0.5 dp of where it started: no option may inflate or
+/// sink the surface).
+fn assert_still(r: &TenSeconds, dp: f64) {
+    let limit = 0.001 * (9.81f64 * 1.0).sqrt();
+    assert!(r.vmax_late < limit, "speed {} ≥ {limit}", r.vmax_late);
+    let moved = (r.level.1 - r.level.0) / dp;
+    assert!(moved.abs() < 0.5, "free surface moved {moved:+.3} dp");
+}
+
+/// Long run (issue 14): the same tank for 10 s with the shipped options. Issue 14's limits:
+/// the largest speed below 0.1 % of sqrt(gH) and every probe within 1 % of ρ₀g(H − y). The
+/// speed is taken over the last second, after the start's transient has decayed (the
+/// lattice's first settling is a start-up effect, checked by the 2 s tests above); the
+/// largest speed over the whole run is printed.
+///
+/// Also issue 12's limit on the free surface: its mean height within 0.5 dp of the start.
+///
+/// 28–100 s. Last run: speed over the last second 0.00052 m/s (limit 0.00313); the probes'
+/// means over the last second +0.19 to +0.44 %, no single reading beyond 0.45 %; the free
+/// surface +0.003 dp.
+///
+/// What broke: without the case's `gradient_correction: lattice` the probes read +0.95 to
+/// +1.19 % and fail. The bias is the kernel's, not the resolution's (+0.83 to +1.32 % at
+/// dp = 1/80 m): on the lattice, the Wendland second moment κ_L = −Σ_j V_j F x_j² is 0.9922 at
+/// h = √2 dp, so the SPH pressure gradient is κ_L times the true one and still water stands
+/// on a gradient 1/κ_L too steep (+0.78 %). The rest, growing with depth, is a
+/// compressibility term: the deep particles' volumes m/ρ are short of their lattice cells
+/// by ρ/ρ₀ − 1 (0.2 % at the bottom); it falls with a larger c₀. Masses set from the
+/// hydrostatic density instead (m/ρ = the cell) were tried: +0.84 to +0.90 % here, but the
+/// floating box's 20 s draft went from −1.94 % to −2.60 %, so they are not in.
+#[test]
+fn hydrostatic_tank_ten_seconds() {
+    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    let r = ten_seconds(&case, "Fourtakas δ = 0.1 (the case's)");
+    assert_still(&r, case.particle_spacing);
     // A probe's reading is its mean over the last second: the single readings also carry the
     // tank's acoustic oscillation (its lowest mode, period 4H/c₀ ≈ 0.06 s).
-    for (name, e) in &means {
+    for (name, e) in &r.means {
         assert!(e.abs() < 0.01, "probe {name}: {:+.3} %", 100.0 * e);
     }
+}
+
+/// Issue 12: the tank with the option that issue shipped on, Antuono et al. (2010) δ-SPH
+/// with its renormalised density gradient (δ = 0.1), 10 s: the same limits on the speed and
+/// the free surface. Last run: 0.00052 m/s over the last second, the surface +0.005 dp, the
+/// probes +0.22 to +0.52 %. (Particle shifting is not a fluid option: it runs at refinement
+/// interfaces only, where `validate_refinement.rs` holds still water still.)
+#[test]
+fn hydrostatic_tank_ten_seconds_with_antuono_delta_sph() {
+    let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    case.sph.density_diffusion =
+        serde_json::from_str(r#"{"model": "antuono", "delta": 0.1}"#).expect("the option parses");
+    let r = ten_seconds(&case, "Antuono δ-SPH, δ = 0.1");
+    assert_still(&r, case.particle_spacing);
 }

@@ -13,6 +13,24 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// `println!` to stdout that returns the write's error instead of panicking, so that
+/// `splashdown check case.json | head` ends quietly when `head` closes the pipe (std's macro
+/// panics on EPIPE); `main` exits 0 on a broken pipe.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout(), $($arg)*)
+    }};
+}
+
+/// `print!` as [`outln!`].
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout(), $($arg)*)
+    }};
+}
+
 mod sweep_cli;
 
 #[derive(Parser)]
@@ -154,6 +172,14 @@ enum SweepAction {
 
 fn main() {
     if let Err(e) = real_main() {
+        let closed = e.chain().any(|c| {
+            c.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        });
+        if closed {
+            // Whoever read our output has stopped reading (a pager, `head`): not an error.
+            std::process::exit(0);
+        }
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }
@@ -193,16 +219,16 @@ fn real_main() -> Result<()> {
         Command::Compare { against, json } => {
             let c = comparison(&against)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&c)?);
+                outln!("{}", serde_json::to_string_pretty(&c)?)?;
             } else {
-                print!("{c}");
+                out!("{c}")?;
             }
             Ok(())
         }
         Command::Plot { against, out } => {
             let c = comparison(&against)?;
             splashdown::post::plot::plot(&c, &out)?;
-            print!("{c}");
+            out!("{c}")?;
             eprintln!("figure written to {}", out.display());
             Ok(())
         }
@@ -221,14 +247,14 @@ fn real_main() -> Result<()> {
             } else {
                 config::schema()
             };
-            println!("{}", serde_json::to_string_pretty(&s)?);
+            outln!("{}", serde_json::to_string_pretty(&s)?)?;
             Ok(())
         }
         Command::Sweep(args) => sweep_cli::sweep(args),
         Command::Report { dir, out } => {
             let out = out.unwrap_or_else(|| dir.join("report"));
             let r = splashdown::sweep::report::report(&dir, &out)?;
-            print!("{}", r.markdown);
+            out!("{}", r.markdown)?;
             eprintln!("report written to {}", out.join("report.md").display());
             Ok(())
         }
@@ -253,7 +279,7 @@ fn export(path: &Path, dir: &Path) -> Result<()> {
         anyhow::bail!("{} holds no history topics", path.display());
     }
     for (file, rows) in written {
-        println!("{} ({rows} rows)", file.display());
+        outln!("{} ({rows} rows)", file.display())?;
     }
     Ok(())
 }
@@ -262,7 +288,7 @@ fn comparison(a: &Against) -> Result<Comparison> {
     let (path, reference, body) = (&a.recording, a.reference.as_str(), a.body.as_deref());
     if reference == "list" {
         for (name, what) in compare::REFERENCES {
-            println!("{name:<24} {what}");
+            outln!("{name:<24} {what}")?;
         }
         std::process::exit(0);
     }
@@ -412,11 +438,11 @@ fn check_dim<const D: usize>(
     let p = &params;
     let fluid = sim.particles.fluid_count();
     let total = sim.particles.len();
-    println!("case            {} ({}D)", case.name, D);
-    println!(
+    outln!("case            {} ({}D)", case.name, D)?;
+    outln!(
         "particles       {fluid} fluid, {} boundary, {total} total",
         total - fluid
-    );
+    )?;
     if let Some(r) = &p.refinement {
         let per_level: Vec<String> = (0..=r.max_level)
             .map(|l| {
@@ -424,39 +450,39 @@ fn check_dim<const D: usize>(
                 format!("{n} at dp {:.3} mm", 1e3 * r.spacing(l))
             })
             .collect();
-        println!("per level       {}", per_level.join(", "));
+        outln!("per level       {}", per_level.join(", "))?;
         if r.regions.iter().any(|g| {
             matches!(
                 g.place,
                 splashdown::sph::refinement::Place::AroundBody { .. }
             )
         }) {
-            println!(
+            outln!(
                 "                (at the start; a region around a moving body splits the fluid it reaches, so the count grows)"
-            );
+            )?;
         }
     }
-    println!(
+    outln!(
         "spacing         dp = {} m, h = {:.5} m (h/dp = {:.3}), kernel {:?}",
         p.dp,
         p.h,
         p.h / p.dp,
         p.kernel
-    );
+    )?;
     if p.gradient_scale != 1.0 {
-        println!(
+        outln!(
             "gradient        ∇W × {:.5} (lattice correction: the kernel's second moment on the lattice is {:.5})",
             p.gradient_scale,
             1.0 / p.gradient_scale
-        );
+        )?;
     }
     let ss = &p.sound_speed;
-    println!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule);
-    println!(
+    outln!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule)?;
+    outln!(
         "Mach number     {:.4} (reference speed {:.3} m/s / c0)",
         ss.v_ref / ss.c0,
         ss.v_ref
-    );
+    )?;
     // Estimated dt: the fixed one, or the smaller of the acoustic criterion (with the
     // reference speed as the flow speed) and the gravity criterion.
     // The finest particles set it.
@@ -465,17 +491,18 @@ fn check_dim<const D: usize>(
         (p.cfl * h / (ss.c0 + ss.v_ref)).min(p.cfl * (h / p.gravity.norm().max(1e-9)).sqrt())
     });
     let steps = (case.end_time / dt_est).ceil();
-    println!(
+    outln!(
         "time step       ~{dt_est:.3e} s (CFL {}), ~{steps:.0} steps to t = {} s",
-        p.cfl, case.end_time
-    );
+        p.cfl,
+        case.end_time
+    )?;
     let mem = total * Simulation::<D>::bytes_per_particle();
-    println!(
+    outln!(
         "memory          ~{:.1} MiB (estimated from the geometry {}, limit {})",
         mem as f64 / (1 << 20) as f64,
         size::human_bytes(estimate.bytes),
         size::human_bytes(limit as f64)
-    );
+    )?;
     // Wall time from a short timed run of this very case.
     let n = 10u64;
     let t0 = Instant::now();
@@ -483,14 +510,14 @@ fn check_dim<const D: usize>(
         sim.step()?;
     }
     let per_step = t0.elapsed().as_secs_f64() / n as f64;
-    println!(
+    outln!(
         "wall time       ~{:.0} s ({:.2} ms/step measured over {n} steps, {} threads)",
         per_step * steps,
         per_step * 1e3,
         rayon::current_num_threads()
-    );
+    )?;
     let simd = sim.params.simd;
-    println!(
+    outln!(
         "simd            {simd} ({} f64 lanes in the pair loop; {}{})",
         simd.lanes(),
         match std::env::var(splashdown::sph::lanes::SIMD_ENV) {
@@ -505,9 +532,9 @@ fn check_dim<const D: usize>(
         } else {
             ""
         }
-    );
+    )?;
     if let Some(proposal) = case.refinement_proposal() {
-        println!("refinement      proposed: {proposal}");
+        outln!("refinement      proposed: {proposal}")?;
     }
     let mut warnings = Vec::new();
     if ss.v_ref / ss.c0 > 0.1 {
@@ -522,7 +549,7 @@ fn check_dim<const D: usize>(
         warnings.push("no probes: the recording will hold no pressure history".to_string());
     }
     for w in &warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}")?;
     }
     Ok(())
 }

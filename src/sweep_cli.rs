@@ -17,7 +17,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     match args.action {
         Some(SweepAction::Collect { dir }) => {
             let rows = sweep::collect(&dir)?;
-            print_rows(&rows);
+            print_rows(&rows)?;
             eprintln!(
                 "results written to {} and {}",
                 dir.join("results.csv").display(),
@@ -63,12 +63,12 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
         }
         let dir = PathBuf::from(&emit[1]);
         let script = sweep::slurm::emit(&s, &dir, &exe, threads)?;
-        println!(
+        outln!(
             "{} points written; submit with: sbatch {}\nthen: splashdown sweep collect {}",
             s.points.len(),
             script.display(),
             dir.display()
-        );
+        )?;
         return Ok(());
     }
     let out = args.out.unwrap_or_else(|| PathBuf::from(&s.file.name));
@@ -90,12 +90,12 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     for p in &pending {
         let est = estimate(&exe, p, threads)?;
         if args.dry_run {
-            println!(
+            outln!(
                 "{}  ~{:>7.0} s  {}",
                 p.id,
                 est.unwrap_or(f64::NAN),
                 sweep::describe(&p.values)
-            );
+            )?;
         }
         estimates.insert(p.id.clone(), est.unwrap_or(0.0));
     }
@@ -145,7 +145,7 @@ pub fn sweep(args: SweepArgs) -> Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    print_rows(&rows);
+    print_rows(&rows)?;
     eprintln!(
         "results written to {} and {}; `splashdown report {}` draws them",
         out.join("results.csv").display(),
@@ -199,7 +199,8 @@ fn estimate(exe: &Path, p: &sweep::Point, threads: usize) -> Result<Option<f64>>
         .and_then(|v| v.parse().ok()))
 }
 
-fn print_rows(rows: &[sweep::Row]) {
+/// One line a point on stdout (the tables are already written).
+fn print_rows(rows: &[sweep::Row]) -> Result<()> {
     for r in rows {
         let first = r
             .metrics
@@ -208,13 +209,14 @@ fn print_rows(rows: &[sweep::Row]) {
             .map_or(String::new(), |m| {
                 format!("  {} {:+.2} %", m.name, m.error_percent.unwrap_or(f64::NAN))
             });
-        println!(
+        outln!(
             "{}  {:<7}  {:>8}  {}{}",
             r.id,
             r.status,
             r.wall_time_s.map_or("-".into(), |w| format!("{w:.1} s")),
             sweep::describe(&r.values),
             first
-        );
+        )?;
     }
+    Ok(())
 }

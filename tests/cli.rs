@@ -149,3 +149,25 @@ fn report_commands_name_the_bad_file() {
     );
     assert_eq!(e.matches("No such file").count(), 1, "said once: {e}");
 }
+
+/// What broke: `splashdown check CASE | head -3` printed a panic and a backtrace ("failed
+/// printing to stdout: Broken pipe") once `head` had closed the pipe. The reader here closes
+/// its end before the binary writes anything; the binary must stop quietly with status 0.
+#[test]
+fn check_into_a_closed_pipe_ends_quietly() {
+    let mut child = splashdown()
+        .args(["check", &case_path("hydrostatic_tank_2d.json")])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    assert!(
+        out.status.success(),
+        "status {:?}, stderr: {stderr}",
+        out.status
+    );
+}

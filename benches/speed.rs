@@ -10,8 +10,8 @@
 //! - `wedge30_half`: `cases/wedge30_constant_speed_2d.json`, the 30° wedge half scene, to its end;
 //! - `threads`: the 2D dam break on 1 and on 2 threads;
 //! - `options`: the 30° damped half scene with each density diffusion (Fourtakas, the default
-//!   of the slamming cases; Antuono; Molteni–Colagrossi; none), and the cost of each against
-//!   Fourtakas;
+//!   of the slamming cases; Antuono; Molteni–Colagrossi; none) and with Monaghan's quadratic
+//!   viscosity β = 2, and the cost of each against Fourtakas alone;
 //! - `scaling`: the 2D dam break geometry at N ≈ 10⁴, 10⁵ and 10⁶ fluid particles, 20 timed
 //!   steps each after 5 untimed, as the cost per particle-step (linear cost: a flat line).
 //!
@@ -244,23 +244,28 @@ fn main() {
                 }
             }
             "options" => {
-                // The cost of each density diffusion against the slamming cases' default
-                // (Fourtakas δ = 0.1) on the 30° damped half scene, to its end.
+                // The cost of each density diffusion, and of Monaghan's quadratic viscosity
+                // β = 2 (with Fourtakas), against the slamming cases' default (Fourtakas
+                // δ = 0.1, β = 0) on the 30° damped half scene, to its end.
                 use splashdown::sph::physics::density_diffusion::DensityDiffusion;
                 let base = shipped("wedge30_constant_speed_damped_2d.json");
                 let end = end_time.unwrap_or(base.end_time);
                 let mut reference = None;
-                for (label, model) in [
-                    ("fourtakas", DensityDiffusion::Fourtakas { delta: 0.1 }),
-                    ("antuono", DensityDiffusion::Antuono { delta: 0.1 }),
+                let fourtakas = DensityDiffusion::Fourtakas { delta: 0.1 };
+                for (label, model, beta) in [
+                    ("fourtakas", fourtakas, 0.0),
+                    ("antuono", DensityDiffusion::Antuono { delta: 0.1 }, 0.0),
                     (
                         "molteni_colagrossi",
                         DensityDiffusion::MolteniColagrossi { delta: 0.1 },
+                        0.0,
                     ),
-                    ("no_diffusion", DensityDiffusion::None),
+                    ("no_diffusion", DensityDiffusion::None, 0.0),
+                    ("viscosity_beta_2", fourtakas, 2.0),
                 ] {
                     let mut case = base.clone();
                     case.sph.density_diffusion = model;
+                    case.sph.viscosity_beta = beta;
                     let name = format!("wedge30_damped_{label}");
                     let f = on_threads(threads, || run_case(&name, &case, end, 0, None));
                     f.print();

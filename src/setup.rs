@@ -208,6 +208,7 @@ impl<const D: usize> Simulation<D> {
             eos,
             sound_speed,
             viscosity_alpha: case.sph.viscosity_alpha,
+            viscosity_beta: case.sph.viscosity_beta,
             boundary_viscosity: case.sph.boundary_viscosity_factor,
             density_diffusion: case.sph.density_diffusion,
             xsph_epsilon: case.sph.xsph_epsilon,

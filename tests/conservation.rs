@@ -1,5 +1,6 @@
 //! Pair forces are antisymmetric: with gravity off and no wall in reach, the fluid's total
-//! linear and angular momentum stay constant to round-off while pressure and viscosity act,
+//! linear and angular momentum stay constant to round-off while pressure and viscosity (both
+//! of Monaghan's terms, α and β) act,
 //! on every SIMD path this CPU has (the portable one always).
 
 use splashdown::sph::lanes::SimdPath;
@@ -23,7 +24,7 @@ fn case(dim: usize, xsph: bool) -> Case {
              "fluid": {{ "blocks": [ {{ "min": {min}, "max": {max} }} ] }},
              "tank": {{ "min": {zeros}, "max": {tmax} }},
              "sph": {{ "sound_speed": {{ "rule": "explicit", "value": 20.0 }}, "viscosity_alpha": 0.1,
-                      "thermal_energy": true {xsph} }} }}"#,
+                      "viscosity_beta": 2.0, "thermal_energy": true {xsph} }} }}"#,
         xsph = if xsph { r#", "xsph_epsilon": 0.5"# } else { "" }
     ))
     .unwrap()

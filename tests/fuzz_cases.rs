@@ -205,6 +205,7 @@ const KEYS: &[&str] = &[
     "reference_velocity",
     "gamma",
     "viscosity_alpha",
+    "viscosity_beta",
     "density_diffusion",
     "model",
     "delta",

@@ -87,6 +87,7 @@ fn optional_terms_keep_still_water_still() {
     still_water(|c| c.sph.shepard_every = Some(30), "Shepard every 30");
     still_water(|c| c.sph.xsph_epsilon = Some(0.5), "XSPH 0.5");
     still_water(|c| c.sph.thermal_energy = true, "thermal energy");
+    still_water(|c| c.sph.viscosity_beta = 2.0, "Monaghan's β = 2");
     still_water(
         |c| c.sph.density_diffusion = DensityDiffusion::MolteniColagrossi { delta: 0.1 },
         "Molteni-Colagrossi",

@@ -301,6 +301,11 @@ pub struct SphSpec {
     /// Monaghan artificial viscosity α (seed eq. 6-21).
     #[serde(default = "default_alpha")]
     pub viscosity_alpha: Real,
+    /// Monaghan's quadratic viscosity β (Π_ij's β μ_ij² term, Monaghan 1992); 0, the default,
+    /// leaves it out. It acts on pairs closing fast (μ_ij is about their closing speed), such as
+    /// particles colliding at an under-resolved jet root, and little on the bulk flow.
+    #[serde(default)]
+    pub viscosity_beta: Real,
     /// Factor on α between fluid and boundary particles (walls and bodies); DualSPHysics'
     /// ViscoBoundFactor.
     #[serde(default = "default_boundary_viscosity")]
@@ -343,6 +348,7 @@ impl Default for SphSpec {
             sound_speed: SoundSpeed::default(),
             gamma: default_gamma(),
             viscosity_alpha: default_alpha(),
+            viscosity_beta: 0.0,
             boundary_viscosity_factor: default_boundary_viscosity(),
             density_diffusion: DensityDiffusion::default(),
             xsph_epsilon: None,

@@ -419,6 +419,15 @@ impl Case {
                 format!("must not be negative, got {}", sph.viscosity_alpha),
             ));
         }
+        if !(sph.viscosity_beta >= 0.0 && sph.viscosity_beta.is_finite()) {
+            return Err(CaseError::new(
+                "sph.viscosity_beta",
+                format!(
+                    "must be finite and not negative, got {}",
+                    sph.viscosity_beta
+                ),
+            ));
+        }
         if let Some(delta) = sph.density_diffusion.delta() {
             if !(0.0..=1.0).contains(&delta) {
                 return Err(CaseError::new(

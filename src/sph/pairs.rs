@@ -106,6 +106,8 @@ pub struct PairTerms<const D: usize> {
     pub eta2: Real,
     /// Artificial viscosity α.
     pub alpha: Real,
+    /// Monaghan's quadratic viscosity β, 0 when it is off.
+    pub beta: Real,
     /// Factor on α for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
     pub boundary_viscosity: Real,
     /// 2δhc₀ for density diffusion, 0 when it is off.
@@ -140,6 +142,7 @@ impl<const D: usize> PairTerms<D> {
             h: p.h,
             eta2: 0.01 * p.h * p.h,
             alpha: p.viscosity_alpha,
+            beta: p.viscosity_beta,
             boundary_viscosity: p.boundary_viscosity,
             two_delta_h_c0: p
                 .density_diffusion
@@ -1332,18 +1335,23 @@ fn for_each_neighbour_batch<
 }
 
 /// The momentum bracket of a pair with Monaghan's viscosity, P_i/ρ_i² + P_j/ρ_j² + Π_ij
-/// (seed eqs. 6-19, 6-21), and 1/(r² + η²) for the other velocity terms.
+/// (seed eqs. 6-19, 6-21; with `beta_ij`, Π_ij's quadratic term too), and 1/(r² + η²) for
+/// the other velocity terms.
 #[inline(always)]
 fn bracket_with_viscosity<const D: usize, V: Lanes>(
     l: &Batch<D, V>,
     pd: &PairData<D>,
     alpha_ij: V,
+    beta_ij: Option<V>,
     (rhoi, prhoi, ci): (V, V, V),
     cj: V,
 ) -> (V, V) {
     let rho_sum = rhoi + l.get(&pd.rho);
     let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
-    let pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + cj);
+    let mut pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + cj);
+    if let Some(beta) = beta_ij {
+        pi_ij += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
+    }
     (
         momentum::pressure_bracket(prhoi, l.get(&pd.p_over_rho2)) + pi_ij,
         viscosity::inv_r2_eta2(inv, rho_sum),
@@ -1403,6 +1411,9 @@ fn half_shell<
         std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
     let alpha = V::splat(t.alpha);
     let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
+    // β as α: times the boundary factor when either particle is a boundary one; None when off.
+    let betas =
+        (t.beta != 0.0).then(|| (V::splat(t.beta), V::splat(t.beta * t.boundary_viscosity)));
     let tdhc_run = V::splat(t.two_delta_h_c0);
     let tdc = V::splat(t.two_delta_c0);
     let diffusion = FLUID && t.two_delta_h_c0 != 0.0;
@@ -1446,7 +1457,14 @@ fn half_shell<
             } else {
                 alpha_b
             };
-            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, own, cj);
+            let beta_ij = betas.map(|(beta, beta_b)| {
+                if FLUID {
+                    V::select(fluid_j, beta, beta_b)
+                } else {
+                    beta_b
+                }
+            });
+            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, beta_ij, own, cj);
             let bf = bracket * l.fac;
             let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {

@@ -51,6 +51,8 @@ pub struct Params<const D: usize> {
     /// How c₀ was chosen.
     pub sound_speed: SoundSpeedChoice,
     pub viscosity_alpha: Real,
+    /// Monaghan's quadratic viscosity β (0: off).
+    pub viscosity_beta: Real,
     pub boundary_viscosity: Real,
     pub density_diffusion: DensityDiffusion,
     pub xsph_epsilon: Option<Real>,

@@ -148,7 +148,7 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         println!("  {name}: {:.4}", metric(&r.comparison, name));
     }
     // The third DualSPHysics figure over the whole drop: its wedge particles reach 1 to
-    // 4 MPa. Ours stay below 1 MPa (0.78 MPa at dp = 5 mm): the bound of a single particle
+    // 4 MPa. Ours stay below 1 MPa (0.78 MPa at dp = 5 mm without β): the bound of a single particle
     // struck by the body is the water hammer of the model's sound speed,
     // ρ c₀ V = 1000 × 167 × 6.15 = 1.03 MPa, against a theoretical peak near 0.13 MPa.
     assert!(
@@ -207,7 +207,10 @@ fn free_fall_energy(rec: &Recording) {
 }
 
 /// Regression bounds on the main job's figures as the README gives them (`splashdown compare`
-/// on `cases/zhao1996_wedge30_drop_2d.json`, commit 0bcadc7): the run is deterministic (the
+/// on `cases/zhao1996_wedge30_drop_2d.json`; since 22 December with Monaghan's quadratic
+/// viscosity β = 2 in the case, a change of the model that moved them as the half scene did:
+/// peak 5747.83 → 5962.06 N (+3.7 %), its time 10.55 → 14.43 ms, v(10 ms) 5.6344 → 5.6169
+/// m/s (−0.31 %), v(20 ms) 4.6955 → 4.6761 m/s (−0.41 %)): the run is deterministic (the
 /// same figures on any thread count), so a bound is what a legitimate change of round-off,
 /// time step or integrator may move a figure, measured on this case at dp = 5 mm:
 ///
@@ -231,11 +234,11 @@ fn regression_bounds(c: &Comparison) {
     for (name, readme, tol) in [
         (
             "peak section force vs nonlinear 2D (1 ms mean)",
-            5747.8268,
+            5962.0599,
             0.01,
         ),
-        ("velocity at 10 ms vs measured", 5.6344, 0.001),
-        ("velocity at 20 ms vs measured", 4.6955, 0.003),
+        ("velocity at 10 ms vs measured", 5.6169, 0.001),
+        ("velocity at 20 ms vs measured", 4.6761, 0.003),
     ] {
         let v = metric(c, name);
         assert!(
@@ -246,8 +249,8 @@ fn regression_bounds(c: &Comparison) {
     }
     let t_peak = metric(c, "time of peak vs nonlinear 2D");
     assert!(
-        (t_peak - 10.5547).abs() < 0.5,
-        "time of peak {t_peak} ms against the README's 10.5547 ms (bound ±0.5 ms)"
+        (t_peak - 14.4348).abs() < 0.5,
+        "time of peak {t_peak} ms against the README's 14.4348 ms (bound ±0.5 ms)"
     );
 }
 
@@ -262,7 +265,7 @@ fn regression_bounds(c: &Comparison) {
 ///   0.13 MPa. Ours, the largest boundary-particle pressure on the wedge over every step, must
 ///   stay below 1 MPa.
 ///
-/// At dp = 5 mm (the whole drop above) the early force is +44 % and the onset −0.30 ms: the
+/// At dp = 5 mm (the whole drop above) the early force is +46 % and the onset −0.33 ms: the
 /// kernel reaches 2h = 14 mm ahead of the body, and the wetted half-width at 2.5 ms is only
 /// 8 dp. Only the early figures are asserted here: this run stops at 4 ms, so its "peak"
 /// metrics are not the drop's.
@@ -273,7 +276,7 @@ fn zhao1996_free_fall_early_phase_beats_dualsphysics() {
     json["particle_spacing"] = serde_json::json!(0.0025);
     // The shipped case is already a half scene. Release the keel 2 dp (5 mm) above the
     // surface instead of 10 mm, at the speed that still meets the water at 6.15 m/s,
-    // v₀ = sqrt(6.15² − 2 g · 0.005), to save the free flight; the onset (−0.08 ms) stays well
+    // v₀ = sqrt(6.15² − 2 g · 0.005), to save the free flight; the onset (−0.09 ms) stays well
     // inside the 0.81 ms before contact.
     let v0 = (6.15f64 * 6.15 - 2.0 * 9.81 * 0.005).sqrt();
     json["bodies"][0]["position"] = serde_json::json!([0.0, 1.305]);

@@ -79,8 +79,9 @@ fn metric(c: &Comparison, name: &str) -> f64 {
 /// Measured velocity imposed: the peak section force within 10 % of the authors' nonlinear 2D
 /// prediction, 6.65 kN, and its time within 10 % of 15.5 ms (the tolerances).
 ///
-/// Met at the shipped resolution, dp = 2.5 mm as a half scene (277k particles, 6,931 steps):
-/// peak 6.50 kN (−2.3 %) at 14.56 ms (−6.1 %), relative L2 over 0–20 ms 6.7 %. It takes
+/// Met at the shipped resolution, dp = 2.5 mm as a half scene (277k particles, 6,931 steps),
+/// with the case's β = 2: peak 6.62 kN (−0.5 %) at 15.26 ms (−1.5 %), plateau centred at
+/// 15.21 ms, relative L2 over 0–20 ms 6.7 % (without β: −2.3 % at 14.56 ms). It takes
 /// about 8 minutes on two cores, too long for the suite next to the 10° wedge, so it is
 /// opt-in: `cargo test --release --test validate_zhao1996 -- --ignored`. At dp = 5 mm
 /// (whole scene, 2 minutes) the peak is −4.6 % but its time −15 %: the 1 ms mean has a flat
@@ -97,7 +98,8 @@ fn zhao1996_measured_velocity_peak_force() {
     let t_peak = metric(c, "time of peak vs nonlinear 2D");
     assert!((f_peak / 6650.0 - 1.0).abs() < 0.10, "peak {f_peak} N");
     assert!((t_peak / 15.5 - 1.0).abs() < 0.10, "peak at {t_peak} ms");
-    // The centre of the peak plateau (`post::compare::PLATEAU_FRACTION`): 14.96 ms.
+    // The centre of the peak plateau (`post::compare::PLATEAU_FRACTION`): 15.21 ms (14.95 ms
+    // without β).
     let t_plateau = metric(c, "time of peak plateau vs nonlinear 2D");
     assert!(
         (t_plateau / 15.5 - 1.0).abs() < 0.10,

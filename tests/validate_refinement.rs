@@ -51,6 +51,13 @@ fn refined_zhao_measured_velocity() {
     );
     assert!((time / t_ref - 1.0).abs() < 0.10, "time {time} vs {t_ref}");
     assert!((time / 15.5 - 1.0).abs() < 0.10, "time {time} vs 15.5 ms");
+    // What broke: the jet-root collisions' 682 kPa on the surface (β off); 273 kPa with the
+    // case's β = 2. A regression bound, not issue 12's 0.26 MPa (not met yet).
+    let (surface, _) = metric(&c, "largest surface pressure after the first 0.5 ms");
+    assert!(
+        surface < 300.0,
+        "surface pressure {surface} kPa after 0.5 ms"
+    );
 }
 
 #[test]

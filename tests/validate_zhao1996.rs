@@ -158,6 +158,18 @@ fn zhao1996_free_fall_coupling_and_velocity() {
         "wedge-particle pressure {} Pa",
         r.max_wall_pressure
     );
+    // What broke: jet-root particles colliding while the jet is thinner than dp put 635 kPa
+    // on the surface readout (issue 12's limit is 0.26 MPa, twice the theoretical peak).
+    // Monaghan's β = 2 in the case takes it to 268 kPa; the bound, 300 kPa, fails if the
+    // collisions come back (β off: 635 kPa). Issue 12's own 0.26 MPa is not met yet.
+    let surface = metric(
+        &r.comparison,
+        "largest surface pressure after the first 0.5 ms",
+    );
+    assert!(
+        surface < 300.0,
+        "surface pressure {surface} kPa after 0.5 ms"
+    );
     free_fall_energy(&r.rec);
 }
 

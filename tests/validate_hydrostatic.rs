@@ -11,6 +11,13 @@ use splashdown::sph::integrator::Integrator;
 use splashdown::sph::walls::WallModel;
 use splashdown::{Case, Simulation};
 
+/// The tank of `cases/hydrostatic_tank_2d.json`: ρ₀ (kg/m³), g (m/s²), water depth H and tank
+/// width (m).
+const RHO0: f64 = 1000.0;
+const G: f64 = 9.81;
+const DEPTH: f64 = 1.0;
+const WIDTH: f64 = 1.0;
+
 fn run_tank(model: WallModel, integrator: Integrator) -> (Vec<(String, f64, f64)>, f64) {
     let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
     case.sph.wall_model = model;
@@ -39,7 +46,7 @@ fn run_tank(model: WallModel, integrator: Integrator) -> (Vec<(String, f64, f64)
 
 fn check(model: WallModel, integrator: Integrator) {
     let (rows, vmax) = run_tank(model, integrator);
-    let (rho0, g, depth) = (1000.0, 9.81, 1.0);
+    let (rho0, g, depth) = (RHO0, G, DEPTH);
     for (name, y, p) in &rows {
         let exact = rho0 * g * (depth - y);
         let err = (p - exact) / exact;
@@ -101,7 +108,7 @@ struct TenSeconds {
 
 fn ten_seconds(case: &Case, label: &str) -> TenSeconds {
     let mut sim = Simulation::<2>::from_case(case).unwrap();
-    let (rho0, g, depth, width) = (1000.0, 9.81, 1.0, 1.0);
+    let (rho0, g, depth, width) = (RHO0, G, DEPTH, WIDTH);
     let dp = case.particle_spacing;
     let level_start = surface_level(&sim, dp, width);
     let (mut vmax_all, mut vmax_late) = (0.0f64, 0.0f64);
@@ -167,7 +174,7 @@ fn ten_seconds(case: &Case, label: &str) -> TenSeconds {
 /// 12's on the free surface (within 0.5 dp of where it started: no option may inflate or
 /// sink the surface).
 fn assert_still(r: &TenSeconds, dp: f64) {
-    let limit = 0.001 * (9.81f64 * 1.0).sqrt();
+    let limit = 0.001 * (G * DEPTH).sqrt();
     assert!(r.vmax_late < limit, "speed {} ≥ {limit}", r.vmax_late);
     let moved = (r.level.1 - r.level.0) / dp;
     assert!(moved.abs() < 0.5, "free surface moved {moved:+.3} dp");

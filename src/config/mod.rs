@@ -306,7 +306,7 @@ pub struct SphSpec {
     /// particles colliding at an under-resolved jet root, and little on the bulk flow.
     #[serde(default)]
     pub viscosity_beta: Real,
-    /// Factor on α between fluid and boundary particles (walls and bodies); DualSPHysics'
+    /// Factor on α (and β) between fluid and boundary particles (walls and bodies); DualSPHysics'
     /// ViscoBoundFactor.
     #[serde(default = "default_boundary_viscosity")]
     pub boundary_viscosity_factor: Real,

@@ -108,7 +108,7 @@ pub struct PairTerms<const D: usize> {
     pub alpha: Real,
     /// Monaghan's quadratic viscosity β, 0 when it is off.
     pub beta: Real,
-    /// Factor on α for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
+    /// Factor on α and β for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
     pub boundary_viscosity: Real,
     /// 2δhc₀ for density diffusion, 0 when it is off.
     pub two_delta_h_c0: Real,

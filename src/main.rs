@@ -518,7 +518,7 @@ fn check_dim<const D: usize>(
     )?;
     let simd = sim.params.simd;
     outln!(
-        "simd            {simd} ({} f64 lanes in the pair loop; {}{})",
+        "simd            {simd} ({} f32 lanes in the pair loop; {}{})",
         simd.lanes(),
         match std::env::var(splashdown::sph::lanes::SIMD_ENV) {
             Ok(v) if !v.trim().is_empty() =>

@@ -79,11 +79,15 @@ fn check_on<const D: usize>(xsph: bool, path: SimdPath) {
     println!(
         "{D}D, XSPH {xsph}, {path}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
     );
-    // Round-off: 200 steps × two evaluations of sums of O(1e3) terms in f64 (ε ≈ 1e-16).
-    assert!(dm < 1e-11, "linear momentum drifted by {dm:e} of Σm|v|");
+    // Round-off: each pair's two sides are exact negations, but since 22 December the pair
+    // loop adds them into f32 sums (ε ≈ 6e-8), whose roundings differ between the two
+    // particles: 200 steps × two evaluations of sums of O(1e2) terms drift by about 1e-9 of
+    // Σm|v| (measured at most 2.9e-9 in 2D, 1.1e-9 in 3D, on every path; 1e-13 with the f64
+    // sums before). A term missing on one side of a pair drifts by O(1) of it.
+    assert!(dm < 1e-7, "linear momentum drifted by {dm:e} of Σm|v|");
     // XSPH moves particles with a smoothed velocity, so r × v is conserved only without it.
     if !xsph {
-        assert!(dl < 1e-11, "angular momentum drifted by {dl:e}");
+        assert!(dl < 1e-7, "angular momentum drifted by {dl:e}");
     }
     // The stirring really moved the particles (the test is not vacuous).
     assert!(sim.max_fluid_speed() > 0.05);

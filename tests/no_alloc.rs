@@ -289,7 +289,7 @@ fn rapier_allocations(case: &Case) -> (usize, Vec<usize>) {
 /// `check`'s memory estimate (`Simulation::bytes_per_particle`) is what a run holds: on the
 /// hydrostatic tank (the default options it models: Fourtakas diffusion, extrapolated walls),
 /// without and with a body, after 20 steps, the buffers other than the grid's per-cell arrays
-/// within 2 % of the estimate (the pair data's 8 padding entries per array are 0.4 % of its
+/// within 2 % of the estimate (the pair data's 16 padding entries per array are 0.4 % of its
 /// 2,098 particles).
 #[test]
 fn check_memory_estimate_matches_the_buffers() {

@@ -5,12 +5,16 @@
 //!
 //! - AVX2 does the portable path's IEEE operations lane by lane in the same order, so its
 //!   results must be bit-identical (`src/sph/lanes.rs`).
-//! - AVX-512 takes eight candidates a lane group (so the per-lane sums group the neighbours
-//!   differently) and refines hardware estimates for 1/x and √x to within a few ulp; its
-//!   results differ by round-off, amplified by the flow over the steps run. Tolerance: 1e-9 of
-//!   dp in position, of ρ₀ in density, and of the largest speed in velocity after the steps
-//!   below, where the measured differences are 1e-13 and smaller (printed); a wrong lane or term
-//!   is many orders above.
+//! - AVX-512 takes sixteen candidates a lane group (so the per-lane sums group the neighbours
+//!   differently) and refines hardware estimates for 1/x and √x to within an ulp or two; its
+//!   results differ by round-off, amplified by the flow over the steps run. Since 22 December
+//!   the pair loop runs in f32 (ε ≈ 6e-8; `src/sph/lanes.rs`), so that round-off is single
+//!   precision's. Tolerance: 1e-3 of dp in position, 1e-4 of the largest speed in velocity,
+//!   1e-6 of ρ₀ in density and 1e-5 of the largest body force, where the measured differences
+//!   (printed) are at most 3.1e-5 dp (the refined wedge after 450 steps; 6e-8 dp
+//!   elsewhere), 2.0e-7, 3.3e-9 and 1.6e-7
+//!   (with the f64 pair loop before: 1e-13 and smaller against bounds of 1e-9); a wrong lane
+//!   or term is orders above.
 
 use splashdown::sph::lanes::SimdPath;
 use splashdown::{Case, Simulation};
@@ -105,19 +109,19 @@ fn compare<const D: usize>(file: &str, steps: usize) {
             );
         } else {
             assert!(
-                dx < 1e-9 * dp,
+                dx < 1e-3 * dp,
                 "{file}, {path}: positions differ by {dx:e} m"
             );
             assert!(
-                dv < 1e-9 * speed,
+                dv < 1e-4 * speed,
                 "{file}, {path}: velocities differ by {dv:e} m/s"
             );
             assert!(
-                drho < 1e-9 * rho0,
+                drho < 1e-6 * rho0,
                 "{file}, {path}: densities differ by {drho:e}"
             );
             assert!(
-                df <= 1e-9 * f_scale,
+                df <= 1e-5 * f_scale,
                 "{file}, {path}: body forces differ by {df:e} N"
             );
         }

@@ -44,7 +44,12 @@ impl Tait {
     /// P(ρ) = B((ρ/ρ₀)^γ − 1). γ = 7 is evaluated by multiplication, not `powf`.
     #[inline(always)]
     pub fn pressure(&self, rho: Real) -> Real {
-        let x = rho / self.rho0;
+        self.pressure_at(rho / self.rho0)
+    }
+
+    /// [`Tait::pressure`] at the density ratio x = ρ/ρ₀ (for a caller that has x already).
+    #[inline(always)]
+    pub fn pressure_at(&self, x: Real) -> Real {
         let xg = if self.gamma == 7.0 {
             let x2 = x * x;
             let x3 = x2 * x;
@@ -64,7 +69,12 @@ impl Tait {
     /// Local sound speed c = sqrt(dP/dρ) = c₀ (ρ/ρ₀)^((γ−1)/2).
     #[inline(always)]
     pub fn sound_speed(&self, rho: Real) -> Real {
-        let x = rho / self.rho0;
+        self.sound_speed_at(rho / self.rho0)
+    }
+
+    /// [`Tait::sound_speed`] at the density ratio x = ρ/ρ₀.
+    #[inline(always)]
+    pub fn sound_speed_at(&self, x: Real) -> Real {
         if self.gamma == 7.0 {
             self.c0 * x * x * x
         } else {

@@ -24,7 +24,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::sph::kernel::{pair_h, KernelFn, KernelShape};
-use crate::sph::lanes::{Lanes, SimdPath, P4};
+use crate::sph::lanes::{Lanes, SimdPath, P8};
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::neighbours::CellList;
 use crate::sph::particles::{Column, Kind};
@@ -170,13 +170,23 @@ impl<const D: usize> PairTerms<D> {
     }
 }
 
-/// What the pair loop reads of every particle, as struct-of-arrays in the sorted order, each
-/// array padded with [`PAD`] inert entries so that four lanes can always be loaded.
-/// Filled once per evaluation by [`PairData::fill`].
+/// What the pair loop reads of every particle, as struct-of-arrays of f32 in the sorted order,
+/// each array padded with [`PAD`] inert entries so that a batch of lanes can always be loaded.
+/// Filled once per evaluation by [`PairData::fill`] from the f64 state. Single precision keeps
+/// the small differences the terms act on because of what is stored: positions about
+/// `origin`, a point inside the domain (an f32 ulp there is below 1e-7 m, 1e-5 dp at dp = 5 mm),
+/// and the density as ρ − ρ₀ (a few kg/m³, ulp 1e-6, where ρ itself would have 6e-5: the
+/// hydrostatic density step between neighbours is 1e-3 kg/m³ at c₀ = 100 m/s).
 #[derive(Debug, Clone)]
 pub struct PairData<const D: usize> {
+    /// Position minus `origin` (m), rounded to f32, and what that rounding left,
+    /// `pos_lo` = (x − origin) − pos, also in f32: together they hold the position to about
+    /// 1e-15 m, and r_ij = (x_i − x_j) + (lo_i − lo_j) keeps it in every pair (the first
+    /// difference is exact in f32 for neighbours).
     pub pos: [Staggered; D],
+    pub pos_lo: [Staggered; D],
     pub vel: [Staggered; D],
+    /// ρ − ρ₀ (kg/m³).
     pub rho: Staggered,
     /// Mass of each particle; empty when every particle has the same mass (a run without
     /// refinement), which `uniform_mass` then holds.
@@ -192,8 +202,8 @@ pub struct PairData<const D: usize> {
     /// particles, 0 on the padding ([`Batch::fluid_and_cs`]; a separate 0/1 array of the
     /// fluid flag cost 8 B a particle and a load a batch).
     pub cs: Staggered,
-    /// Hydrostatic density at the particle's depth: the Fourtakas term in a tank too deep for
-    /// [`PairTerms::hydrostatic`]'s series only, else empty.
+    /// Hydrostatic density at the particle's depth, less ρ₀: the Fourtakas term in a tank too
+    /// deep for [`PairTerms::hydrostatic`]'s series only, else empty.
     pub rho_h: Staggered,
     /// Smoothing length h (m); filled only with variable resolution.
     pub h: Staggered,
@@ -204,6 +214,10 @@ pub struct PairData<const D: usize> {
     pub grad_rho: [Staggered; D],
     /// The largest of `cs` (m/s), kept by the fill for the time step.
     max_cs: Real,
+    /// The point positions are stored about (m), set by the fill.
+    origin: [Real; D],
+    /// ρ₀ of the EOS, which `rho` and `rho_h` are stored less (kg/m³), set by the fill.
+    rho0: Real,
 }
 
 impl<const D: usize> Default for PairData<D> {
@@ -211,6 +225,8 @@ impl<const D: usize> Default for PairData<D> {
         Self {
             // Colours 0..17 (the sums take 18..30): every array the pair loop reads its own.
             pos: std::array::from_fn(|k| Staggered::new(k as u8)),
+            // Colour 17 and the sums' rarely used ones (24: XSPH, 31).
+            pos_lo: std::array::from_fn(|k| Staggered::new(17 + 7 * k as u8)),
             vel: std::array::from_fn(|k| Staggered::new(3 + k as u8)),
             rho: Staggered::new(6),
             mass: Staggered::new(7),
@@ -223,6 +239,8 @@ impl<const D: usize> Default for PairData<D> {
             level: Staggered::new(13),
             grad_rho: std::array::from_fn(|k| Staggered::new(14 + k as u8)),
             max_cs: 0.0,
+            origin: [0.0; D],
+            rho0: 0.0,
         }
     }
 }
@@ -240,14 +258,17 @@ pub enum Pressure<'a> {
 
 /// Raw views of the [`PairData`] arrays for the chunks of [`PairData::fill`].
 struct FillPtrs<const D: usize> {
-    pos: [*mut Real; D],
-    vel: [*mut Real; D],
-    rho: *mut Real,
-    vol: *mut Real,
-    p_over_rho2: *mut Real,
-    cs: *mut Real,
+    pos: [*mut f32; D],
+    pos_lo: [*mut f32; D],
+    vel: [*mut f32; D],
+    rho: *mut f32,
+    vol: *mut f32,
+    p_over_rho2: *mut f32,
+    cs: *mut f32,
     /// Dangling (an empty array's) unless the Fourtakas term is on.
-    rho_h: *mut Real,
+    rho_h: *mut f32,
+    origin: [Real; D],
+    rho0: Real,
 }
 
 // SAFETY: the fill's chunks are disjoint ranges of particles, so every entry has one writer.
@@ -255,8 +276,9 @@ unsafe impl<const D: usize> Send for FillPtrs<D> {}
 unsafe impl<const D: usize> Sync for FillPtrs<D> {}
 
 impl<const D: usize> FillPtrs<D> {
-    /// Writes particle i's entries: position, velocity, [ρ, V, P/ρ², ±c] and, when given, the
-    /// hydrostatic density.
+    /// Writes particle i's entries, rounded to f32: position less the origin, velocity,
+    /// [ρ − ρ₀, V, P/ρ², ±c] from s = [ρ, V, P/ρ², ±c] and, when given, the hydrostatic density
+    /// less ρ₀.
     ///
     /// # Safety
     /// i is below the arrays' length (`rho_h`'s too when `rho_h` is given), and no other
@@ -265,24 +287,28 @@ impl<const D: usize> FillPtrs<D> {
     unsafe fn write(&self, i: usize, x: &Vect<D>, v: &Vect<D>, s: [Real; 4], rho_h: Option<Real>) {
         unsafe {
             for k in 0..D {
-                *self.pos[k].add(i) = x[k];
-                *self.vel[k].add(i) = v[k];
+                let rel = x[k] - self.origin[k];
+                let hi = rel as f32;
+                *self.pos[k].add(i) = hi;
+                *self.pos_lo[k].add(i) = (rel - f64::from(hi)) as f32;
+                *self.vel[k].add(i) = v[k] as f32;
             }
+            let [rho, vol, p_over_rho2, cs] = s;
             for (p, value) in [self.rho, self.vol, self.p_over_rho2, self.cs]
                 .into_iter()
-                .zip(s)
+                .zip([rho - self.rho0, vol, p_over_rho2, cs])
             {
-                *p.add(i) = value;
+                *p.add(i) = value as f32;
             }
             if let Some(r) = rho_h {
-                *self.rho_h.add(i) = r;
+                *self.rho_h.add(i) = (r - self.rho0) as f32;
             }
         }
     }
 }
 
 /// Padding entries after the last particle (the widest lanes' width).
-pub const PAD: usize = 8;
+pub const PAD: usize = 16;
 
 impl<const D: usize> PairData<D> {
     /// Resizes for `n` particles plus padding (allocates only when `n` grows); the optional
@@ -292,6 +318,7 @@ impl<const D: usize> PairData<D> {
         let len = n + PAD;
         for k in 0..D {
             self.pos[k].resize(len, 0.0);
+            self.pos_lo[k].resize(len, 0.0);
             self.vel[k].resize(len, 0.0);
         }
         for v in [
@@ -317,9 +344,10 @@ impl<const D: usize> PairData<D> {
         for p in n..len {
             for k in 0..D {
                 self.pos[k][p] = 1e10;
+                self.pos_lo[k][p] = 0.0;
                 self.vel[k][p] = 0.0;
             }
-            self.rho[p] = 1.0;
+            self.rho[p] = 0.0;
             self.vol[p] = 0.0;
             self.p_over_rho2[p] = 0.0;
             self.cs[p] = 0.0;
@@ -342,10 +370,12 @@ impl<const D: usize> PairData<D> {
     /// Tait one, c = c₀(ρ/ρ₀)^((γ−1)/2). With `hydrostatic` = (g, still-water
     /// level) it also computes each particle's hydrostatic density for the Fourtakas term
     /// ([`density_diffusion::hydrostatic_density`]); `h` and `level` are empty in a uniform run.
+    /// Positions are stored about `origin`, a point inside the domain.
     #[allow(clippy::too_many_arguments)]
     pub fn fill(
         &mut self,
         eos: &crate::sph::eos::Tait,
+        origin: &Vect<D>,
         pos: &[Vect<D>],
         state: impl Fn(usize) -> (Vect<D>, Real) + Sync,
         mass: &Column,
@@ -371,6 +401,9 @@ impl<const D: usize> PairData<D> {
         // coefficients) out of the loop: read through references, they were recomputed for
         // every particle, three divisions each.
         let eos = *eos;
+        let inv_rho0 = 1.0 / eos.rho0;
+        self.origin = std::array::from_fn(|k| origin[k]);
+        self.rho0 = eos.rho0;
         let hydrostatic = hydrostatic.map(|(g, surface)| (*g, surface));
         let given = match press {
             Pressure::Given(p) => Some(p),
@@ -378,12 +411,15 @@ impl<const D: usize> PairData<D> {
         };
         let out = FillPtrs {
             pos: std::array::from_fn(|k| self.pos[k].as_mut_ptr()),
+            pos_lo: std::array::from_fn(|k| self.pos_lo[k].as_mut_ptr()),
             vel: std::array::from_fn(|k| self.vel[k].as_mut_ptr()),
             rho: self.rho.as_mut_ptr(),
             vol: self.vol.as_mut_ptr(),
             p_over_rho2: self.p_over_rho2.as_mut_ptr(),
             cs: self.cs.as_mut_ptr(),
             rho_h: self.rho_h.as_mut_ptr(),
+            origin: self.origin,
+            rho0: self.rho0,
         };
         assert!(
             given.is_none_or(|p| p.len() >= n),
@@ -399,11 +435,15 @@ impl<const D: usize> PairData<D> {
                 let mut largest: Real = 0.0;
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let (vel, rho) = state(i);
+                    // One division a particle: ρ/ρ₀ and the volume and P/ρ² from 1/ρ (the
+                    // values go to f32, whose rounding hides the f64 ulp this moves).
+                    let inv_rho = 1.0 / rho;
+                    let x = rho * inv_rho0;
                     let pr = match given {
                         Some(p) => p[i],
-                        None => eos.pressure(rho),
+                        None => eos.pressure_at(x),
                     };
-                    let c = eos.sound_speed(rho);
+                    let c = eos.sound_speed_at(x);
                     largest = largest.max(c);
                     let rh = hydrostatic.as_ref().map(|(g, surface)| {
                         density_diffusion::hydrostatic_density(eos, g, *surface, &pos[i])
@@ -417,8 +457,8 @@ impl<const D: usize> PairData<D> {
                             &vel,
                             [
                                 rho,
-                                mass[i] / rho,
-                                momentum::p_over_rho2(pr, rho),
+                                mass[i] * inv_rho,
+                                pr * (inv_rho * inv_rho),
                                 if kind[i].is_fluid() { c } else { -c },
                             ],
                             rh,
@@ -431,11 +471,11 @@ impl<const D: usize> PairData<D> {
         self.fill_masses(mass);
         if let Some(h) = h {
             for (o, v) in self.h[..n].iter_mut().zip(h.iter()) {
-                *o = v;
+                *o = v as f32;
             }
         }
         for (o, &l) in self.level[..level.len()].iter_mut().zip(level) {
-            *o = Real::from(l);
+            *o = f32::from(l);
         }
     }
 
@@ -465,25 +505,9 @@ impl<const D: usize> PairData<D> {
                 .par_iter_mut()
                 .zip(mass)
                 .with_min_len(2048)
-                .for_each(|(o, &m)| *o = m);
+                .for_each(|(o, &m)| *o = m as f32);
             self.mass[n..].fill(0.0);
         }
-    }
-
-    /// The volume array, to serve a re-sort of `n` particles as its permutation scratch
-    /// ([`crate::sph::particles::PermuteScratch`]): between a sort and the next fill no pass
-    /// reads the pair data, and the fill rewrites every entry. It is made to hold the fill's
-    /// n + PAD first, so that neither use grows it again (a scratch of exactly n, grown by the
-    /// fill, doubled its capacity).
-    pub fn lend_scratch(&mut self, n: usize) -> Vec<Real> {
-        self.vol.reserve_exact(n + PAD);
-        self.vol.take_buffer()
-    }
-
-    /// Takes the array lent by [`PairData::lend_scratch`] back, emptied (its capacity kept),
-    /// so that the next fill resizes it and rewrites the padding, which the scratch spoilt.
-    pub fn return_scratch(&mut self, v: Vec<Real>) {
-        self.vol.restore_buffer(v);
     }
 
     /// Particle i's mass.
@@ -491,14 +515,19 @@ impl<const D: usize> PairData<D> {
     pub fn mass_of(&self, i: usize) -> Real {
         match self.uniform_mass {
             Some(m) => m,
-            None => self.mass[i],
+            None => f64::from(self.mass[i]),
         }
     }
 
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
         let b = Staggered::heap_bytes;
-        self.pos.iter().chain(&self.vel).map(b).sum::<usize>()
+        self.pos
+            .iter()
+            .chain(&self.pos_lo)
+            .chain(&self.vel)
+            .map(b)
+            .sum::<usize>()
             + [
                 &self.rho,
                 &self.mass,
@@ -520,7 +549,7 @@ impl<const D: usize> PairData<D> {
     /// loop's unchecked lane loads ([`Lanes::load`]), checked once per pass.
     fn assert_loadable(&self, n: usize, terms: &PairTerms<D>, cells: &CellList<D>) {
         let len = n + PAD;
-        let always = self.pos.iter().chain(&self.vel).chain([
+        let always = self.pos.iter().chain(&self.pos_lo).chain(&self.vel).chain([
             &self.rho,
             &self.vol,
             &self.p_over_rho2,
@@ -550,14 +579,22 @@ impl<const D: usize> PairData<D> {
         );
     }
 
-    /// (ρ_i, P_i/ρ_i², c_i) of particle i in every lane.
+    /// (2ρ₀ + (ρ_i − ρ₀), P_i/ρ_i², c_i) of particle i in every lane: the first is what
+    /// ρ_i + ρ_j is made from, by adding the partner's ρ_j − ρ₀.
     #[inline(always)]
     fn own_lanes<V: Lanes>(&self, i: usize) -> (V, V, V) {
         (
-            V::splat(self.rho[i]),
-            V::splat(self.p_over_rho2[i]),
-            V::splat(self.cs[i].abs()),
+            V::splat(2.0 * self.rho0 + f64::from(self.rho[i])),
+            V::splat(f64::from(self.p_over_rho2[i])),
+            V::splat(f64::from(self.cs[i].abs())),
         )
+    }
+
+    /// Particle i's position (m), from the stored f32 one and the origin.
+    pub fn position_of(&self, i: usize) -> Vect<D> {
+        Vect::<D>::from_fn(|k, _| {
+            self.origin[k] + f64::from(self.pos[k][i]) + f64::from(self.pos_lo[k][i])
+        })
     }
 
     /// Largest sound speed present (m/s), found by the last [`PairData::fill`].
@@ -670,9 +707,9 @@ pub fn density_gradients<const D: usize, K: KernelShape>(
                 *out = if !kind[i].is_fluid() {
                     Vect::<D>::zeros()
                 } else if terms.variable_h {
-                    gradient_of::<D, K, P4, true>(i, kernel, cells, terms, pd)
+                    gradient_of::<D, K, P8, true>(i, kernel, cells, terms, pd)
                 } else {
-                    gradient_of::<D, K, P4, false>(i, kernel, cells, terms, pd)
+                    gradient_of::<D, K, P8, false>(i, kernel, cells, terms, pd)
                 };
             });
     }
@@ -683,7 +720,7 @@ pub fn density_gradients<const D: usize, K: KernelShape>(
             .par_iter_mut()
             .zip(&scratch[..])
             .with_min_len(2048)
-            .for_each(|(o, v)| *o = v[k]);
+            .for_each(|(o, v)| *o = v[k] as f32);
         g[n..].fill(0.0);
     }
 }
@@ -697,7 +734,8 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     pd: &PairData<D>,
 ) -> Vect<D> {
     let zero = V::splat(0.0);
-    let rhoi = V::splat(pd.rho[i]);
+    // ρ − ρ₀ (only differences enter).
+    let rhoi = V::splat(f64::from(pd.rho[i]));
     let mut m = [[zero; D]; D];
     let mut g = [zero; D];
     for_each_neighbour_batch::<D, K, V, VAR, false>(
@@ -771,13 +809,13 @@ impl<const D: usize> Default for PairSums<D> {
 /// Raw views of [`PairSums`] for the threads of one colour of slabs.
 #[derive(Clone, Copy)]
 struct SumPtrs<const D: usize> {
-    acc: [*mut Real; D],
-    drho: *mut Real,
-    du: *mut Real,
-    xsph: [*mut Real; D],
-    csum: *mut Real,
-    grad_c: [*mut Real; D],
-    mixed: *mut Real,
+    acc: [*mut f32; D],
+    drho: *mut f32,
+    du: *mut f32,
+    xsph: [*mut f32; D],
+    csum: *mut f32,
+    grad_c: [*mut f32; D],
+    mixed: *mut f32,
 }
 
 // SAFETY: the pointers are only written through by the half-shell loop, whose colouring of
@@ -800,8 +838,8 @@ impl<const D: usize> SumPtrs<D> {
                     let mut a2 = 0.0;
                     for k in 0..D {
                         let a = self.acc[k].add(i);
-                        *a += t.gravity[k];
-                        a2 += *a * *a;
+                        *a = (f64::from(*a) + t.gravity[k]) as f32;
+                        a2 += f64::from(*a) * f64::from(*a);
                     }
                     return a2;
                 }
@@ -870,7 +908,7 @@ impl<const D: usize> PairSums<D> {
     /// Particle i's dv/dt after the last pass (m/s², as [`Rates::acc`]).
     #[inline(always)]
     pub fn acc(&self, i: usize) -> Vect<D> {
-        Vect::<D>::from_fn(|k, _| self.acc[k][i])
+        Vect::<D>::from_fn(|k, _| f64::from(self.acc[k][i]))
     }
 
     /// [`PairSums::acc`], or zero for a particle without rates yet (before the first pass,
@@ -887,7 +925,7 @@ impl<const D: usize> PairSums<D> {
     /// Particle i's dρ/dt after the last pass (kg/m³/s, as [`Rates::drho`]).
     #[inline(always)]
     pub fn drho(&self, i: usize) -> Real {
-        self.drho[i]
+        f64::from(self.drho[i])
     }
 
     /// Particle i's rates after the last pass.
@@ -914,7 +952,7 @@ impl<const D: usize> PairSums<D> {
     }
 
     /// The rate arrays without their padding, to reorder them with a cell sort's permutation.
-    pub fn rate_arrays_mut(&mut self) -> impl Iterator<Item = &mut [Real]> {
+    pub fn rate_arrays_mut(&mut self) -> impl Iterator<Item = &mut [f32]> {
         let n = self.n;
         self.acc
             .iter_mut()
@@ -945,7 +983,7 @@ impl<const D: usize> PairSums<D> {
 /// `p` is one of [`SumPtrs`]' arrays, `j + W ≤ n_particles + PAD`, and no other thread
 /// accesses `p[j..j + W]` (`full`) or `p[j..j + n]` meanwhile (the colouring).
 #[inline(always)]
-unsafe fn add_lanes<V: Lanes>(p: *mut Real, j: usize, (full, n): (bool, usize), v: V) {
+unsafe fn add_lanes<V: Lanes>(p: *mut f32, j: usize, (full, n): (bool, usize), v: V) {
     unsafe {
         let q = p.add(j);
         let s = V::load_ptr(q) + v;
@@ -957,9 +995,22 @@ unsafe fn add_lanes<V: Lanes>(p: *mut Real, j: usize, (full, n): (bool, usize), 
     }
 }
 
+/// `p[i] += s`: particle i's own lanes, summed in f64 ([`Lanes::sum`]), added to what its
+/// partners put there, in f64, and rounded once.
+///
+/// # Safety
+/// As [`add_lanes`] for entry i.
+#[inline(always)]
+unsafe fn add_own(p: *mut f32, i: usize, s: f64) {
+    unsafe {
+        let q = p.add(i);
+        *q = (f64::from(*q) + s) as f32;
+    }
+}
+
 /// `p[j..j + n] = max(p[j..j + n], v)`, as [`add_lanes`].
 #[inline(always)]
-unsafe fn max_lanes<V: Lanes>(p: *mut Real, j: usize, (full, n): (bool, usize), v: V) {
+unsafe fn max_lanes<V: Lanes>(p: *mut f32, j: usize, (full, n): (bool, usize), v: V) {
     unsafe {
         let q = p.add(j);
         let s = V::load_ptr(q).max(v);
@@ -1004,11 +1055,11 @@ fn run_loop<
         match simd {
             SimdPath::Portable => {
                 if fluid {
-                    half_shell::<D, K, P4, XSPH, ENERGY, VAR, true>(
+                    half_shell::<D, K, P8, XSPH, ENERGY, VAR, true>(
                         i, limit, kernel, cells, terms, pd, out,
                     )
                 } else {
-                    half_shell::<D, K, P4, XSPH, ENERGY, VAR, false>(
+                    half_shell::<D, K, P8, XSPH, ENERGY, VAR, false>(
                         i, limit, kernel, cells, terms, pd, out,
                     )
                 }
@@ -1090,9 +1141,9 @@ impl<const D: usize> PairSums<D> {
                 .for_each(|(i, e)| {
                     *e = if kind[i].is_fluid() {
                         ExtraRates {
-                            du: if ENERGY { self.du[i] } else { 0.0 },
+                            du: if ENERGY { f64::from(self.du[i]) } else { 0.0 },
                             xsph: if XSPH {
-                                Vect::<D>::from_fn(|k, _| self.xsph[k][i])
+                                Vect::<D>::from_fn(|k, _| f64::from(self.xsph[k][i]))
                             } else {
                                 Vect::<D>::zeros()
                             },
@@ -1110,8 +1161,9 @@ impl<const D: usize> PairSums<D> {
                 .for_each(|(i, c)| {
                     *c = if kind[i].is_fluid() {
                         InterfaceSum {
-                            grad_c: Vect::<D>::from_fn(|k, _| self.grad_c[k][i]),
-                            kernel_sum: self.csum[i] + pd.vol[i] * kernel.w_at(0.0, 1.0 / pd.h[i]),
+                            grad_c: Vect::<D>::from_fn(|k, _| f64::from(self.grad_c[k][i])),
+                            kernel_sum: f64::from(self.csum[i])
+                                + f64::from(pd.vol[i]) * kernel.w_at(0.0, 1.0 / f64::from(pd.h[i])),
                             mixed: self.mixed[i] > 0.0,
                         }
                     } else {
@@ -1128,7 +1180,7 @@ impl<const D: usize> PairSums<D> {
 #[cfg(target_arch = "x86_64")]
 mod entry {
     use super::*;
-    use crate::sph::lanes::{Avx2x4, Avx512x8};
+    use crate::sph::lanes::{Avx2x8, Avx512x16};
 
     #[target_feature(enable = "avx2")]
     pub(super) fn avx2<
@@ -1148,11 +1200,11 @@ mod entry {
         out: SumPtrs<D>,
     ) -> Real {
         if fluid {
-            half_shell::<D, K, Avx2x4, XSPH, ENERGY, VAR, true>(
+            half_shell::<D, K, Avx2x8, XSPH, ENERGY, VAR, true>(
                 i, limit, kernel, cells, terms, pd, out,
             )
         } else {
-            half_shell::<D, K, Avx2x4, XSPH, ENERGY, VAR, false>(
+            half_shell::<D, K, Avx2x8, XSPH, ENERGY, VAR, false>(
                 i, limit, kernel, cells, terms, pd, out,
             )
         }
@@ -1176,11 +1228,11 @@ mod entry {
         out: SumPtrs<D>,
     ) -> Real {
         if fluid {
-            half_shell::<D, K, Avx512x8, XSPH, ENERGY, VAR, true>(
+            half_shell::<D, K, Avx512x16, XSPH, ENERGY, VAR, true>(
                 i, limit, kernel, cells, terms, pd, out,
             )
         } else {
-            half_shell::<D, K, Avx512x8, XSPH, ENERGY, VAR, false>(
+            half_shell::<D, K, Avx512x16, XSPH, ENERGY, VAR, false>(
                 i, limit, kernel, cells, terms, pd, out,
             )
         }
@@ -1209,7 +1261,7 @@ struct Batch<const D: usize, V: Lanes> {
 impl<const D: usize, V: Lanes> Batch<D, V> {
     /// `a` at the batch's candidates j..j+W; `a` is one of the [`PairData`] arrays.
     #[inline(always)]
-    fn get(&self, a: &[Real]) -> V {
+    fn get(&self, a: &[f32]) -> V {
         // SAFETY: batches exist only inside `compute_rates` and `density_gradients`, which
         // have asserted (`PairData::assert_loadable`) that every array they read holds n + PAD
         // entries, with j < n a particle and PAD ≥ W.
@@ -1276,17 +1328,25 @@ fn for_each_neighbour_batch<
     pd: &PairData<D>,
     mut f: impl FnMut(&Batch<D, V>),
 ) {
-    let xi: [V; D] = std::array::from_fn(|k| V::splat(pd.pos[k][i]));
-    let vi: [V; D] = std::array::from_fn(|k| V::splat(pd.vel[k][i]));
+    let xi: [V; D] = std::array::from_fn(|k| V::splat(f64::from(pd.pos[k][i])));
+    let xi_lo: [V; D] = std::array::from_fn(|k| V::splat(f64::from(pd.pos_lo[k][i])));
+    let vi: [V; D] = std::array::from_fn(|k| V::splat(f64::from(pd.vel[k][i])));
     let zero = V::splat(0.0);
     let (h_run, inv_h_run, eta2_run) = (V::splat(t.h), V::splat(1.0 / t.h), V::splat(t.eta2));
     let support2_run = V::splat(kernel.support2);
-    let hi = if VAR { V::splat(pd.h[i]) } else { h_run };
+    let hi = if VAR {
+        V::splat(f64::from(pd.h[i]))
+    } else {
+        h_run
+    };
     for (s, e) in ranges {
         let mut j = s;
         while j < e {
             // SAFETY for the loads here: as in `Batch::get` (j < e ≤ n, arrays of n + PAD).
-            let dx: [V; D] = std::array::from_fn(|k| xi[k] - unsafe { V::load(&pd.pos[k], j) });
+            let dx: [V; D] = std::array::from_fn(|k| {
+                (xi[k] - unsafe { V::load(&pd.pos[k], j) })
+                    + (xi_lo[k] - unsafe { V::load(&pd.pos_lo[k], j) })
+            });
             let r2 = dot(&dx, &dx);
             let (h, support2) = if VAR {
                 let h = pair_h(hi, unsafe { V::load(&pd.h, j) });
@@ -1336,17 +1396,17 @@ fn for_each_neighbour_batch<
 
 /// The momentum bracket of a pair with Monaghan's viscosity, P_i/ρ_i² + P_j/ρ_j² + Π_ij
 /// (seed eqs. 6-19, 6-21; with `beta_ij`, Π_ij's quadratic term too), and 1/(r² + η²) for
-/// the other velocity terms.
+/// the other velocity terms. `rho_sum` is ρ_i + ρ_j.
 #[inline(always)]
 fn bracket_with_viscosity<const D: usize, V: Lanes>(
     l: &Batch<D, V>,
     pd: &PairData<D>,
     alpha_ij: V,
     beta_ij: Option<V>,
-    (rhoi, prhoi, ci): (V, V, V),
+    rho_sum: V,
+    (prhoi, ci): (V, V),
     cj: V,
 ) -> (V, V) {
-    let rho_sum = rhoi + l.get(&pd.rho);
     let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
     let mut pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + cj);
     if let Some(beta) = beta_ij {
@@ -1393,22 +1453,28 @@ fn half_shell<
     pd: &PairData<D>,
     out: SumPtrs<D>,
 ) -> Real {
-    let own = pd.own_lanes::<V>(i);
-    let rhoi = own.0;
-    let (mi, voli) = (V::splat(pd.mass_of(i)), V::splat(pd.vol[i]));
+    let (rho_base, prhoi, ci) = pd.own_lanes::<V>(i);
+    // ρ_i − ρ₀: the density differences are of the stored ρ − ρ₀.
+    let rhoi = V::splat(f64::from(pd.rho[i]));
+    let (mi, voli) = (V::splat(pd.mass_of(i)), V::splat(f64::from(pd.vol[i])));
     // The Fourtakas term's ρ^H_j − ρ^H_i: from the series about particle i and δ = −k·r_ij,
     // or from the particles' ρ^H.
     let series = t.hydrostatic.map(|s| {
-        let xi = s.x_at(&Vect::<D>::from_fn(|k, _| pd.pos[k][i]));
+        let xi = s.x_at(&pd.position_of(i));
         (V::splat(-s.k_up()), s.coefficients(xi).map(V::splat))
     });
     let rhohi = V::splat(if t.fourtakas && series.is_none() {
-        pd.rho_h[i]
+        f64::from(pd.rho_h[i])
     } else {
         0.0
     });
-    let grad_i: [V; D] =
-        std::array::from_fn(|k| V::splat(if t.antuono { pd.grad_rho[k][i] } else { 0.0 }));
+    let grad_i: [V; D] = std::array::from_fn(|k| {
+        V::splat(if t.antuono {
+            f64::from(pd.grad_rho[k][i])
+        } else {
+            0.0
+        })
+    });
     let alpha = V::splat(t.alpha);
     let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
     // β as α: times the boundary factor when either particle is a boundary one; None when off.
@@ -1426,7 +1492,10 @@ fn half_shell<
     // Interface sums (VAR only): C_i, ∇C_i, and the largest level or h difference seen.
     let (mut csum, mut gc, mut mixed) = (zero, [zero; D], zero);
     let (hi, leveli) = if VAR {
-        (V::splat(pd.h[i]), V::splat(pd.level[i]))
+        (
+            V::splat(f64::from(pd.h[i])),
+            V::splat(f64::from(pd.level[i])),
+        )
     } else {
         (zero, zero)
     };
@@ -1447,7 +1516,9 @@ fn half_shell<
             let j = l.j;
             let n = (j + V::W <= limit, l.n);
             let vdg = l.fac * l.vdotr;
+            // ρ_j − ρ₀, and ρ_i + ρ_j from it.
             let (mj, rhoj) = (l.mass(pd), l.get(&pd.rho));
+            let rho_sum = rho_base + rhoj;
             let mut drho_j = continuity::continuity(mi, vdg);
             drho += continuity::continuity(mj, vdg);
             let (fluid_j, cj) = l.fluid_and_cs(pd);
@@ -1464,7 +1535,8 @@ fn half_shell<
                     beta_b
                 }
             });
-            let (bracket, inv_r2e) = bracket_with_viscosity(l, pd, alpha_ij, beta_ij, own, cj);
+            let (bracket, inv_r2e) =
+                bracket_with_viscosity(l, pd, alpha_ij, beta_ij, rho_sum, (prhoi, ci), cj);
             let bf = bracket * l.fac;
             let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {
@@ -1519,7 +1591,7 @@ fn half_shell<
                 } else {
                     V::select(l.m, kernel.w_unmasked(l.r), zero)
                 };
-                let rho_mean = half * (rhoi + rhoj);
+                let rho_mean = half * rho_sum;
                 let wi = xsph::xsph_weight(mj, rho_mean, V::select(fluid_j, w, zero));
                 let wj = xsph::xsph_weight(mi, rho_mean, w);
                 for k in 0..D {
@@ -1546,23 +1618,23 @@ fn half_shell<
     // SAFETY: particle i is in this slab, which only this thread touches in this colour.
     unsafe {
         for k in 0..D {
-            *out.acc[k].add(i) += acc[k].sum();
+            add_own(out.acc[k], i, acc[k].sum());
         }
-        *out.drho.add(i) += drho.sum();
+        add_own(out.drho, i, drho.sum());
         if ENERGY {
-            *out.du.add(i) += du.sum();
+            add_own(out.du, i, du.sum());
         }
         if XSPH && FLUID {
             for k in 0..D {
-                *out.xsph[k].add(i) += xs[k].sum();
+                add_own(out.xsph[k], i, xs[k].sum());
             }
         }
         if VAR {
-            *out.csum.add(i) += csum.sum();
+            add_own(out.csum, i, csum.sum());
             for k in 0..D {
-                *out.grad_c[k].add(i) += gc[k].sum();
+                add_own(out.grad_c[k], i, gc[k].sum());
             }
-            *out.mixed.add(i) = (*out.mixed.add(i)).max(mixed.hmax());
+            *out.mixed.add(i) = (*out.mixed.add(i)).max(mixed.hmax() as f32);
         }
     }
     vmax.hmax()

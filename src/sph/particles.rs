@@ -367,20 +367,13 @@ impl<const D: usize> Particles<D> {
 /// The one reusable buffer of [`Particles::permute`], [`gather`] and [`gather_vectors`]: 8 B
 /// a particle (a float), shared by every array in turn; vectors go through it a component at
 /// a time. (One buffer per element type held 33 B a particle in 2D, 41 B in 3D; one as wide
-/// as a vector 16 and 24 B.) The simulation lends it an array that is dead during a sort
-/// ([`crate::sph::pairs::PairData::lend_scratch`]), so that it costs no memory of its own.
+/// as a vector 16 and 24 B.) The simulation keeps one. (Until the pair data went to f32 it
+/// borrowed the pair data's volume array, dead during a sort; an f32 array is half a float a
+/// particle.)
 #[derive(Debug, Default)]
 pub struct PermuteScratch {
-    /// 8-byte words (floats, as the array lent is one), so that any element type aligned to
-    /// 8 or less fits.
+    /// 8-byte words, so that any element type aligned to 8 or less fits.
     words: Vec<Real>,
-}
-
-impl From<Vec<Real>> for PermuteScratch {
-    /// The buffer of `v` as scratch (its values are overwritten).
-    fn from(v: Vec<Real>) -> Self {
-        Self { words: v }
-    }
 }
 
 /// Heap bytes of a vector's capacity.
@@ -409,11 +402,6 @@ impl PermuteScratch {
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
         capacity_bytes(&self.words)
-    }
-
-    /// The buffer back, holding garbage.
-    pub fn into_inner(self) -> Vec<Real> {
-        self.words
     }
 
     /// The buffer as `n` uninitialised slots of `T`, grown (only) when it is too short.

@@ -110,6 +110,8 @@ pub struct Simulation<const D: usize> {
     pair_data: PairData<D>,
     /// The half-shell pair loop's sums (scratch of the evaluation).
     pair_sums: pairs::PairSums<D>,
+    /// The one reusable buffer of a sort's permutation (a float a particle).
+    permute_scratch: PermuteScratch,
     wall_state: Vec<(Real, Real)>,
     filtered: Vec<Real>,
     /// Acceleration of each body over the last step (for the extrapolated wall pressure).
@@ -181,6 +183,7 @@ impl<const D: usize> Simulation<D> {
             },
             pair_data: PairData::default(),
             pair_sums: pairs::PairSums::default(),
+            permute_scratch: PermuteScratch::default(),
             wall_state: if params.wall_model.evolves_density() {
                 Vec::new()
             } else {
@@ -472,8 +475,10 @@ impl<const D: usize> Simulation<D> {
         let terms = PairTerms::new(&self.params);
         debug_assert!(predict.is_none() || fold_eos);
         let (vel, rho, kind, rates) = (&p.vel, &p.rho, &p.kind, &self.pair_sums);
+        let (lo, hi) = &self.params.guards.domain;
         self.pair_data.fill(
             &eos,
+            &((lo + hi) * 0.5),
             &p.pos,
             |i| match &predict {
                 None => (vel[i], rho[i]),
@@ -818,7 +823,7 @@ impl<const D: usize> Simulation<D> {
             .sort(&self.particles.pos, &self.particles.h, |i| {
                 kind[i].is_fluid()
             });
-        let mut scratch = PermuteScratch::from(self.pair_data.lend_scratch(self.particles.len()));
+        let mut scratch = std::mem::take(&mut self.permute_scratch);
         self.particles.permute(&self.cells.perm, &mut scratch);
         self.sorts += 1;
         self.travelled = 0.0;
@@ -839,7 +844,7 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
-        self.pair_data.return_scratch(scratch.into_inner());
+        self.permute_scratch = scratch;
     }
 
     /// Pairs within the kernel support in the current state (each ordered pair counted once),
@@ -979,6 +984,7 @@ impl<const D: usize> Simulation<D> {
             ("saved state", self.saved.heap_bytes()),
             ("pair data", self.pair_data.heap_bytes()),
             ("pair sums", self.pair_sums.heap_bytes()),
+            ("permutation scratch", self.permute_scratch.heap_bytes()),
             ("XSPH and energy rates", b(&self.extra)),
             ("pressure", b(&self.press)),
             ("wall state", b(&self.wall_state)),
@@ -1011,18 +1017,21 @@ impl<const D: usize> Simulation<D> {
         // The leapfrog's half step, kept apart from the particles unless the walls are
         // dynamic (then the fill predicts from it, `integrator::leapfrog_kick_drift`).
         let saved = v + r;
-        // pos, vel; rho, vol (also the permutation scratch of a sort), P/ρ², ±c (the masses
-        // are one value in a uniform run; the hydrostatic density of the Fourtakas term is
-        // kept only in a tank too deep for its series).
-        let pair_data = 2 * v + 4 * r;
-        // The half-shell sums, which are the rates after the pass: acceleration, dρ/dt.
-        let pair_sums = v + r;
+        // pos and its low part, vel; ρ − ρ₀, vol, P/ρ², ±c, in f32 (the masses are one value
+        // in a uniform run; the hydrostatic density of the Fourtakas term is kept only in a
+        // tank too deep for its series).
+        let f = std::mem::size_of::<f32>();
+        let pair_data = (3 * D + 4) * f;
+        // The half-shell sums, which are the rates after the pass: acceleration, dρ/dt (f32).
+        let pair_sums = (D + 1) * f;
+        // The permutation scratch of a sort (a float).
+        let scratch = r;
         let pressure = r;
         let wall_state = 2 * r;
         // cell of each particle (in the order before the sort while it sorts, then after), the
         // permutation.
         let cells = 2 * 4;
-        particles + saved + pair_data + pair_sums + pressure + wall_state + cells
+        particles + saved + pair_data + pair_sums + scratch + pressure + wall_state + cells
     }
 }
 

@@ -1,8 +1,8 @@
-//! Float arrays whose first elements sit at different offsets within a 4 KiB page.
+//! f32 arrays (the pair loop's) whose first elements sit at different offsets within a 4 KiB page.
 //!
 //! The pair loop streams a dozen arrays at the same indices: positions, velocities, density,
 //! volume, P/ρ², sound speed, and the sums it adds into. Arrays this large (a 2D dam break's
-//! 23,000 particles make 184 kB each) are mapped by glibc's allocator one by one and then all
+//! 23,000 particles make 92 kB each in f32, 184 kB when they were f64) are mapped by glibc's allocator one by one and then all
 //! start 16 B into a page, so element k of every array falls in the same set of an 8-way L1
 //! cache (more than 8 streams evict each other) and a load 4 KiB from a pending store to
 //! another array waits on it ("4K aliasing"). Whether they are mapped that way depends on the
@@ -13,8 +13,6 @@
 //! so that its first element sits [`STRIDE`] · colour bytes into a page; arrays read together
 //! get different colours.
 
-use crate::sph::math::Real;
-
 /// Page size the offsets are spread over (bytes).
 pub const PAGE: usize = 4096;
 /// Distance between the starts of two colours within a page (bytes): two cache lines, so
@@ -23,20 +21,20 @@ pub const STRIDE: usize = 128;
 /// Colours available: 32 (the pair data and the sums use 30).
 pub const COLOURS: u8 = (PAGE / STRIDE) as u8;
 /// Elements allocated beyond the capacity asked for, to move the start anywhere in a page.
-const SLACK: usize = PAGE / std::mem::size_of::<Real>();
+const SLACK: usize = PAGE / std::mem::size_of::<f32>();
 /// Arrays shorter than this (64 KiB) are not placed: the allocator takes them from its heap
 /// at no particular offset (glibc maps only chunks of 128 KiB and more), and the slack would be
 /// a large part of them.
-pub const PLACED_FROM: usize = 8192;
+pub const PLACED_FROM: usize = 16384;
 
-/// A growable array of floats whose element 0 sits at `colour · STRIDE` bytes mod [`PAGE`].
+/// A growable array of f32 whose element 0 sits at `colour · STRIDE` bytes mod [`PAGE`].
 /// It derefs to the slice of its `len` elements; the buffer around them is allocated and
 /// initialised (to zero) when it grows, never inside a step once warm.
 #[derive(Debug, Clone, Default)]
 pub struct Staggered {
     /// The whole allocation, initialised, `SLACK` longer than the capacity (from
     /// [`PLACED_FROM`] elements on).
-    buf: Vec<Real>,
+    buf: Vec<f32>,
     /// Index in `buf` of element 0.
     off: usize,
     len: usize,
@@ -55,10 +53,10 @@ impl Staggered {
     }
 
     /// The index in `buf` where element 0 must sit for this array's colour.
-    fn offset_in(&self, buf: &[Real]) -> usize {
+    fn offset_in(&self, buf: &[f32]) -> usize {
         let target = self.colour as usize * STRIDE;
         let at = buf.as_ptr() as usize % PAGE;
-        (target + PAGE - at) % PAGE / std::mem::size_of::<Real>()
+        (target + PAGE - at) % PAGE / std::mem::size_of::<f32>()
     }
 
     /// Elements the array can hold without moving.
@@ -96,7 +94,7 @@ impl Staggered {
 
     /// Sets the length to `len`, new elements to `value`. Grows as `Vec::resize` does (to at
     /// least twice the old capacity), so that one-at-a-time growth stays linear.
-    pub fn resize(&mut self, len: usize, value: Real) {
+    pub fn resize(&mut self, len: usize, value: f32) {
         if len > self.room() {
             let old = self.room();
             self.reallocate(if old == 0 { len } else { len.max(2 * old) });
@@ -118,7 +116,7 @@ impl Staggered {
     }
 
     /// Appends `value`.
-    pub fn push(&mut self, value: Real) {
+    pub fn push(&mut self, value: f32) {
         self.resize(self.len + 1, value);
     }
 
@@ -127,36 +125,16 @@ impl Staggered {
         *self = Self::new(self.colour);
     }
 
-    /// The whole buffer, to serve as scratch (its values are then garbage); the array is
-    /// left empty until [`Staggered::restore_buffer`].
-    pub fn take_buffer(&mut self) -> Vec<Real> {
-        let buf = std::mem::take(&mut self.buf);
-        self.off = 0;
-        self.len = 0;
-        buf
-    }
-
-    /// Takes a buffer back (from [`Staggered::take_buffer`]), empty, placed for this colour.
-    pub fn restore_buffer(&mut self, buf: Vec<Real>) {
-        self.off = if buf.len() >= PLACED_FROM + SLACK {
-            self.offset_in(&buf)
-        } else {
-            0
-        };
-        self.buf = buf;
-        self.len = 0;
-    }
-
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
-        self.buf.capacity() * std::mem::size_of::<Real>()
+        self.buf.capacity() * std::mem::size_of::<f32>()
     }
 }
 
 impl std::ops::Deref for Staggered {
-    type Target = [Real];
+    type Target = [f32];
     #[inline(always)]
-    fn deref(&self) -> &[Real] {
+    fn deref(&self) -> &[f32] {
         // SAFETY: off + len ≤ buf.len() is kept by every method that changes them.
         unsafe { self.buf.get_unchecked(self.off..self.off + self.len) }
     }
@@ -164,7 +142,7 @@ impl std::ops::Deref for Staggered {
 
 impl std::ops::DerefMut for Staggered {
     #[inline(always)]
-    fn deref_mut(&mut self) -> &mut [Real] {
+    fn deref_mut(&mut self) -> &mut [f32] {
         // SAFETY: as in `deref`.
         unsafe { self.buf.get_unchecked_mut(self.off..self.off + self.len) }
     }
@@ -179,14 +157,14 @@ mod tests {
     }
 
     /// Every colour's element 0 sits at its offset in a page, through growth (contents kept),
-    /// truncation and the scratch round trip.
+    /// truncation and refilling.
     #[test]
     fn each_colour_starts_at_its_offset_and_keeps_its_elements() {
         for colour in [0u8, 1, 7, 29, 31, 40] {
             let want = (colour % COLOURS) as usize * STRIDE;
             let mut a = Staggered::new(colour);
             a.resize(1000, 2.0);
-            assert_eq!(a.heap_bytes(), 1000 * 8, "short arrays are not placed");
+            assert_eq!(a.heap_bytes(), 1000 * 4, "short arrays are not placed");
             a[999] = 5.0;
             a.resize(100_000, 3.0);
             assert_eq!(start(&a), want, "colour {colour} grown");
@@ -195,12 +173,9 @@ mod tests {
             a.truncate(10);
             a.push(7.0);
             assert_eq!((a.len(), a[10]), (11, 7.0));
-            let buf = a.take_buffer();
-            assert!(a.is_empty() && buf.len() >= 100_000);
-            a.restore_buffer(buf);
-            assert!(a.is_empty());
+            a.clear();
             a.resize(50_000, 1.0);
-            assert_eq!(start(&a), want, "colour {colour} restored");
+            assert_eq!(start(&a), want, "colour {colour} cleared and refilled");
             assert!(a.iter().all(|&v| v == 1.0));
         }
     }
@@ -212,7 +187,7 @@ mod tests {
         let mut moves = 0;
         let mut last = a.capacity();
         for k in 0..100_000 {
-            a.push(k as Real);
+            a.push(k as f32);
             if a.capacity() != last {
                 moves += 1;
                 last = a.capacity();
@@ -226,9 +201,9 @@ mod tests {
     #[test]
     fn reserve_exact_is_exact() {
         let mut a = Staggered::new(5);
-        a.reserve_exact(10_000);
-        assert!(a.capacity() >= 10_000);
-        assert_eq!(a.heap_bytes(), (10_000 + SLACK) * 8);
+        a.reserve_exact(20_000);
+        assert!(a.capacity() >= 20_000);
+        assert_eq!(a.heap_bytes(), (20_000 + SLACK) * 4);
         assert_eq!(a.as_ptr() as usize % PAGE, 5 * STRIDE);
         a.free();
         assert_eq!(a.heap_bytes(), 0);

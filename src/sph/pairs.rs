@@ -174,9 +174,10 @@ impl<const D: usize> PairTerms<D> {
 /// each array padded with [`PAD`] inert entries so that a batch of lanes can always be loaded.
 /// Filled once per evaluation by [`PairData::fill`] from the f64 state. Single precision keeps
 /// the small differences the terms act on because of what is stored: positions about
-/// `origin`, a point inside the domain (an f32 ulp there is below 1e-7 m, 1e-5 dp at dp = 5 mm),
-/// and the density as ρ − ρ₀ (a few kg/m³, ulp 1e-6, where ρ itself would have 6e-5: the
-/// hydrostatic density step between neighbours is 1e-3 kg/m³ at c₀ = 100 m/s).
+/// `origin`, a point inside the domain, as two f32 (`pos` and `pos_lo`: one alone has an ulp
+/// of 3e-8 m half a metre out, 6e-6 dp at dp = 5 mm, which moved the Zhao drop's force peak
+/// by 1 %), and the density as ρ − ρ₀ (a few kg/m³, ulp 1e-6, where ρ itself would have 6e-5:
+/// the hydrostatic density step between neighbours is 1e-3 kg/m³ at c₀ = 100 m/s).
 #[derive(Debug, Clone)]
 pub struct PairData<const D: usize> {
     /// Position minus `origin` (m), rounded to f32, and what that rounding left,
@@ -458,7 +459,7 @@ impl<const D: usize> PairData<D> {
                             [
                                 rho,
                                 mass[i] * inv_rho,
-                                pr * (inv_rho * inv_rho),
+                                momentum::p_over_rho2(pr, inv_rho),
                                 if kind[i].is_fluid() { c } else { -c },
                             ],
                             rh,

@@ -1,9 +1,10 @@
 //! f32 arrays (the pair loop's) whose first elements sit at different offsets within a 4 KiB page.
 //!
 //! The pair loop streams a dozen arrays at the same indices: positions, velocities, density,
-//! volume, P/ρ², sound speed, and the sums it adds into. Arrays this large (a 2D dam break's
-//! 23,000 particles make 92 kB each in f32, 184 kB when they were f64) are mapped by glibc's allocator one by one and then all
-//! start 16 B into a page, so element k of every array falls in the same set of an 8-way L1
+//! volume, P/ρ², sound speed, and the sums it adds into. Arrays this large (the 3D obstacle
+//! case's 263,659 particles make 1 MB each in f32; a 2D dam break's 23,000 made 184 kB in
+//! f64 and make 92 kB in f32, below glibc's first mapping threshold of 128 KiB) are mapped by
+//! glibc's allocator one by one and then all start 16 B into a page, so element k of every array falls in the same set of an 8-way L1
 //! cache (more than 8 streams evict each other) and a load 4 KiB from a pending store to
 //! another array waits on it ("4K aliasing"). Whether they are mapped that way depends on the
 //! allocations and frees before them (glibc raises its mapping threshold when a mapped chunk

@@ -11,8 +11,9 @@ pub fn pressure_bracket<T: Num>(p_over_rho2_i: T, p_over_rho2_j: T) -> T {
     p_over_rho2_i + p_over_rho2_j
 }
 
-/// P/ρ², precomputed once per particle per evaluation.
+/// P/ρ², precomputed once per particle per evaluation, from 1/ρ (the fill's one division a
+/// particle, which also gives the volume m/ρ).
 #[inline(always)]
-pub fn p_over_rho2(p: Real, rho: Real) -> Real {
-    p / (rho * rho)
+pub fn p_over_rho2(p: Real, inv_rho: Real) -> Real {
+    p * (inv_rho * inv_rho)
 }

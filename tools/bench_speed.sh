@@ -32,7 +32,11 @@ echo "building $base (old) and this tree (new)..." >&2
 old=$(ls -t "$root"/target/bench-base/target/release/deps/dam_break-* | grep -v '\.d$' | head -1)
 cargo bench --no-run --quiet --bench speed 2>/dev/null
 new=$(ls -t "$root"/target/release/deps/speed-* | grep -v '\.d$' | head -1)
-echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), $(nproc) cores"
+# The model name alone does not tell machines apart ("AMD EPYC" was both a Zen 3 without AVX-512
+# and a Zen 4 with it): print the family and model and the vector extensions too.
+field() { grep -m1 "^$1[[:space:]]*:" /proc/cpuinfo | cut -d: -f2 | xargs; }
+exts=$(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -xE 'avx2|fma|avx512f' | sort | xargs)
+echo "machine: $(field 'model name'), family $(field 'cpu family') model $(field model), ${exts:-no avx2}, $(nproc) cores"
 for case in dam_break_2d dam_break_3d_obstacle; do
   for _ in $(seq "$repeat"); do
     # The old bench prints "wall time  X s"; the new one a figure line with "wall X s".

@@ -35,7 +35,8 @@ new=$(ls -t "$root"/target/release/deps/speed-* | grep -v '\.d$' | head -1)
 # The model name alone does not tell machines apart ("AMD EPYC" was both a Zen 3 without AVX-512
 # and a Zen 4 with it): print the family and model and the vector extensions too.
 field() { grep -m1 "^$1[[:space:]]*:" /proc/cpuinfo | cut -d: -f2 | xargs; }
-exts=$(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -xE 'avx2|fma|avx512f' | sort | xargs)
+# (|| true: with none of them grep finds nothing, which pipefail and set -e would make fatal.)
+exts=$(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -xE 'avx2|fma|avx512f' | sort | xargs || true)
 echo "machine: $(field 'model name'), family $(field 'cpu family') model $(field model), ${exts:-no avx2}, $(nproc) cores"
 for case in dam_break_2d dam_break_3d_obstacle; do
   for _ in $(seq "$repeat"); do

@@ -208,7 +208,7 @@ impl<const D: usize> MirrorScratch<D> {
 /// each plane it lies beyond). That field is the fluid and tank walls of the simulated part,
 /// particles j, and their images R r_j (R each reflection the planes make, with velocity
 /// R v_j), interpolated as Adami, Hu & Adams (2012) interpolate wall states:
-/// φ_w = Σ_{R,j} φ_j W(R p_m − r_j, h_wj) / Σ_{R,j} W(R p_m − r_j, h_wj), for φ = P and v, and v_w
+/// φ_w = Σ_{R,j} φ_j W(R p_m − r_j, h_w) / Σ_{R,j} W(R p_m − r_j, h_w), for φ = P and v, and v_w
 /// then reflected back: a free-slip, no-flux plane whose fluid sees its own image, as with the
 /// ghost particles of a symmetry plane [Libersky et al. 1993, J. Comput. Phys. 109:67]. ρ_w is
 /// the inverse Tait EOS of P_w, as for the other walls. `set_pressure` false leaves ρ and P to
@@ -218,11 +218,18 @@ impl<const D: usize> MirrorScratch<D> {
 /// water: above the free surface it is air, and inside a body it is the body, which is seeded
 /// whole (its own particles beyond the plane are its image). So each mirror wall's mass is its
 /// lattice mass ρ₀ (dp/2^ℓ)^D times the fill of the image at p_m,
-/// φ = min(1, Σ_{R,j} (m_j/ρ_j) W(R p_m − r_j, h_wj) / Σ_L) over the same particles (Σ_L: that
+/// φ = min(1, Σ_{R,j} (m_j/ρ_j) W(R p_m − r_j, h_w) / Σ_L) over the same particles (Σ_L: that
 /// sum inside a fluid at rest on its lattice, [`crate::sph::kernel::lattice_sum`]): 1 inside
 /// the water, about ½ at its surface and along a body, 0 in air and inside a body. Every pair
 /// term is proportional to the partner's mass, so a mirror wall in air takes no part, as no
 /// particle would there in the whole scene.
+///
+/// The kernel is the wall's own, at h_w, in a refined scene too: the field at p_m is sampled
+/// as finely as the wall's level stands for, and the search is the wall's support. With the
+/// pair's h_wj = (h_w + h_j)/2 a wall near a level interface searched as far as its widest
+/// pair, and on the cone drop of `cases/boom2024_cone60_drop_3d.json` (two levels) the mirror
+/// walls tested 116 M candidates an evaluation, 5,300 for each wall in reach of water: the
+/// pass was 77 % of the step.
 ///
 /// Measured on `tests/symmetry_3d.rs` (cone, dp = R/10; impact force of the half and quarter
 /// scene against the whole): plain walls at rest −5.4 % and −11.7 %; the velocity mirrored,
@@ -269,12 +276,17 @@ pub fn mirror_walls<const D: usize, K: KernelShape>(
                 let pm = mirrors.reflect(&pos[w], mask);
                 let hw = h[w];
                 let lattice_mass = eos.rho0 * (dp / (1u32 << level[w]) as Real).powi(D as i32);
+                // The interpolation's kernel is the wall's own, W(·, h_w): its search is the
+                // wall's own support, not the widest pair it could be in (a fine wall near
+                // coarser water searched about six times the volume for the mean h_wj).
+                let cells_out = cells.reach_for_h(hw);
+                let search = cells.reach_length(cells_out);
+                let search2 = search * search;
                 // The reflections of p_m that lie within reach of the part: a source lies in
                 // the part (give or take a fluid particle a little across a plane, hence a
                 // spacing of slack), so a reflection farther than the search reaches meets
                 // none, and its cells hold only mirror walls.
-                let search2 = cells.reach_length_of(w).powi(2);
-                let reach = cells.reach_length_of(w) + dp;
+                let reach = search + dp;
                 let mut reflections = [0u8; 4];
                 let mut n = 0;
                 for &r in mirrors.reflections() {
@@ -288,7 +300,7 @@ pub fn mirror_walls<const D: usize, K: KernelShape>(
                 // water, deep in a corner): it takes no part, and costs no interpolation.
                 if reflections.iter().all(|&r| {
                     let q = mirrors.reflect(&pm, r);
-                    cells.ranges_at_reach_of(&q, w, true).next().is_none()
+                    cells.ranges_at_reach(&q, cells_out, true).next().is_none()
                 }) {
                     return (eos.rho0, 0.0, Vect::<D>::zeros(), 0.0);
                 }
@@ -298,7 +310,7 @@ pub fn mirror_walls<const D: usize, K: KernelShape>(
                     // The image R r_j is as far from p_m as r_j from R p_m.
                     let q = mirrors.reflect(&pm, r);
                     let mut sv_r = Vect::<D>::zeros();
-                    for (a, b) in cells.ranges_at_reach_of(&q, w, false) {
+                    for (a, b) in cells.ranges_at_reach(&q, cells_out, false) {
                         for j in a..b {
                             // Beyond the search radius the kernel is zero: skip the candidate
                             // before looking at its kind (about half the cells' contents).
@@ -306,7 +318,7 @@ pub fn mirror_walls<const D: usize, K: KernelShape>(
                             if r2 >= search2 || !is_source(j) {
                                 continue;
                             }
-                            let wgt = kernel.w_pair(r2, hw, h[j]);
+                            let wgt = kernel.w_pair(r2, hw, hw);
                             if wgt != 0.0 {
                                 sw += wgt;
                                 sp += press[j] * wgt;

@@ -125,9 +125,11 @@ fn a_half_scene_must_be_symmetric() {
 
 /// The `mirror` plane model (`sph::mirror`; the 3D default, opt-in in 2D) on the same scenes:
 /// the half's mean F_y over 2–10 ms after contact within 1 % of the whole's (issue 33's bound
-/// for a cut scene against the whole; the plane's walls are then the image of the water and
-/// the wedge meets its own image, so only the image's fixed lattice differs from the whole
-/// scene). Measured (2026-12-24): −0.22 %, against −3.6 % with the default `wall`.
+/// for a cut scene against the whole; the plane's walls are then the ghosts of the water and
+/// the wedge meets its own image, so the half differs from the whole scene in the ghosts
+/// being walls to the fluid, no density diffusion across the plane). Measured (2026-12-24):
+/// −0.63 % (−0.22 % with the interpolated fixed lattice the ghosts replaced), against −2.8 %
+/// with the default `wall`.
 #[test]
 fn half_wedge_with_a_mirror_plane_matches_the_whole_to_one_percent() {
     let (whole, _) = wrench_history(false, None);

@@ -5,9 +5,11 @@
 //!
 //! The measure is the body's vertical force averaged over the impact, 1–7.8 ms after contact
 //! (the first millisecond, with the apex among a few particles, is left out). The planes are
-//! the mirror image of the part's water (`sph::mirror`) and the cone is seeded whole, so the
-//! runs differ only in how the image's fixed lattice stands for the moving water next to the
-//! planes; 1 % is the bound. Measured (2026-12-24): half −0.12 %, quarter +0.75 %.
+//! the mirror image of the part's water (`sph::mirror`, a ghost for each particle near a
+//! plane) and the cone is seeded whole, so the runs differ in the order of the sums and in
+//! the ghosts being walls to the fluid (no density diffusion across a plane); 1 % is the
+//! issue's bound. Measured (2026-12-24): half +0.21 %, quarter +0.39 % (with the walls on a
+//! fixed lattice interpolating the image before the ghosts, −0.12 % and +0.75 %).
 //! Before the images (plain walls at rest on the planes, the cone seeded in the part only)
 //! the same runs read −5.4 % and −11.7 %: shown to fail.
 

@@ -72,11 +72,13 @@ fn zhao1996_rig_3d_against_the_measurement() {
 /// peaks near 8 ms, since a 20 mm particle is a tenth of the wetted half-width at the peak).
 /// Its figures are pinned, with bounds sized from measured shifts: a run is bit-identical at
 /// any thread count (tests/conservation.rs), so the bound is what a harmless change of the
-/// time step moves (CFL 0.19 instead of 0.20, measured 2026-12-24: see each line), doubled,
-/// and never under 0.1 % of the value. Shown to fail on a planted error, the body 2 % heavier
-/// (246 kg): peak 6615.9 N (+35 N against a bound of 10.4), L2 36.19 % (+0.21 against 0.09),
-/// v(10 ms) 5.4530 and v(20 ms) 4.8387 m/s (+0.013 and +0.023 against 0.0054 and 0.0048); the
-/// peak's time did not move.
+/// time step moves (CFL 0.19 instead of 0.20, measured 2026-12-24 with the symmetry planes'
+/// ghost images: see each line), doubled, and never under 0.1 % of the value. Shown to fail on
+/// a planted error, the body 2 % heavier (246 kg): peak 6481.0 N (+33.7 N against a bound of
+/// 9.4), L2 35.97 % (+0.17 against 0.11), v(10 ms) 5.4485 and v(20 ms) 4.8379 m/s (+0.0135 and
+/// +0.0224 against 0.0054 and 0.0048); the peak's time did not move. (The images moved the
+/// figures pinned with the interpolated mirror walls before them: peak 6580.8 -> 6447.3 N,
+/// its time 8.04 -> 7.95 ms, L2 35.99 -> 35.80 %, v(10 ms) 5.4396 -> 5.4350 m/s.)
 #[test]
 fn zhao1996_rig_3d_coarse_regression() {
     let c = run(
@@ -94,18 +96,18 @@ fn zhao1996_rig_3d_coarse_regression() {
 
 /// (metric, value at CFL 0.20, bound): the bound is max(2 × the shift to CFL 0.19, 0.1 %).
 const COARSE_PINNED: &[(&str, f64, f64)] = &[
-    // 6575.6404 at CFL 0.19: shift 5.18 N.
-    ("peak section force vs measured", 6580.8164, 10.4),
-    // 8.0543 ms: shift 0.0098 ms.
-    ("time of peak vs measured", 8.0445, 0.02),
-    // 8.0353 ms: shift 0.0109 ms.
-    ("time of peak plateau vs nonlinear 2D", 8.0244, 0.022),
-    // 35.9410 %: shift 0.045 points.
-    ("relative L2 of force vs measured, 0-20 ms", 35.9863, 0.09),
-    // 5.4395 m/s: shift 0.0001 m/s, so the 0.1 % floor.
-    ("velocity at 10 ms vs measured", 5.4396, 0.0054),
-    // 4.8162 m/s: no shift at four decimals, so the 0.1 % floor.
-    ("velocity at 20 ms vs measured", 4.8162, 0.0048),
+    // 6442.6073 at CFL 0.19: shift 4.69 N.
+    ("peak section force vs measured", 6447.2971, 9.4),
+    // 7.9290 ms: shift 0.020 ms.
+    ("time of peak vs measured", 7.9490, 0.04),
+    // 7.9110 ms: shift 0.0009 ms, so the 0.1 % floor.
+    ("time of peak plateau vs nonlinear 2D", 7.9101, 0.0079),
+    // 35.7469 %: shift 0.054 points.
+    ("relative L2 of force vs measured, 0-20 ms", 35.8007, 0.108),
+    // 5.4349 m/s: shift 0.0001 m/s, so the 0.1 % floor.
+    ("velocity at 10 ms vs measured", 5.4350, 0.0054),
+    // 4.8155 m/s: no shift at four decimals, so the 0.1 % floor.
+    ("velocity at 20 ms vs measured", 4.8155, 0.0048),
 ];
 
 /// `check` proposes a refinement for a uniform 3D impact case as it does in 2D: the coarse

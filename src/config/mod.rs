@@ -90,7 +90,7 @@ pub struct Case {
 /// `min[2]`) is a second such plane, bodies straddle both (only their part at x ≥ `plane_x`,
 /// z ≥ `plane_z` is seeded) and move along both (heave only), and recorded forces, torques and
 /// energies are again the whole scene's ([`crate::sph::mirror::Mirrors::whole`]; the walls beyond the planes are the images of
-/// the particles in front of them, [`crate::sph::mirror::mirror_walls`]).
+/// the particles in front of them, [`crate::sph::mirror::Images`]).
 #[derive(Debug, Clone, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SymmetrySpec {
@@ -111,8 +111,8 @@ pub struct SymmetrySpec {
 ///
 /// | scene | `wall` | `mirror` |
 /// |---|---|---|
-/// | 3D cone, dp = R/10, half / quarter | −5.4 % / −11.7 % | −0.12 % / +0.75 % |
-/// | 2D 30° wedge, dp = 10 mm, half | −3.6 % | −0.22 % |
+/// | 3D cone, dp = R/10, half / quarter | −5.4 % / −11.7 % | +0.21 % / +0.39 % |
+/// | 2D 30° wedge, dp = 10 mm, half | −2.8 % | −0.63 % |
 ///
 /// and the force coefficient C of the damped 30° wedge (`cases/wedge30_constant_speed_damped_2d.json`)
 /// at dp = 10, 7.07 and 5 mm: whole scene −17.6, −9.0, −0.4 % of the similarity solution;
@@ -127,7 +127,7 @@ pub enum SymmetryModel {
     /// is seeded in the simulated part only.
     Wall,
     /// The wall particles beyond the plane are the mirror image of the water
-    /// (`sph::mirror::mirror_walls`), and a body is seeded as far beyond the plane as the fluid
+    /// (`sph::mirror::Images`), and a body is seeded as far beyond the plane as the fluid
     /// reaches, so the part's water meets the body's image.
     Mirror,
 }

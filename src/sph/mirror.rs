@@ -4,21 +4,17 @@
 //! Two things make the cut scene answer for the whole one:
 //! - what it records is the whole scene's: body wrenches summed over the part and its images
 //!   ([`Mirrors::whole`]), extensive sums scaled by [`Mirrors::copies`];
-//! - the tank-wall particles beyond a plane are the mirror image of the particles in front of
-//!   it ([`mirror_walls`]): each takes the state at its mirror point. Left as ordinary walls
+//! - the tank-wall particles beyond a plane are the mirror images of the particles in front of
+//!   it ([`Images`]): each is one particle's image, reflected. Left as ordinary walls
 //!   (at rest, extrapolated pressure) they hold the fluid beside the plane still along the
 //!   plane, in the continuity and viscous terms, and under a body cut by the plane they stand
 //!   where the body's moving image should be, so the body compresses less water: a 3D cone cut
 //!   by one plane lost 5.4 % of the whole scene's impact force and by two 11.7 %
 //!   (`tests/symmetry_3d.rs`, measured before the images).
 
-use crate::sph::eos::Tait;
-use crate::sph::kernel::{KernelFn, KernelShape};
 use crate::sph::math::{Real, Vect};
-use crate::sph::neighbours::CellList;
 use crate::sph::particles::{Column, Kind};
 use nalgebra::Vector3;
-use rayon::prelude::*;
 
 /// The symmetry planes a scene is cut by: x = `x` and z = `z` (m, world frame), each through
 /// every body's origin (bodies sit on them unrotated and move along them). The simulated part
@@ -29,7 +25,7 @@ pub struct Mirrors {
     pub x: Option<Real>,
     /// The plane z = const (3D), if the scene is cut by one.
     pub z: Option<Real>,
-    /// Whether the walls beyond the planes are the image of the water ([`mirror_walls`]; the
+    /// Whether the walls beyond the planes are the image of the water ([`Images`]; the
     /// bodies are then seeded as far beyond the planes as the fluid reaches), or walls at
     /// rest with the wall model's pressure (the bodies seeded in the part only).
     pub images: bool,
@@ -150,6 +146,13 @@ impl Mirrors {
         d2.sqrt()
     }
 
+    /// Whether `p` lies in the simulated part and on none of its planes (a particle on a
+    /// plane would coincide with its image).
+    #[inline]
+    pub fn strictly_inside<const D: usize>(&self, p: &Vect<D>) -> bool {
+        self.x.is_none_or(|x| p[0] > x) && (D < 3 || self.z.is_none_or(|z| p[D - 1] > z))
+    }
+
     /// True when `p` lies beyond a plane whose walls are images ([`Mirrors::images`]).
     #[inline]
     pub fn is_beyond<const D: usize>(&self, p: &Vect<D>) -> bool {
@@ -184,173 +187,197 @@ impl Mirrors {
     }
 }
 
-/// One mirror wall's state for an evaluation: ρ, P, v and mass.
-type ImageState<const D: usize> = (Real, Real, Vect<D>, Real);
-
-/// The mirror walls of an evaluation: their indices and states, kept between evaluations so
-/// that the step allocates nothing once warm.
+/// The images of the particles in front of the symmetry planes: Libersky ghosts. Every fluid
+/// and tank-wall particle j strictly inside the simulated part and within reach of a plane has
+/// an image, a tank-wall particle at R r_j (R the reflection in that plane, or in both at a
+/// corner) with velocity R v_j and j's density, pressure, mass and smoothing length, refreshed
+/// from j before every evaluation ([`Images::refresh`]): across the planes the fluid meets
+/// the whole scene's field, a free-slip, no-flux plane whose fluid sees its own image
+/// [Libersky et al. 1993, J. Comput. Phys. 109:67]. The bodies are seeded whole as far beyond
+/// the planes as the fluid reaches (their own particles there are their image), so a body
+/// particle has none.
+///
+/// The images are the tank-wall particles beyond the planes: the layers seeded there, and
+/// more when those are too few. At every sort ([`Images::plan`], [`Images::assign`],
+/// [`Images::remap`]) each becomes the image of one particle in reach, and the rest take no
+/// part (mass 0, so every pair term with them vanishes). A particle is in reach while its
+/// distance from the plane is within the search of its own cells (its widest pair and the
+/// cells' skin): between sorts no particle moves farther than the skin allows, and an image
+/// moves with its particle.
+///
+/// They replaced walls on a fixed lattice that took the field at their mirror point by a
+/// kernel interpolation (as Adami, Hu & Adams (2012) interpolate wall states), their mass
+/// scaled by the image's fill there: that interpolation was the largest stage of a 3D quarter
+/// scene (48 % of the 3D rig's step, 46-77 % of the cone drop's), and the fill only
+/// approximated what the ghosts are.
 #[derive(Debug, Clone, Default)]
-pub struct MirrorScratch<const D: usize> {
-    index: Vec<u32>,
-    state: Vec<ImageState<D>>,
+pub struct Images {
+    /// (image, particle, reflection mask) in the current order; valid until the next sort.
+    links: Vec<(u32, u32, u8)>,
+    /// The tank-wall particles beyond the planes (scratch of a sort).
+    slots: Vec<u32>,
+    /// The inverse of a sort's permutation (scratch).
+    inverse: Vec<u32>,
 }
 
-impl<const D: usize> MirrorScratch<D> {
+impl Images {
     /// Heap bytes held (capacities).
     pub fn heap_bytes(&self) -> usize {
-        self.index.capacity() * std::mem::size_of::<u32>()
-            + self.state.capacity() * std::mem::size_of::<ImageState<D>>()
+        self.links.capacity() * std::mem::size_of::<(u32, u32, u8)>()
+            + 4 * (self.slots.capacity() + self.inverse.capacity())
     }
-}
 
-/// Symmetry-plane walls as the mirror image of the fluid: every tank-wall particle w beyond a
-/// plane takes the state of the whole scene's field at its mirror point p_m (r_w reflected in
-/// each plane it lies beyond). That field is the fluid and tank walls of the simulated part,
-/// particles j, and their images R r_j (R each reflection the planes make, with velocity
-/// R v_j), interpolated as Adami, Hu & Adams (2012) interpolate wall states:
-/// φ_w = Σ_{R,j} φ_j W(R p_m − r_j, h_w) / Σ_{R,j} W(R p_m − r_j, h_w), for φ = P and v, and v_w
-/// then reflected back: a free-slip, no-flux plane whose fluid sees its own image, as with the
-/// ghost particles of a symmetry plane [Libersky et al. 1993, J. Comput. Phys. 109:67]. ρ_w is
-/// the inverse Tait EOS of P_w, as for the other walls. `set_pressure` false leaves ρ and P to
-/// the wall model (dynamic boundary particles evolve theirs) and mirrors v only.
-///
-/// The lattice of mirror walls is fixed while the image it stands for is not everywhere
-/// water: above the free surface it is air, and inside a body it is the body, which is seeded
-/// whole (its own particles beyond the plane are its image). So each mirror wall's mass is its
-/// lattice mass ρ₀ (dp/2^ℓ)^D times the fill of the image at p_m,
-/// φ = min(1, Σ_{R,j} (m_j/ρ_j) W(R p_m − r_j, h_w) / Σ_L) over the same particles (Σ_L: that
-/// sum inside a fluid at rest on its lattice, [`crate::sph::kernel::lattice_sum`]): 1 inside
-/// the water, about ½ at its surface and along a body, 0 in air and inside a body. Every pair
-/// term is proportional to the partner's mass, so a mirror wall in air takes no part, as no
-/// particle would there in the whole scene.
-///
-/// The kernel is the wall's own, at h_w, in a refined scene too: the field at p_m is sampled
-/// as finely as the wall's level stands for, and the search is the wall's support. With the
-/// pair's h_wj = (h_w + h_j)/2 a wall near a level interface searched as far as its widest
-/// pair, and on the cone drop of `cases/boom2024_cone60_drop_3d.json` (two levels) the mirror
-/// walls tested 116 M candidates an evaluation, 5,300 for each wall in reach of water: the
-/// pass was 77 % of the step.
-///
-/// Measured on `tests/symmetry_3d.rs` (cone, dp = R/10; impact force of the half and quarter
-/// scene against the whole): plain walls at rest −5.4 % and −11.7 %; the velocity mirrored,
-/// −7.4 % and −15.4 %; with the body's image standing on the wall lattice instead of being
-/// seeded, −2.1 % and −4.6 % at full masses, −1.0 % and −1.3 % with the fill.
-///
-/// Reads the other particles' `pos`, `h`, `mass`, `rho`, `press` and `vel`; writes `mass`,
-/// `rho`, `press` and `vel` of the mirror walls.
-#[allow(clippy::too_many_arguments)]
-pub fn mirror_walls<const D: usize, K: KernelShape>(
-    mirrors: &Mirrors,
-    kernel: &KernelFn<K>,
-    cells: &CellList<D>,
-    eos: &Tait,
-    dp: Real,
-    set_pressure: bool,
-    kind: &[Kind],
-    pos: &[Vect<D>],
-    h: &Column,
-    level: &[u8],
-    mass: &mut Column,
-    rho: &mut [Real],
-    press: &mut [Real],
-    vel: &mut [Vect<D>],
-    scratch: &mut MirrorScratch<D>,
-) {
-    let is_image = |i: usize| kind[i] == Kind::Wall && mirrors.beyond(&pos[i]) != 0;
-    let is_source = |j: usize| !matches!(kind[j], Kind::Body(_)) && !is_image(j);
-    // The fill of a full image: the kernel sum inside a fluid at rest on its lattice.
-    let full = crate::sph::kernel::lattice_sum::<K>(D, kernel.h / dp);
-    scratch.index.clear();
-    scratch
-        .index
-        .extend((0..kind.len() as u32).filter(|&i| is_image(i as usize)));
-    {
-        let (press, vel, rho, mass) = (&*press, &*vel, &*rho, &*mass);
-        scratch
-            .index
-            .par_iter()
-            .with_min_len(256)
-            .map(|&w| {
-                let w = w as usize;
-                let mask = mirrors.beyond(&pos[w]);
-                let pm = mirrors.reflect(&pos[w], mask);
-                let hw = h[w];
-                let lattice_mass = eos.rho0 * (dp / (1u32 << level[w]) as Real).powi(D as i32);
-                // The interpolation's kernel is the wall's own, W(·, h_w): its search is the
-                // wall's own support, not the widest pair it could be in (a fine wall near
-                // coarser water searched about six times the volume for the mean h_wj).
-                let cells_out = cells.reach_for_h(hw);
-                let search = cells.reach_length(cells_out);
-                let search2 = search * search;
-                // The reflections of p_m that lie within reach of the part: a source lies in
-                // the part (give or take a fluid particle a little across a plane, hence a
-                // spacing of slack), so a reflection farther than the search reaches meets
-                // none, and its cells hold only mirror walls.
-                let reach = search + dp;
-                let mut reflections = [0u8; 4];
-                let mut n = 0;
-                for &r in mirrors.reflections() {
-                    if mirrors.reflected_distance(&pm, r) <= reach {
-                        reflections[n] = r;
-                        n += 1;
-                    }
-                }
-                let reflections = &reflections[..n];
-                // No fluid within reach of the image or of the field it stands for (above the
-                // water, deep in a corner): it takes no part, and costs no interpolation.
-                if reflections.iter().all(|&r| {
-                    let q = mirrors.reflect(&pm, r);
-                    cells.ranges_at_reach(&q, cells_out, true).next().is_none()
-                }) {
-                    return (eos.rho0, 0.0, Vect::<D>::zeros(), 0.0);
-                }
-                let (mut sw, mut sp, mut fill) = (0.0, 0.0, 0.0);
-                let mut sv = Vect::<D>::zeros();
-                for &r in reflections {
-                    // The image R r_j is as far from p_m as r_j from R p_m.
-                    let q = mirrors.reflect(&pm, r);
-                    let mut sv_r = Vect::<D>::zeros();
-                    for (a, b) in cells.ranges_at_reach(&q, cells_out, false) {
-                        for j in a..b {
-                            // Beyond the search radius the kernel is zero: skip the candidate
-                            // before looking at its kind (about half the cells' contents).
-                            let r2 = (q - pos[j]).norm_squared();
-                            if r2 >= search2 || !is_source(j) {
-                                continue;
-                            }
-                            let wgt = kernel.w_pair(r2, hw, hw);
-                            if wgt != 0.0 {
-                                sw += wgt;
-                                sp += press[j] * wgt;
-                                sv_r += vel[j] * wgt;
-                                fill += mass[j] / rho[j] * wgt;
-                            }
-                        }
-                    }
-                    sv += Mirrors::reflect_vector(&sv_r, r);
-                }
-                if sw > 0.0 {
-                    let p = (sp / sw).max(0.0);
-                    (
-                        eos.density(p),
-                        p,
-                        Mirrors::reflect_vector(&(sv / sw), mask),
-                        lattice_mass * (fill / full).min(1.0),
-                    )
-                } else {
-                    (eos.rho0, 0.0, Vect::<D>::zeros(), 0.0)
-                }
-            })
-            .collect_into_vec(&mut scratch.state);
+    /// Images now standing for a particle.
+    pub fn len(&self) -> usize {
+        self.links.len()
     }
-    for (&w, &(rw, pw, vw, mw)) in scratch.index.iter().zip(&scratch.state) {
-        let w = w as usize;
-        if set_pressure {
-            rho[w] = rw;
-            press[w] = pw;
+
+    /// Whether no image stands for a particle.
+    pub fn is_empty(&self) -> bool {
+        self.links.is_empty()
+    }
+
+    /// The particle that the k-th image planned stands for.
+    pub fn source(&self, k: usize) -> usize {
+        self.links[k].1 as usize
+    }
+
+    /// Slots found by the last [`Images::plan`] (and [`Images::assign`]).
+    pub fn slots(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// First stage of a sort: finds the slots (tank-wall particles beyond the planes) and the
+    /// images needed: each fluid or tank-wall particle j strictly inside the part whose
+    /// distance from the part's image across a plane ([`Mirrors::reflected_distance`]) is
+    /// below `reach(j)`, and whose image lies `inside` the domain. Returns how many slots are
+    /// missing; the caller appends that many tank-wall particles before [`Images::assign`].
+    pub fn plan<const D: usize>(
+        &mut self,
+        mirrors: &Mirrors,
+        kind: &[Kind],
+        pos: &[Vect<D>],
+        reach: impl Fn(usize) -> Real,
+        inside: impl Fn(&Vect<D>) -> bool,
+    ) -> usize {
+        self.slots.clear();
+        self.slots.extend(
+            (0..kind.len() as u32).filter(|&i| {
+                kind[i as usize] == Kind::Wall && mirrors.beyond(&pos[i as usize]) != 0
+            }),
+        );
+        self.links.clear();
+        let masks = &mirrors.reflections()[1..];
+        for (j, (k, p)) in kind.iter().zip(pos).enumerate() {
+            if matches!(k, Kind::Body(_)) || !mirrors.strictly_inside(p) {
+                continue;
+            }
+            let r = reach(j);
+            for &m in masks {
+                if mirrors.reflected_distance(p, m) < r && inside(&mirrors.reflect(p, m)) {
+                    self.links.push((u32::MAX, j as u32, m));
+                }
+            }
         }
-        vel[w] = vw;
-        mass[w] = mw;
+        self.links.len().saturating_sub(self.slots.len())
+    }
+
+    /// Second stage of a sort: the particles of `added` (tank-wall particles appended since
+    /// [`Images::plan`]) join the slots; each image needed takes a slot and its particle's
+    /// state ([`Images::refresh`]) with its mass, h and level, and the slots left over take no
+    /// part: mass 0, at rest, at level `idle.0` and smoothing length `idle.1` (where h is per
+    /// particle), where they are. Writes the slots' `pos`, `vel`, `rho`, `press` (if not
+    /// empty), `mass`, `h` and `level`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn assign<const D: usize>(
+        &mut self,
+        mirrors: &Mirrors,
+        added: std::ops::Range<usize>,
+        rho0: Real,
+        idle: (u8, Real),
+        pos: &mut [Vect<D>],
+        vel: &mut [Vect<D>],
+        rho: &mut [Real],
+        press: &mut [Real],
+        mass: &mut Column,
+        h: &mut Column,
+        level: &mut [u8],
+    ) {
+        self.slots.extend(added.map(|i| i as u32));
+        debug_assert!(self.slots.len() >= self.links.len());
+        for (link, &s) in self.links.iter_mut().zip(&self.slots) {
+            link.0 = s;
+        }
+        let used = self.links.len();
+        // A uniform mass column stays shared unless a slot is left over (mass 0).
+        let mut masses =
+            (mass.uniform().is_none() || self.slots.len() > used).then(|| mass.as_mut_slice());
+        let mut hs = h.values().is_some().then(|| h.as_mut_slice());
+        for &(s, j, _) in &self.links {
+            let (s, j) = (s as usize, j as usize);
+            if let Some(ms) = masses.as_deref_mut() {
+                ms[s] = ms[j];
+            }
+            if let Some(hs) = hs.as_deref_mut() {
+                hs[s] = hs[j];
+            }
+            level[s] = level[j];
+        }
+        for &s in &self.slots[used..] {
+            let s = s as usize;
+            if let Some(ms) = masses.as_deref_mut() {
+                ms[s] = 0.0;
+            }
+            if let Some(hs) = hs.as_deref_mut() {
+                hs[s] = idle.1;
+            }
+            level[s] = idle.0;
+            vel[s] = Vect::<D>::zeros();
+            rho[s] = rho0;
+            if !press.is_empty() {
+                press[s] = 0.0;
+            }
+        }
+        self.refresh(mirrors, true, pos, vel, rho, press);
+    }
+
+    /// Last stage of a sort: the links follow the permutation (new slot k holds old particle
+    /// `perm[k]`).
+    pub fn remap(&mut self, perm: &[u32]) {
+        if self.links.is_empty() {
+            return;
+        }
+        self.inverse.resize(perm.len(), 0);
+        for (k, &old) in perm.iter().enumerate() {
+            self.inverse[old as usize] = k as u32;
+        }
+        for link in &mut self.links {
+            link.0 = self.inverse[link.0 as usize];
+            link.1 = self.inverse[link.1 as usize];
+        }
+    }
+
+    /// Every image takes its particle's state: r = R r_j, v = R v_j, ρ_j and (`set_pressure`,
+    /// `press` not empty) P_j. Writes the images' `pos`, `vel`, `rho` and `press`.
+    pub fn refresh<const D: usize>(
+        &self,
+        mirrors: &Mirrors,
+        set_pressure: bool,
+        pos: &mut [Vect<D>],
+        vel: &mut [Vect<D>],
+        rho: &mut [Real],
+        press: &mut [Real],
+    ) {
+        let set_pressure = set_pressure && !press.is_empty();
+        for &(s, j, m) in &self.links {
+            let (s, j) = (s as usize, j as usize);
+            pos[s] = mirrors.reflect(&pos[j], m);
+            vel[s] = Mirrors::reflect_vector(&vel[j], m);
+            rho[s] = rho[j];
+            if set_pressure {
+                press[s] = press[j];
+            }
+        }
     }
 }
 

@@ -442,6 +442,12 @@ impl<const D: usize> CellList<D> {
         (need.max(self.reach as Real) as usize).min(self.max_reach)
     }
 
+    /// The largest reach any particle gets, in cells (= the uniform reach without levels).
+    #[inline]
+    pub fn widest_reach(&self) -> usize {
+        self.max_reach
+    }
+
     /// How far (m) `r` cells of the grid reach at least ([`CellList::reach_length_of`]).
     #[inline]
     pub fn reach_length(&self, r: usize) -> Real {

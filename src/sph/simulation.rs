@@ -114,8 +114,8 @@ pub struct Simulation<const D: usize> {
     /// The one reusable buffer of a sort's permutation (a float a particle).
     permute_scratch: PermuteScratch,
     wall_state: Vec<(Real, Real)>,
-    /// The mirror walls' states (scratch; empty without symmetry planes).
-    mirror_state: super::mirror::MirrorScratch<D>,
+    /// The images of the particles in front of the symmetry planes (empty without them).
+    images: super::mirror::Images,
     /// Wall time of each stage of the step so far.
     pub clock: StageClock,
     filtered: Vec<Real>,
@@ -194,7 +194,7 @@ impl<const D: usize> Simulation<D> {
             } else {
                 vec![(0.0, 0.0); n]
             },
-            mirror_state: Default::default(),
+            images: Default::default(),
             clock: StageClock::default(),
             filtered: if params.shepard_every.is_some() {
                 vec![0.0; n]
@@ -505,22 +505,13 @@ impl<const D: usize> Simulation<D> {
         self.clock.lap(Stage::Boundary);
         // 2b. Walls beyond a symmetry plane: the images of the particles in front of it.
         if self.params.mirrors.images {
-            super::mirror::mirror_walls(
+            self.images.refresh(
                 &self.params.mirrors,
-                kernel,
-                &self.cells,
-                &eos,
-                self.params.dp,
                 !fold_eos,
-                &p.kind,
-                &p.pos,
-                &p.h,
-                &p.level,
-                &mut p.mass,
+                &mut p.pos,
+                &mut p.vel,
                 &mut p.rho,
                 &mut self.press,
-                &mut p.vel,
-                &mut self.mirror_state,
             );
         }
         self.clock.lap(Stage::Mirror);
@@ -900,6 +891,9 @@ impl<const D: usize> Simulation<D> {
                 p.h.as_mut_slice(),
             );
         }
+        if self.params.mirrors.images {
+            self.place_images(carry);
+        }
         let kind = &self.particles.kind;
         self.cells
             .sort(&self.particles.pos, &self.particles.h, |i| {
@@ -907,6 +901,7 @@ impl<const D: usize> Simulation<D> {
             });
         let mut scratch = std::mem::take(&mut self.permute_scratch);
         self.particles.permute(&self.cells.perm, &mut scratch);
+        self.images.remap(&self.cells.perm);
         self.sorts += 1;
         self.travelled = 0.0;
         match carry {
@@ -927,6 +922,83 @@ impl<const D: usize> Simulation<D> {
             }
         }
         self.permute_scratch = scratch;
+    }
+
+    /// At a sort, before the cell list is built: each particle in reach of a symmetry plane
+    /// gets its image ([`super::mirror::Images`]), on the tank-wall particles beyond the planes
+    /// and on as many more as they are too few (appended with the state that `carry` moves
+    /// along).
+    fn place_images(&mut self, carry: Carry) {
+        let mirrors = self.params.mirrors;
+        let cells = &self.cells;
+        let sorted = cells.sorted_len();
+        let widest = cells.reach_length(cells.widest_reach());
+        let (lo, hi) = self.params.guards.domain;
+        let p = &self.particles;
+        let missing = self.images.plan(
+            &mirrors,
+            &p.kind,
+            &p.pos,
+            // Particles added since the last sort (split daughters) have no reach yet.
+            |j| {
+                if j < sorted {
+                    cells.reach_length_of(j)
+                } else {
+                    widest
+                }
+            },
+            |q| (0..D).all(|k| q[k] >= lo[k] && q[k] <= hi[k]),
+        );
+        let first = self.particles.len();
+        if missing > 0 {
+            let have_rates = self.pair_sums.len() == first;
+            let slots = self.images.slots();
+            for k in 0..missing {
+                let j = self.images.source(slots + k);
+                let d = self.particles.duplicate(j);
+                self.particles.kind[d] = Kind::Wall;
+                if have_rates {
+                    self.pair_sums.push_copy(j);
+                }
+                if !self.extra.is_empty() {
+                    let e = self.extra[j];
+                    self.extra.push(e);
+                }
+                if matches!(carry, Carry::Saved) {
+                    let sv = &mut self.saved;
+                    sv.vel.push(sv.vel[j]);
+                    sv.rho.push(sv.rho[j]);
+                    if !sv.energy.is_empty() {
+                        sv.energy.push(sv.energy[j]);
+                    }
+                }
+            }
+            let n = self.particles.len();
+            if !self.press.is_empty() {
+                self.press.resize(n, 0.0);
+            }
+            if !self.wall_state.is_empty() {
+                self.wall_state.resize(n, (0.0, 0.0));
+            }
+            if !self.filtered.is_empty() {
+                self.filtered.resize(n, 0.0);
+            }
+        }
+        let idle_level = (self.params.h / self.params.h_min).log2().round() as u8;
+        let p = &mut self.particles;
+        self.images.assign(
+            &mirrors,
+            first..p.len(),
+            self.params.eos.rho0,
+            (idle_level, self.params.h_min),
+            &mut p.pos,
+            &mut p.vel,
+            &mut p.rho,
+            &mut self.press,
+            &mut p.mass,
+            &mut p.h,
+            &mut p.level,
+        );
     }
 
     /// Pairs within the kernel support in the current state (each ordered pair counted once),
@@ -1070,7 +1142,7 @@ impl<const D: usize> Simulation<D> {
             ("XSPH and energy rates", b(&self.extra)),
             ("pressure", b(&self.press)),
             ("wall state", b(&self.wall_state)),
-            ("mirror walls", self.mirror_state.heap_bytes()),
+            ("mirror images", self.images.heap_bytes()),
             ("Shepard scratch", b(&self.filtered)),
             ("births", b(&self.births)),
             ("shifts", b(&self.shifts)),

@@ -35,8 +35,8 @@ pub struct WallInputs<'a, const D: usize> {
     /// Acceleration of each body over the last step (m/s²); tank walls are at rest.
     pub body_acc: &'a [Vect<D>],
     /// Symmetry planes whose walls are the mirror image of the water: the tank walls beyond
-    /// them take their whole state from [`crate::sph::mirror::mirror_walls`] after this, so
-    /// the wall model leaves them out (on the quarter Zhao rig, 43 % of the tank's walls).
+    /// them take their whole state from [`crate::sph::mirror::Images`] after this, so the
+    /// wall model leaves them out.
     pub images: Option<&'a Mirrors>,
 }
 
@@ -103,8 +103,8 @@ impl WallModel {
 /// extrapolated pressure is floored at 0 so that walls never pull on the fluid (no adhesion).
 ///
 /// Reads fluid positions, densities and `press`; writes (ρ_w, P_w) of every boundary particle
-/// into `out` (entries of fluid particles, and of mirror walls when `inputs.images` is set,
-/// are left untouched).
+/// into `out` (entries of fluid particles are left untouched; tank walls beyond the planes,
+/// when `inputs.images` is set, get (ρ₀, 0) and then their particle's state).
 pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
@@ -121,7 +121,12 @@ pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
             let pw = p.pos[w];
             let a_w = match p.kind[w] {
                 Kind::Fluid => return,
-                Kind::Wall if inputs.images.is_some_and(|m| m.is_beyond(&pw)) => return,
+                // An image takes its particle's state after this ([`crate::sph::mirror::Images`]);
+                // a slot left over keeps the state of no water.
+                Kind::Wall if inputs.images.is_some_and(|m| m.is_beyond(&pw)) => {
+                    *o = (eos.rho0, 0.0);
+                    return;
+                }
                 Kind::Wall => Vect::<D>::zeros(),
                 Kind::Body(k) => inputs.body_acc[k as usize],
             };

@@ -156,6 +156,16 @@ impl<const D: usize> Simulation<D> {
                 .collect();
             particles.retain(|i| keep[i]);
         }
+        // Beyond the symmetry planes the walls are the ghosts of the particles in front of
+        // them, placed at the first sort (sph::mirror::Images): the lattice seeded there
+        // would only hold slots, most of them idle, that the pair loop still visits.
+        let mirrors = case.mirrors();
+        if mirrors.images {
+            let gone: Vec<bool> = (0..particles.len())
+                .map(|i| particles.kind[i] == Kind::Wall && mirrors.is_beyond(&particles.pos[i]))
+                .collect();
+            particles.retain(|i| !gone[i]);
+        }
         let (dynamics, bodies) = match prepared {
             Some(prep) => {
                 let (d, b) = coupling::seed_bodies::<D>(

@@ -29,11 +29,11 @@ fn run(name: &str, text: &str) -> Comparison {
 
 /// The criterion: the peak force within the experiment's stated uncertainty, 10 % as
 /// it states none that we could read (the paper's text was not reachable; the repeats scatter
-/// by 3.8 % sd at the peak). Opt-in for its length (the case description gives the wall time):
-/// `cargo test --release --test validate_boom2024_3d -- --ignored`. Not met yet: the shipped
-/// R/20 reads −15.0 % (47.0 N), R/10 +18.6 % (docs/validation.md); the test says so when run.
+/// by 3.8 % sd at the peak). The shipped case itself, about 5 minutes on two cores since the
+/// symmetry planes' ghosts (37 min before them, when this test was opt-in). Measured
+/// 2026-12-24: the shipped R/20 reads −7.4 % (51.2 N), R/10 +16.3 % (docs/validation.md; not
+/// converged, so the pass says less than its bound suggests).
 #[test]
-#[ignore = "long (a refined 3D run; its wall time is in the case description)"]
 fn boom2024_cone60_drop_peak_force_against_the_measurement() {
     let c = run(
         "boom2024_cone60_drop_3d",

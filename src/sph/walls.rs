@@ -133,16 +133,21 @@ pub fn extrapolate_wall_pressure<const D: usize, K: KernelShape>(
             let (mut sw, mut spw) = (0.0, 0.0);
             let mut srw = Vect::<D>::zeros();
             let hw = p.h[w];
-            for f in cells.fluid_ranges(w).candidates() {
-                if !p.kind[f].is_fluid() {
-                    continue;
-                }
-                let rwf = pw - p.pos[f];
-                let wgt = kernel.w_pair(rwf.norm_squared(), hw, p.h[f]);
-                if wgt != 0.0 {
-                    sw += wgt;
-                    spw += press[f] * wgt;
-                    srw += rwf * (p.rho[f] * wgt);
+            // A loop over each range rather than `candidates()`: the flattened iterator's
+            // bookkeeping per candidate was a third of this pass on the coarse 3D rig.
+            for (a, b) in cells.fluid_ranges(w) {
+                #[allow(clippy::needless_range_loop)] // f indexes five columns
+                for f in a..b {
+                    if !p.kind[f].is_fluid() {
+                        continue;
+                    }
+                    let rwf = pw - p.pos[f];
+                    let wgt = kernel.w_pair(rwf.norm_squared(), hw, p.h[f]);
+                    if wgt != 0.0 {
+                        sw += wgt;
+                        spw += press[f] * wgt;
+                        srw += rwf * (p.rho[f] * wgt);
+                    }
                 }
             }
             *o = if sw > 0.0 {

@@ -227,16 +227,6 @@ impl Images {
             + 4 * (self.slots.capacity() + self.inverse.capacity())
     }
 
-    /// Images now standing for a particle.
-    pub fn len(&self) -> usize {
-        self.links.len()
-    }
-
-    /// Whether no image stands for a particle.
-    pub fn is_empty(&self) -> bool {
-        self.links.is_empty()
-    }
-
     /// The particle that the k-th image planned stands for.
     pub fn source(&self, k: usize) -> usize {
         self.links[k].1 as usize
@@ -261,11 +251,10 @@ impl Images {
         inside: impl Fn(&Vect<D>) -> bool,
     ) -> usize {
         self.slots.clear();
-        self.slots.extend(
-            (0..kind.len() as u32).filter(|&i| {
-                kind[i as usize] == Kind::Wall && mirrors.beyond(&pos[i as usize]) != 0
-            }),
-        );
+        self.slots
+            .extend((0..kind.len() as u32).filter(|&i| {
+                kind[i as usize] == Kind::Wall && mirrors.is_beyond(&pos[i as usize])
+            }));
         self.links.clear();
         let masks = &mirrors.reflections()[1..];
         for (j, (k, p)) in kind.iter().zip(pos).enumerate() {

@@ -430,18 +430,6 @@ impl<const D: usize> CellList<D> {
         self.ranges_with(self.cell_index(p), self.max_reach, false)
     }
 
-    /// Cells on each side that hold every particle within the support κh (times the skin) of a
-    /// point whose kernel has smoothing length `h`: ⌈reach·h/h_min⌉, the reach a particle of
-    /// that h has among particles no coarser than itself (`reach` in a uniform run).
-    #[inline]
-    pub fn reach_for_h(&self, h: Real) -> usize {
-        if self.max_reach == self.reach {
-            return self.reach;
-        }
-        let need = (self.reach as Real * h / self.h_min - 1e-9).ceil();
-        (need.max(self.reach as Real) as usize).min(self.max_reach)
-    }
-
     /// The largest reach any particle gets, in cells (= the uniform reach without levels).
     #[inline]
     pub fn widest_reach(&self) -> usize {
@@ -452,24 +440,6 @@ impl<const D: usize> CellList<D> {
     #[inline]
     pub fn reach_length(&self, r: usize) -> Real {
         r as Real / self.inv_cell
-    }
-
-    /// The ranges of the `r` cells on each side of the cell of a point that need not be a
-    /// particle (`r` at most the widest reach; [`CellList::reach_for_h`]).
-    #[inline]
-    pub fn ranges_at_reach(&self, p: &Vect<D>, r: usize, fluid_only: bool) -> Ranges<'_, D> {
-        debug_assert!(r <= self.max_reach);
-        self.ranges_with(self.cell_index(p), r, fluid_only)
-    }
-
-    /// The ranges around a point that need not be a particle, searched as far as particle
-    /// `i`'s own search reaches ([`CellList::reach_of`]): the neighbours a particle of i's
-    /// smoothing length would have there, if the point lies within i's blocks (a mirror
-    /// point a few spacings from i). `fluid_only`: only the ranges that hold fluid particles
-    /// (they may still hold boundary particles).
-    #[inline]
-    pub fn ranges_at_reach_of(&self, p: &Vect<D>, i: usize, fluid_only: bool) -> Ranges<'_, D> {
-        self.ranges_with(self.cell_index(p), self.reach_of(i), fluid_only)
     }
 
     #[inline(always)]

@@ -715,17 +715,39 @@ impl<const D: usize> Simulation<D> {
             return;
         }
         // Daughters were appended in order, each after her mother.
-        for &(m, d) in &self.births {
-            if have_rates {
-                debug_assert_eq!(d as usize, self.pair_sums.len());
-                self.pair_sums.push_copy(m as usize);
-            }
-            if !self.extra.is_empty() {
-                let e = self.extra[m as usize];
-                self.extra.push(e);
-            }
+        for k in 0..self.births.len() {
+            let (m, d) = self.births[k];
+            debug_assert!(!have_rates || d as usize == self.pair_sums.len());
+            self.append_side_state(m as usize, have_rates, false);
         }
         self.split_particles += added;
+        self.fit_scratch();
+    }
+
+    /// For a particle just appended as a copy of particle `m`: the state kept beside
+    /// [`Particles`] follows, copied from m: its rates when `rates` (they are the last
+    /// evaluation's), its XSPH and energy rates, and with `saved` the leapfrog's half step.
+    fn append_side_state(&mut self, m: usize, rates: bool, saved: bool) {
+        if rates {
+            self.pair_sums.push_copy(m);
+        }
+        if !self.extra.is_empty() {
+            let e = self.extra[m];
+            self.extra.push(e);
+        }
+        if saved {
+            let sv = &mut self.saved;
+            sv.vel.push(sv.vel[m]);
+            sv.rho.push(sv.rho[m]);
+            if !sv.energy.is_empty() {
+                sv.energy.push(sv.energy[m]);
+            }
+        }
+    }
+
+    /// The per-particle scratch of an evaluation (pressure, wall state, Shepard sums) sized
+    /// for the particles after some were appended.
+    fn fit_scratch(&mut self) {
         let n = self.particles.len();
         if !self.press.is_empty() {
             self.press.resize(n, 0.0);
@@ -957,34 +979,11 @@ impl<const D: usize> Simulation<D> {
                 let j = self.images.source(slots + k);
                 let d = self.particles.duplicate(j);
                 self.particles.kind[d] = Kind::Wall;
-                if have_rates {
-                    self.pair_sums.push_copy(j);
-                }
-                if !self.extra.is_empty() {
-                    let e = self.extra[j];
-                    self.extra.push(e);
-                }
-                if matches!(carry, Carry::Saved) {
-                    let sv = &mut self.saved;
-                    sv.vel.push(sv.vel[j]);
-                    sv.rho.push(sv.rho[j]);
-                    if !sv.energy.is_empty() {
-                        sv.energy.push(sv.energy[j]);
-                    }
-                }
+                self.append_side_state(j, have_rates, matches!(carry, Carry::Saved));
             }
-            let n = self.particles.len();
-            if !self.press.is_empty() {
-                self.press.resize(n, 0.0);
-            }
-            if !self.wall_state.is_empty() {
-                self.wall_state.resize(n, (0.0, 0.0));
-            }
-            if !self.filtered.is_empty() {
-                self.filtered.resize(n, 0.0);
-            }
+            self.fit_scratch();
         }
-        let idle_level = (self.params.h / self.params.h_min).log2().round() as u8;
+        let idle_level = self.params.refinement.as_ref().map_or(0, |r| r.max_level);
         let p = &mut self.particles;
         self.images.assign(
             &mirrors,

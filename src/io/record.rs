@@ -114,6 +114,10 @@ impl McapRecorder {
             .profile("")
             .library(concat!("splashdown ", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(1 << 20))
+            // zstd level 1 (fast) rather than the default 3: the 2D dam break's whole run
+            // 9.65 -> 9.0 s (two pairs), for a recording 2.4 % larger (64.8 -> 66.3 MB);
+            // particle positions as f32 compress little at any level.
+            .compression_level(1)
             .create(BufWriter::new(file))
             .map_err(|e| record_err(path, e))?;
         Ok(Self {

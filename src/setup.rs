@@ -139,6 +139,7 @@ impl<const D: usize> Simulation<D> {
             r.split(
                 &boxes,
                 &mut particles,
+                |_, _| true,
                 |p, m, offset| {
                     if p.kind[m].is_fluid() {
                         let pm = eos.pressure(p.rho[m]);
@@ -241,6 +242,7 @@ impl<const D: usize> Simulation<D> {
             integrator: case.time_step.integrator,
             cfl,
             fixed_dt: case.time_step.fixed,
+            per_level: case.time_step.per_level,
             gravity,
             still_water_level: case.still_water_level(),
             guards: GuardLimits {

@@ -291,3 +291,18 @@ fn polygon_errors_name_the_body() {
     assert_eq!(path, "bodies[0].shape");
     assert!(msg.contains("2D section"), "{msg}");
 }
+
+#[test]
+fn per_level_time_stepping_needs_the_leapfrog_and_no_thermal_energy() {
+    let (path, msg) = error_of(&edit(|v| {
+        v["time_step"] = json!({ "per_level": true, "integrator": "symplectic" })
+    }));
+    assert_eq!(path, "time_step.per_level");
+    assert!(msg.contains("leapfrog"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| {
+        v["time_step"] = json!({ "per_level": true });
+        v["sph"]["thermal_energy"] = true.into();
+    }));
+    assert_eq!(path, "time_step.per_level");
+    assert!(msg.contains("thermal_energy"), "{msg}");
+}

@@ -173,10 +173,20 @@ fn allocations_in_warm_steps(case: &Case) -> (usize, Vec<usize>) {
 #[test]
 fn refined_step_does_not_allocate_once_warm() {
     let _turn = take_turn();
-    let case = Case::from_json(include_str!("../cases/hydrostatic_tank_refined_2d.json")).unwrap();
+    // With one time step, and with per-level time stepping (whose sorts between steps carry
+    // the half steps of the particles whose steps go on).
+    for per_level in [false, true] {
+        let mut case =
+            Case::from_json(include_str!("../cases/hydrostatic_tank_refined_2d.json")).unwrap();
+        case.time_step.per_level = per_level;
+        refined_steps_do_not_allocate(&case);
+    }
+}
+
+fn refined_steps_do_not_allocate(case: &Case) {
     let pool = watched_pool();
     let (n, sizes) = pool.install(|| {
-        let mut sim = Simulation::<2>::from_case(&case).unwrap();
+        let mut sim = Simulation::<2>::from_case(case).unwrap();
         for _ in 0..30 {
             sim.step().unwrap();
             sim.refresh_cells();
@@ -190,7 +200,8 @@ fn refined_step_does_not_allocate_once_warm() {
     });
     assert_eq!(
         n, 0,
-        "refined: {n} allocations in 50 warm steps and sorts, sizes {sizes:?}"
+        "refined (per level {}): {n} allocations in 50 warm steps and sorts, sizes {sizes:?}",
+        case.time_step.per_level
     );
 }
 

@@ -426,6 +426,12 @@ pub struct TimeStepSpec {
     /// Floor below which the run stops as collapsed (s); default 1e-3 × the initial estimate.
     #[serde(default)]
     pub min: Option<Real>,
+    /// With refinement: each level advances with its own time step, 2^(L−ℓ) times the
+    /// finest level's dt for a particle of level ℓ of L (hierarchical time bins), instead of
+    /// the whole scene at the finest particles' dt; boundary particles and bodies take the
+    /// finest dt. Leapfrog only; not with thermal energy. Default false.
+    #[serde(default)]
+    pub per_level: bool,
 }
 
 fn default_cfl() -> Real {
@@ -438,6 +444,7 @@ impl Default for TimeStepSpec {
             integrator: Integrator::default(),
             cfl: default_cfl(),
             fixed: None,
+            per_level: false,
             min: None,
         }
     }

@@ -492,6 +492,18 @@ impl Case {
         if let Some(dt) = ts.min {
             positive("time_step.min", dt)?;
         }
+        if ts.per_level && ts.integrator != crate::sph::integrator::Integrator::Leapfrog {
+            return Err(CaseError::new(
+                "time_step.per_level",
+                "needs time_step.integrator \"leapfrog\" (the symplectic scheme takes one time step for every particle)",
+            ));
+        }
+        if ts.per_level && sph.thermal_energy {
+            return Err(CaseError::new(
+                "time_step.per_level",
+                "is not available with sph.thermal_energy (the energy is integrated at one time step)",
+            ));
+        }
         let mut names = std::collections::HashSet::new();
         for (i, pr) in self.probes.iter().enumerate() {
             let p = format!("probes[{i}]");

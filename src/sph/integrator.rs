@@ -27,6 +27,12 @@
 //!   kick:  v^{n+1} = v^{n+½} + ½dt a^{n+1},  ρ^{n+1} = ρ^{n+½} + ½dt Dρ^{n+1}.
 //! One pair-loop evaluation a step; the dissipative terms (viscosity, diffusion) see predicted
 //! values, as in DualSPHysics' Verlet scheme and velocity-Verlet SPH codes.
+//!
+//! ## Per-level time stepping
+//!
+//! With refinement the same kick–drift–kick in hierarchical time bins
+//! ([`level_kick_drift`], [`level_kick`]): a level-ℓ particle of a scene refined to L takes
+//! steps of 2^(L−ℓ) finest steps, the levels' steps aligned in cycles of 2^L.
 
 use crate::sph::pairs::{ExtraRates, PairSums, RateMaxima, Rates};
 use serde::{Deserialize, Serialize};
@@ -302,6 +308,99 @@ pub fn leapfrog_kick_drift<const D: usize>(
     }
 }
 
+/// Per-level time stepping, first half: hierarchical time bins as GADGET-2's block steps
+/// (Springel 2005, MNRAS 364:1105, §5), here for variable-resolution SPH, whose sound-speed
+/// limit dt ∝ h lets a level-ℓ particle of a scene refined to level L take 2^(L−ℓ) of the
+/// finest steps at once. Particle i of bin b_i (`bin(i)`) advances in steps Δ_i = 2^b_i·dt,
+/// dt the finest step, aligned so that every bin's steps start together at the start of a
+/// cycle of 2^B substeps. At `substep` k of the cycle particle i is s_i = k mod 2^b_i into its
+/// step; with the rates a⁰, Dρ⁰ of the step's start:
+///   s_i = 0: kick v^{½} = v + ½Δ_i a⁰, ρ^{½} = ρ + ½Δ_i Dρ⁰, kept in `saved`;
+///   every substep: drift r += dt ṽ^{½};
+///   predicted to the substep's end: v* = v^{½} + ((s_i + 1)dt − ½Δ_i) a⁰, ρ* likewise, into
+///   `vel` and `rho` (what the evaluation and the records read), which at the step's end is
+///   the leapfrog's v* = v^{½} + ½Δ_i a⁰.
+/// [`level_kick`] closes the steps that end with the substep. With every b_i = 0 this is
+/// [`leapfrog_kick_drift`] with `keep`, to the bit (the same products of the same numbers).
+#[allow(clippy::too_many_arguments)]
+pub fn level_kick_drift<const D: usize>(
+    dt: Real,
+    substep: u32,
+    bin: impl Fn(usize) -> u32 + Sync,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &PairSums<D>,
+    extra: &[ExtraRates<D>],
+    pos: &mut [Vect<D>],
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+    saved: &mut SavedState<D>,
+) {
+    let n = vel.len();
+    saved.pos.clear();
+    saved.vel.resize(n, Vect::<D>::zeros());
+    saved.rho.resize(n, 0.0);
+    (pos, vel, rho, kind, &mut saved.vel[..], &mut saved.rho[..])
+        .into_par_iter()
+        .with_min_len(512)
+        .enumerate()
+        .for_each(|(i, (r, v, d, k, vh, dh))| {
+            let b = bin(i);
+            let s = substep & ((1u32 << b) - 1);
+            let half = 0.5 * (((1u32 << b) as Real) * dt);
+            let rt = &rates.rates(i);
+            if s == 0 {
+                half_kick(half, opt, k, rt, v, d);
+                *vh = *v;
+                *dh = *d;
+            }
+            if k.is_fluid() {
+                *r += drift_velocity(vh, opt, extra, i) * dt;
+            }
+            let (mut pv, mut pd) = (*vh, *dh);
+            half_kick((s + 1) as Real * dt - half, opt, k, rt, &mut pv, &mut pd);
+            if k.is_fluid() {
+                *v = pv;
+            }
+            *d = pd;
+        });
+}
+
+/// Per-level time stepping, second half: the particles whose steps end with `substep`
+/// ((k + 1) mod 2^b_i = 0) kick by ½Δ_i with the new rates from the half step kept by
+/// [`level_kick_drift`]; the others keep the state it predicted.
+#[allow(clippy::too_many_arguments)]
+pub fn level_kick<const D: usize>(
+    dt: Real,
+    substep: u32,
+    bin: impl Fn(usize) -> u32 + Sync,
+    opt: &StepOptions,
+    kind: &[Kind],
+    rates: &PairSums<D>,
+    saved: &SavedState<D>,
+    vel: &mut [Vect<D>],
+    rho: &mut [Real],
+) {
+    (vel, rho, kind)
+        .into_par_iter()
+        .with_min_len(512)
+        .enumerate()
+        .for_each(|(i, (v, d, k))| {
+            let b = bin(i);
+            if (substep + 1) & ((1u32 << b) - 1) != 0 {
+                return;
+            }
+            let half = 0.5 * (((1u32 << b) as Real) * dt);
+            if k.is_fluid() {
+                *v = saved.vel[i];
+                *d = saved.rho[i];
+            } else if opt.boundary_density {
+                *d = saved.rho[i];
+            }
+            half_kick(half, opt, k, &rates.rates(i), v, d);
+        });
+}
+
 /// Leapfrog, second half: kick by ½dt with the new rates from the half step, the one kept in
 /// `saved` by [`leapfrog_kick_drift`] or, without, the particles' own.
 #[allow(clippy::too_many_arguments)]
@@ -366,6 +465,127 @@ pub fn monaghan_kos_dt(cfl: Real, h: Real, c_max: Real, maxima: &RateMaxima) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn opts() -> StepOptions {
+        StepOptions {
+            xsph_epsilon: 0.0,
+            boundary_density: false,
+            rho0: 1000.0,
+        }
+    }
+
+    /// With every particle in bin 0 the per-level kick–drift and kick are the leapfrog's, to
+    /// the bit.
+    #[test]
+    fn one_bin_is_the_leapfrog() {
+        let n = 5;
+        let kind = vec![Kind::Fluid; n];
+        let acc: Vec<Vect<2>> = (0..n)
+            .map(|i| Vect::<2>::new(0.3 * i as Real, -9.81))
+            .collect();
+        let drho: Vec<Real> = (0..n).map(|i| 17.0 - i as Real).collect();
+        let rates = PairSums::with_rates(&acc, &drho);
+        let pos0: Vec<Vect<2>> = (0..n)
+            .map(|i| Vect::<2>::new(0.1 * i as Real, 0.7))
+            .collect();
+        let vel0: Vec<Vect<2>> = (0..n)
+            .map(|i| Vect::<2>::new(1.0, -0.2 * i as Real))
+            .collect();
+        let rho0: Vec<Real> = (0..n).map(|i| 1000.0 + i as Real).collect();
+        let dt = 3.7e-5;
+        let (mut pa, mut va, mut ra, mut sa) = (
+            pos0.clone(),
+            vel0.clone(),
+            rho0.clone(),
+            SavedState::default(),
+        );
+        leapfrog_kick_drift(
+            dt,
+            &opts(),
+            &kind,
+            &rates,
+            &[],
+            &mut pa,
+            &mut va,
+            &mut ra,
+            &mut [],
+            Some(&mut sa),
+        );
+        let (mut pb, mut vb, mut rb, mut sb) = (pos0, vel0, rho0, SavedState::default());
+        level_kick_drift(
+            dt,
+            0,
+            |_| 0,
+            &opts(),
+            &kind,
+            &rates,
+            &[],
+            &mut pb,
+            &mut vb,
+            &mut rb,
+            &mut sb,
+        );
+        assert_eq!(
+            (&pa, &va, &ra, &sa.vel, &sa.rho),
+            (&pb, &vb, &rb, &sb.vel, &sb.rho)
+        );
+        let new = PairSums::with_rates(&acc.iter().map(|a| a * 0.5).collect::<Vec<_>>(), &drho);
+        leapfrog_kick(
+            dt,
+            &opts(),
+            &kind,
+            &new,
+            &[],
+            Some(&sa),
+            &mut va,
+            &mut ra,
+            &mut [],
+        );
+        level_kick(dt, 0, |_| 0, &opts(), &kind, &new, &sb, &mut vb, &mut rb);
+        assert_eq!((&va, &ra), (&vb, &rb));
+    }
+
+    /// Under a constant acceleration a particle of bin 2 (steps of 4 dt) lands where the
+    /// leapfrog puts it, x₀ + v₀t + ½at² (exact for constant a), after its step of four
+    /// substeps; in between, the velocity it shows (its prediction) is v₀ + at and its
+    /// position x₀ + t·(v₀ + 2a dt), the drift at the step's middle velocity.
+    #[test]
+    fn a_coarse_bin_steps_as_the_leapfrog_with_its_own_dt() {
+        let kind = vec![Kind::Fluid];
+        // (Rates exact in f32, as the sums hold them.)
+        let a = Vect::<2>::new(2.0, -9.8125);
+        let rates = PairSums::with_rates(&[a], &[5.0]);
+        let (x0, v0, dt) = (Vect::<2>::new(0.2, 0.5), Vect::<2>::new(-1.0, 0.3), 1e-3);
+        let (mut x, mut v, mut r, mut s) =
+            (vec![x0], vec![v0], vec![1000.0], SavedState::default());
+        for k in 0..4u32 {
+            level_kick_drift(
+                dt,
+                k,
+                |_| 2,
+                &opts(),
+                &kind,
+                &rates,
+                &[],
+                &mut x,
+                &mut v,
+                &mut r,
+                &mut s,
+            );
+            let t = (k + 1) as Real * dt;
+            assert!(
+                (v[0] - (v0 + a * t)).norm() < 1e-12,
+                "substep {k}: v {}",
+                v[0]
+            );
+            assert!((x[0] - (x0 + (v0 + a * (2.0 * dt)) * t)).norm() < 1e-12);
+            assert!((r[0] - (1000.0 + 5.0 * t)).abs() < 1e-9);
+            level_kick(dt, k, |_| 2, &opts(), &kind, &rates, &s, &mut v, &mut r);
+        }
+        let t = 4.0 * dt;
+        assert!((x[0] - (x0 + v0 * t + a * (0.5 * t * t))).norm() < 1e-12);
+        assert!((v[0] - (v0 + a * t)).norm() < 1e-12);
+    }
 
     #[test]
     fn symplectic_density_is_second_order_for_uniform_compression() {

@@ -155,17 +155,18 @@ impl<const D: usize> CellList<D> {
     /// Whether any of cells a..b holds a fluid particle.
     #[inline(always)]
     pub fn any_fluid(&self, a: usize, b: usize) -> bool {
-        if a >= b {
-            return false;
-        }
-        let (first, last) = (a / 64, (b - 1) / 64);
-        let lo = !0u64 << (a % 64);
-        let hi = !0u64 >> (63 - (b - 1) % 64);
-        let w = &self.fluid_cells;
-        if first == last {
-            w[first] & lo & hi != 0
-        } else {
-            w[first] & lo != 0 || w[first + 1..last].iter().any(|&x| x != 0) || w[last] & hi != 0
+        any_bit(&self.fluid_cells, a, b)
+    }
+
+    /// Sets one bit a cell in `bits`, for the cells holding a particle that `marked` says
+    /// (sorted order): what [`CellList::forward_ranges_marked`] keeps.
+    pub fn mark_cells(&self, bits: &mut Vec<u64>, marked: impl Fn(usize) -> bool) {
+        bits.clear();
+        bits.resize(self.cell_count().div_ceil(64), 0);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            if marked(i) {
+                bits[c as usize / 64] |= 1u64 << (c % 64);
+            }
         }
     }
 
@@ -376,11 +377,22 @@ impl<const D: usize> CellList<D> {
         self.half_shell(i, true)
     }
 
+    /// [`CellList::forward_ranges`] (`fluid_only`: [`CellList::forward_fluid_ranges`]), and
+    /// with `marked` only the rows that hold a cell whose bit is set in it
+    /// ([`CellList::mark_cells`]): the half shell of a particle that needs no rates of its
+    /// own, which meets only the partners that do (per-level time stepping).
     #[inline(always)]
-    fn half_shell(&self, i: usize, fluid_only: bool) -> HalfShell<'_, D> {
+    pub fn forward_ranges_marked<'a>(
+        &'a self,
+        i: usize,
+        fluid_only: bool,
+        marked: Option<&'a [u64]>,
+    ) -> HalfShell<'a, D> {
         let (c, r) = (self.cell_of(i), self.reach_of(i));
         let e = c + r + 1;
-        let own = if !fluid_only || self.any_fluid(c, e) {
+        let own = if (!fluid_only || self.any_fluid(c, e))
+            && marked.is_none_or(|bits| any_bit(bits, c, e))
+        {
             (self.cell_start[c] as usize, self.cell_start[e] as usize)
         } else {
             (0, 0)
@@ -394,8 +406,14 @@ impl<const D: usize> CellList<D> {
                 c,
                 row: 0,
                 fluid_only,
+                marked,
             },
         }
+    }
+
+    #[inline(always)]
+    fn half_shell(&self, i: usize, fluid_only: bool) -> HalfShell<'_, D> {
+        self.forward_ranges_marked(i, fluid_only, None)
     }
 
     /// Slabs of the particle order for the half-shell loop: runs of whole planes of cells
@@ -451,6 +469,7 @@ impl<const D: usize> CellList<D> {
             c,
             row: 0,
             fluid_only,
+            marked: None,
         }
     }
 }
@@ -555,6 +574,24 @@ impl<const D: usize> Blocks<D> {
     }
 }
 
+/// Whether any of bits a..b of `words` (one bit a cell) is set.
+#[inline(always)]
+fn any_bit(words: &[u64], a: usize, b: usize) -> bool {
+    if a >= b {
+        return false;
+    }
+    let (first, last) = (a / 64, (b - 1) / 64);
+    let lo = !0u64 << (a % 64);
+    let hi = !0u64 >> (63 - (b - 1) % 64);
+    if first == last {
+        words[first] & lo & hi != 0
+    } else {
+        words[first] & lo != 0
+            || words[first + 1..last].iter().any(|&x| x != 0)
+            || words[last] & hi != 0
+    }
+}
+
 /// The ranges of a half shell ([`CellList::forward_ranges`]): the own row's (possibly empty),
 /// then the rows after.
 pub struct HalfShell<'a, const D: usize> {
@@ -583,6 +620,8 @@ pub struct Ranges<'a, const D: usize> {
     c: usize,
     row: usize,
     fluid_only: bool,
+    /// Only rows holding a cell whose bit is set ([`CellList::forward_ranges_marked`]).
+    marked: Option<&'a [u64]>,
 }
 
 impl<'a, const D: usize> Ranges<'a, D> {
@@ -610,7 +649,9 @@ impl<const D: usize> Iterator for Ranges<'_, D> {
                 cl.any_fluid(mid - r, mid + r + 1)
             } else {
                 e > s
-            };
+            } && self
+                .marked
+                .is_none_or(|bits| any_bit(bits, mid - r, mid + r + 1));
             if keep {
                 return Some((s, e));
             }

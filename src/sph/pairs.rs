@@ -62,6 +62,10 @@ impl<const D: usize> Default for ExtraRates<D> {
     }
 }
 
+/// Time bins of per-level time stepping: one a refinement level
+/// ([`crate::sph::refinement::MAX_LEVELS`] + 1).
+pub const BINS: usize = crate::sph::refinement::MAX_LEVELS as usize + 1;
+
 /// The largest rates over the fluid particles of one evaluation, for the time step.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct RateMaxima {
@@ -604,6 +608,19 @@ impl<const D: usize> PairData<D> {
     }
 }
 
+/// Which particles a pass wants rates for (per-level time stepping: those whose steps end
+/// with it, and the boundary particles whose rates are read). A particle not wanted walks
+/// only the rows of its half shell that hold a wanted one (`cells`, one bit a cell,
+/// [`CellList::mark_cells`]); the sums of the particles not wanted are then partial and are
+/// not rates (the caller keeps theirs).
+#[derive(Debug, Clone, Copy)]
+pub struct Activity<'a> {
+    /// Per particle (sorted order): its rates are wanted.
+    pub wanted: &'a [bool],
+    /// Per cell: it holds a wanted particle.
+    pub cells: &'a [u64],
+}
+
 /// Evaluates continuity, density diffusion, pressure, artificial viscosity, XSPH and thermal
 /// energy for every particle (seed eqs. 6-15, 6-19, 6-21, 6-22, 6-25), writing `rates`.
 ///
@@ -630,6 +647,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
     sums: &mut PairSums<D>,
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
+    activity: Option<Activity<'_>>,
 ) -> RateMaxima {
     if terms.xsph || terms.energy {
         assert_eq!(extra.len(), kind.len(), "one extra rate per particle");
@@ -653,7 +671,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     "one interface sum per particle"
                 );
                 run_loop::<D, K, $x, $e, true>(
-                    simd, kernel, cells, terms, kind, pd, sums, extra, interface,
+                    simd, kernel, cells, terms, kind, pd, sums, extra, interface, activity,
                 )
             } else {
                 run_loop::<D, K, $x, $e, false>(
@@ -666,6 +684,7 @@ pub fn compute_rates<const D: usize, K: KernelShape>(
                     sums,
                     extra,
                     &mut [],
+                    activity,
                 )
             }
         };
@@ -864,6 +883,40 @@ impl<const D: usize> SumPtrs<D> {
     }
 }
 
+impl<const D: usize> SumPtrs<D> {
+    /// Copies particle i's acceleration and dρ/dt from `src`; returns |a|².
+    ///
+    /// # Safety
+    /// i is a particle of both, and no other thread accesses its entries of `self` meanwhile.
+    #[inline(always)]
+    unsafe fn copy_rate(&self, src: &SumPtrs<D>, i: usize) -> Real {
+        unsafe {
+            *self.drho.add(i) = *src.drho.add(i);
+            let mut a2 = 0.0;
+            for k in 0..D {
+                let a = *src.acc[k].add(i);
+                *self.acc[k].add(i) = a;
+                a2 += f64::from(a) * f64::from(a);
+            }
+            a2
+        }
+    }
+
+    /// Pointers into `sums` for reading only (the arrays are not written through them).
+    fn of(sums: &PairSums<D>) -> Self {
+        let p = |v: &Staggered| v.as_ptr() as *mut f32;
+        SumPtrs {
+            acc: std::array::from_fn(|k| p(&sums.acc[k])),
+            drho: p(&sums.drho),
+            du: p(&sums.du),
+            xsph: std::array::from_fn(|k| p(&sums.xsph[k])),
+            csum: p(&sums.csum),
+            grad_c: std::array::from_fn(|k| p(&sums.grad_c[k])),
+            mixed: p(&sums.mixed),
+        }
+    }
+}
+
 impl<const D: usize> PairSums<D> {
     /// Zeroes the sums a pass with these switches writes, for `n` particles plus padding;
     /// the others are freed.
@@ -955,6 +1008,55 @@ impl<const D: usize> PairSums<D> {
             v.resize(n + 1 + PAD, 0.0);
         }
         self.n = n + 1;
+    }
+
+    /// Sums holding the given rates (unit tests of the integrator).
+    #[cfg(test)]
+    pub(crate) fn with_rates(acc: &[Vect<D>], drho: &[Real]) -> Self {
+        let mut s = Self::default();
+        s.reset(acc.len(), false, false, false);
+        for (i, (a, &d)) in acc.iter().zip(drho).enumerate() {
+            for k in 0..D {
+                s.acc[k][i] = a[k] as f32;
+            }
+            s.drho[i] = d as f32;
+        }
+        s
+    }
+
+    /// Per-level time stepping: particle i's acceleration and dρ/dt from `fresh` (the last
+    /// pass's) where `taken(i)` gives its bin; the others keep theirs (their last
+    /// evaluation's, which their steps still run on). Both hold the same particles. Returns
+    /// the largest |a|² over each bin's fluid particles taken (one pass over the arrays).
+    pub fn take_rates_from(
+        &mut self,
+        fresh: &PairSums<D>,
+        kind: &[Kind],
+        taken: impl Fn(usize) -> Option<usize> + Sync,
+    ) -> [Real; BINS] {
+        const CHUNK: usize = 2048;
+        assert_eq!(self.n, fresh.n, "rates of the same particles");
+        let n = self.n;
+        let (src, dst) = (SumPtrs::of(fresh), self.ptrs());
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let mut m: [Real; BINS] = [0.0; BINS];
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let Some(b) = taken(i) else { continue };
+                    // SAFETY: i < n ≤ both arrays' lengths; the chunks are disjoint, so every
+                    // entry of `dst` has one writer, and `src` is only read.
+                    let a2 = unsafe { dst.copy_rate(&src, i) };
+                    if kind[i].is_fluid() {
+                        m[b] = m[b].max(a2);
+                    }
+                }
+                m
+            })
+            .reduce(
+                || [0.0 as Real; BINS],
+                |a, b| std::array::from_fn(|k| a[k].max(b[k])),
+            )
     }
 
     /// The rate arrays without their padding, to reorder them with a cell sort's permutation.
@@ -1050,6 +1152,7 @@ fn run_loop<
     sums: &mut PairSums<D>,
     extra: &mut [ExtraRates<D>],
     interface: &mut [InterfaceSum<D>],
+    activity: Option<Activity<'_>>,
 ) -> RateMaxima {
     let n = kind.len();
     sums.reset(n, XSPH, ENERGY, VAR);
@@ -1059,37 +1162,50 @@ fn run_loop<
     // A boundary particle's half shell takes XSPH = false whatever the run's: XSPH is a
     // fluid-fluid term (`XSPH && FLUID` in [`half_shell`]), so the instance is the same code,
     // and not compiling it twice takes a quarter of the pair loop's instances out of a build.
-    let portable = |fluid: bool, i: usize, limit: usize| {
+    let portable = |fluid: bool, i: usize, limit: usize, idle: Option<&[u64]>| {
         if fluid {
-            half_shell::<D, K, P8, XSPH, ENERGY, VAR, true>(i, limit, kernel, cells, terms, pd, out)
+            half_shell::<D, K, P8, XSPH, ENERGY, VAR, true>(
+                i, limit, idle, kernel, cells, terms, pd, out,
+            )
         } else {
             half_shell::<D, K, P8, false, ENERGY, VAR, false>(
-                i, limit, kernel, cells, terms, pd, out,
+                i, limit, idle, kernel, cells, terms, pd, out,
             )
         }
     };
     let one = |i: usize, limit: usize| {
         let fluid = kind[i].is_fluid();
+        // A particle whose rates are not wanted meets only the partners whose are.
+        let idle = activity.filter(|a| !a.wanted[i]).map(|a| a.cells);
+        // ... and none, most of them, away from the wanted ones: nothing to walk.
+        if idle.is_some()
+            && cells
+                .forward_ranges_marked(i, !fluid, idle)
+                .next()
+                .is_none()
+        {
+            return 0.0;
+        }
         // A kernel without vector instances (`KernelShape::VECTOR_PATHS`) takes the portable
         // lanes whatever the path. The condition is a constant of the instance, so the vector
         // arms below are not compiled for it.
         if !K::VECTOR_PATHS {
-            return portable(fluid, i, limit);
+            return portable(fluid, i, limit, idle);
         }
         match simd {
-            SimdPath::Portable => portable(fluid, i, limit),
+            SimdPath::Portable => portable(fluid, i, limit, idle),
             // SAFETY: a SimdPath other than Portable exists only where `available()` said the
             // CPU has it (SimdPath::parse / detect).
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx2 => unsafe {
                 entry::avx2::<D, K, XSPH, ENERGY, VAR>(
-                    fluid, i, limit, kernel, cells, terms, pd, out,
+                    fluid, i, limit, idle, kernel, cells, terms, pd, out,
                 )
             },
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx512 => unsafe {
                 entry::avx512::<D, K, XSPH, ENERGY, VAR>(
-                    fluid, i, limit, kernel, cells, terms, pd, out,
+                    fluid, i, limit, idle, kernel, cells, terms, pd, out,
                 )
             },
             #[cfg(not(target_arch = "x86_64"))]
@@ -1207,6 +1323,7 @@ mod entry {
         fluid: bool,
         i: usize,
         limit: usize,
+        idle: Option<&[u64]>,
         kernel: &KernelFn<K>,
         cells: &CellList<D>,
         terms: &PairTerms<D>,
@@ -1215,11 +1332,11 @@ mod entry {
     ) -> Real {
         if fluid {
             half_shell::<D, K, Avx2x8, XSPH, ENERGY, VAR, true>(
-                i, limit, kernel, cells, terms, pd, out,
+                i, limit, idle, kernel, cells, terms, pd, out,
             )
         } else {
             half_shell::<D, K, Avx2x8, false, ENERGY, VAR, false>(
-                i, limit, kernel, cells, terms, pd, out,
+                i, limit, idle, kernel, cells, terms, pd, out,
             )
         }
     }
@@ -1235,6 +1352,7 @@ mod entry {
         fluid: bool,
         i: usize,
         limit: usize,
+        idle: Option<&[u64]>,
         kernel: &KernelFn<K>,
         cells: &CellList<D>,
         terms: &PairTerms<D>,
@@ -1243,11 +1361,11 @@ mod entry {
     ) -> Real {
         if fluid {
             half_shell::<D, K, Avx512x16, XSPH, ENERGY, VAR, true>(
-                i, limit, kernel, cells, terms, pd, out,
+                i, limit, idle, kernel, cells, terms, pd, out,
             )
         } else {
             half_shell::<D, K, Avx512x16, false, ENERGY, VAR, false>(
-                i, limit, kernel, cells, terms, pd, out,
+                i, limit, idle, kernel, cells, terms, pd, out,
             )
         }
     }
@@ -1461,6 +1579,7 @@ fn half_shell<
 >(
     i: usize,
     limit: usize,
+    idle: Option<&[u64]>,
     kernel: &KernelFn<K>,
     cells: &CellList<D>,
     t: &PairTerms<D>,
@@ -1513,11 +1632,7 @@ fn half_shell<
     } else {
         (zero, zero)
     };
-    let ranges = if FLUID {
-        cells.forward_ranges(i)
-    } else {
-        cells.forward_fluid_ranges(i)
-    };
+    let ranges = cells.forward_ranges_marked(i, !FLUID, idle);
     for_each_neighbour_batch::<D, K, V, VAR, true>(
         i,
         ranges,

@@ -25,8 +25,10 @@
 //! grows by the particles its moving regions sweep, and a level interface is a region of
 //! mixed h where the SPH sums are less accurate than in the bulk; it is kept away from the
 //! body by the region's margin and never jumps two levels at once (nested transition bands).
-//! APR and coupled subdomains would allow a time step per level; splashdown takes one time
-//! step, that of the finest particles.
+//! APR and coupled subdomains give each level its own time step; with splitting, particles of
+//! every level share one set, and a case may still step each level at its own dt
+//! (`time_step.per_level`, hierarchical time bins: [`crate::sph::integrator::level_kick_drift`]);
+//! otherwise the whole scene takes the finest particles' step.
 //!
 //! ## Splitting
 //! A particle of spacing dp is replaced by 2^D daughters at its position ± dp/4 on every
@@ -319,7 +321,8 @@ impl<const D: usize> Refinement<D> {
     /// Splits every fluid and wall particle that lies in a box finer than its level, until
     /// none does (a particle that enters two levels down is split twice); of a wall particle
     /// only the daughters that fluid reaches ([`WallDepth`]). Body particles are
-    /// seeded at their region's level and never split. `rho_of(mother, offset)` gives a
+    /// seeded at their region's level and never split, nor a particle `may_split` refuses (it
+    /// waits for a later call). `rho_of(mother, offset)` gives a
     /// daughter's density from its mother's index and its offset from her (m); `born(mother,
     /// daughter)` is called for every new particle so the caller can extend its own
     /// per-particle arrays. The mother becomes the first daughter. Returns the new particles.
@@ -327,6 +330,7 @@ impl<const D: usize> Refinement<D> {
         &self,
         boxes: &[LevelBox<D>],
         p: &mut Particles<D>,
+        may_split: impl Fn(&Particles<D>, usize) -> bool,
         mut rho_of: impl FnMut(&Particles<D>, usize, &Vect<D>) -> Real,
         mut born: impl FnMut(usize, usize),
     ) -> usize {
@@ -342,7 +346,7 @@ impl<const D: usize> Refinement<D> {
                 continue;
             }
             let target = Self::target_level(boxes, &p.pos[i]);
-            if p.level[i] >= target {
+            if p.level[i] >= target || !may_split(p, i) {
                 i += 1;
                 continue;
             }
@@ -461,7 +465,7 @@ mod tests {
         };
         let mut boxes = Vec::new();
         r.boxes_with(|_| unreachable!(), &mut boxes);
-        r.split(&boxes, &mut p, |p, i, _| p.rho[i], |_, _| {});
+        r.split(&boxes, &mut p, |_, _| true, |p, i, _| p.rho[i], |_, _| {});
         assert!((0..p.len()).all(|i| p.level[i] == 2));
         let keep: Vec<bool> = (0..p.len()).map(|i| r.wall_reached(&p, i)).collect();
         p.retain(|i| keep[i]);
@@ -497,7 +501,13 @@ mod tests {
         let mut boxes = Vec::new();
         r.boxes_with(|_| unreachable!(), &mut boxes);
         let mut born = 0;
-        let added = r.split(&boxes, &mut p, |p, i, _| p.rho[i], |_, _| born += 1);
+        let added = r.split(
+            &boxes,
+            &mut p,
+            |_, _| true,
+            |p, i, _| p.rho[i],
+            |_, _| born += 1,
+        );
         assert_eq!(added, born);
         assert!(added > 0);
         // Every particle carries exactly m₀/4^ℓ, and the daughters account for their mothers

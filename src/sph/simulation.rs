@@ -63,6 +63,9 @@ pub struct Params<const D: usize> {
     pub integrator: Integrator,
     pub cfl: Real,
     pub fixed_dt: Option<Real>,
+    /// Per-level time stepping (`time_step.per_level`): a fluid particle of refinement level
+    /// ℓ advances with 2^(L−ℓ) times the finest dt ([`integrator::level_kick_drift`]).
+    pub per_level: bool,
     pub gravity: Vect<D>,
     /// Level of the still-water surface that hydrostatic densities refer to (m).
     pub still_water_level: Real,
@@ -138,6 +141,18 @@ pub struct Simulation<const D: usize> {
     grad_scratch: Vec<Vect<D>>,
     /// The pair loop's kernel sums for shifting (variable resolution only; else empty).
     interface: Vec<pairs::InterfaceSum<D>>,
+    /// Per-level time stepping: the substep of the cycle of 2^L finest steps the next step
+    /// takes, the pass's own sums and extra rates (of which the particles whose steps end
+    /// take theirs into `pair_sums` and `extra`), each bin's largest |a| from its last
+    /// evaluation (m/s²) and the cycle's largest viscous criterion.
+    substep: u32,
+    level_sums: pairs::PairSums<D>,
+    level_extra: Vec<ExtraRates<D>>,
+    bin_acc: Vec<Real>,
+    cycle_visc: Real,
+    /// The particles (sorted order) whose rates the pass wants, and their cells.
+    wanted: Vec<bool>,
+    wanted_cells: Vec<u64>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -151,6 +166,12 @@ impl<const D: usize> Simulation<D> {
         dynamics: Option<Box<dyn BodyDynamics>>,
         dt0: Real,
     ) -> Self {
+        // (`Case::validate` refuses both with the field named.)
+        assert!(
+            !params.per_level
+                || (params.integrator == Integrator::Leapfrog && !params.thermal_energy),
+            "per-level time stepping needs the leapfrog and no thermal energy"
+        );
         let mut particles = particles;
         particles.shrink_to_fit();
         let n = particles.len();
@@ -211,6 +232,13 @@ impl<const D: usize> Simulation<D> {
             births: Vec::new(),
             shifts: Vec::new(),
             interface: Vec::new(),
+            substep: 0,
+            level_sums: pairs::PairSums::default(),
+            level_extra: Vec::new(),
+            bin_acc: Vec::new(),
+            cycle_visc: 0.0,
+            wanted: Vec::new(),
+            wanted_cells: Vec::new(),
             grad_scratch: Vec::new(),
         }
     }
@@ -288,7 +316,7 @@ impl<const D: usize> Simulation<D> {
                 self.update_cells(Carry::Nothing, lookahead);
                 self.clock.lap(Stage::Cells);
                 // 2. Predictor.
-                self.evaluate_rates(&kernel, None);
+                self.evaluate_rates(&kernel, None, false);
                 let p = &mut self.particles;
                 integrator::predictor(
                     dt,
@@ -304,7 +332,7 @@ impl<const D: usize> Simulation<D> {
                 );
                 self.clock.lap(Stage::Integrate);
                 // 3. Corrector.
-                self.evaluate_rates(&kernel, None);
+                self.evaluate_rates(&kernel, None, false);
                 let p = &mut self.particles;
                 integrator::corrector(
                     dt,
@@ -322,11 +350,70 @@ impl<const D: usize> Simulation<D> {
                 self.sum_body_wrenches();
                 self.clock.lap(Stage::Bodies);
             }
+            Integrator::Leapfrog if self.params.per_level => {
+                if !self.rates_current {
+                    // Every particle's rates, and a cycle that starts with them.
+                    self.sort_by_cell(Carry::Nothing);
+                    self.clock.lap(Stage::Cells);
+                    self.evaluate_levels(&kernel, None);
+                    self.sum_body_wrenches();
+                    self.clock.lap(Stage::Bodies);
+                    self.substep = 0;
+                }
+                let k = self.substep;
+                if k == 0 {
+                    self.cycle_visc = 0.0;
+                }
+                // 1. Kick the bins whose steps start, drift every particle by dt, predict.
+                let (top, p) = (self.top_level(), &mut self.particles);
+                let (kind, level) = (&p.kind, &p.level);
+                let bin = |i: usize| bin_of(top, kind[i], level, i);
+                integrator::level_kick_drift(
+                    dt,
+                    k,
+                    bin,
+                    &opts,
+                    kind,
+                    &self.pair_sums,
+                    &self.extra,
+                    &mut p.pos,
+                    &mut p.vel,
+                    &mut p.rho,
+                    &mut self.saved,
+                );
+                self.rates_current = false;
+                self.clock.lap(Stage::Integrate);
+                self.advance_bodies(dt);
+                self.clock.lap(Stage::Bodies);
+                // 2. The cell list (the half steps and the rates move along).
+                self.update_cells(Carry::Levels, 0.0);
+                self.clock.lap(Stage::Cells);
+                // 3. Rates of the particles whose steps end, and their closing kick.
+                self.evaluate_levels(&kernel, Some(k));
+                self.sum_body_wrenches();
+                self.clock.lap(Stage::Bodies);
+                let p = &mut self.particles;
+                let (kind, level) = (&p.kind, &p.level);
+                let bin = |i: usize| bin_of(top, kind[i], level, i);
+                integrator::level_kick(
+                    dt,
+                    k,
+                    bin,
+                    &opts,
+                    kind,
+                    &self.pair_sums,
+                    &self.saved,
+                    &mut p.vel,
+                    &mut p.rho,
+                );
+                self.rates_current = true;
+                self.clock.lap(Stage::Integrate);
+            }
             Integrator::Leapfrog => {
                 if !self.rates_current {
                     self.sort_by_cell(Carry::Nothing);
                     self.clock.lap(Stage::Cells);
-                    self.evaluate_rates(&kernel, None);
+                    self.evaluate_rates(&kernel, None, false);
                     self.sum_body_wrenches();
                     self.clock.lap(Stage::Bodies);
                 }
@@ -365,7 +452,7 @@ impl<const D: usize> Simulation<D> {
                 );
                 self.clock.lap(Stage::Cells);
                 // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
-                self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)));
+                self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)), false);
                 self.sum_body_wrenches();
                 self.clock.lap(Stage::Bodies);
                 let p = &mut self.particles;
@@ -387,33 +474,54 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.last_dt = dt;
         self.step_count += 1;
-        // 4. Shifting at level interfaces.
-        self.shift_interfaces();
-        // 5. Absorbing layers.
+        // Per-level time stepping: whether this step closed a cycle (every particle's step
+        // ended with it).
+        let top = self.top_level();
+        let per_level = self.params.per_level;
+        let substep = self.substep;
+        let cycle_end = !per_level || (substep + 1) >> top != 0;
+        let clock = StepClock {
+            per_level,
+            top,
+            substep,
+            dt,
+        };
+        // 4. Shifting at level interfaces (of the particles whose steps ended).
+        self.shift_interfaces(clock);
+        // 5. Absorbing layers, over each ended step.
         if self.params.damping.is_active() {
             let p = &mut self.particles;
+            let (kind, level) = (&p.kind, &p.level);
             damping::apply_damping(
                 &self.params.damping,
                 &self.params.eos,
                 &self.params.gravity,
                 self.params.still_water_level,
-                dt,
-                &p.kind,
+                |i| clock.ended(kind[i], level, i),
+                kind,
                 &p.pos,
                 &mut p.vel,
                 &mut p.rho,
             );
         }
-        // 6. Shepard filter.
+        if per_level {
+            self.substep = if cycle_end { 0 } else { substep + 1 };
+        }
+        // 6. Shepard filter (at the end of a cycle with per-level time stepping).
         if let Some(n) = self.params.shepard_every {
-            if self.step_count.is_multiple_of(n as u64) {
+            if cycle_end && self.step_count.is_multiple_of(n as u64) {
                 let p = &self.particles;
                 shepard::shepard_filter(&kernel, &self.cells, p.view(), &mut self.filtered);
                 std::mem::swap(&mut self.particles.rho, &mut self.filtered);
             }
         }
-        // 7. Next time step.
-        if self.params.fixed_dt.is_none() {
+        // 7. Next time step (kept over a cycle with per-level time stepping).
+        if self.params.fixed_dt.is_none() && per_level {
+            if cycle_end {
+                let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
+                self.dt = self.level_dt(c_max);
+            }
+        } else if self.params.fixed_dt.is_none() {
             let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
                 self.params.cfl,
@@ -468,6 +576,7 @@ impl<const D: usize> Simulation<D> {
         &mut self,
         kernel: &KernelFn<K>,
         predict: Option<(Real, StepOptions)>,
+        masked: bool,
     ) {
         let eos = self.params.eos;
         let p = &mut self.particles;
@@ -560,6 +669,16 @@ impl<const D: usize> Simulation<D> {
             self.interface
                 .resize(p.len(), pairs::InterfaceSum::default());
         }
+        // Per-level time stepping evaluates into the pass's own sums, from which only the
+        // particles whose steps end take theirs (Simulation::evaluate_levels).
+        let (sums, extra) = if self.params.per_level {
+            if terms.xsph || terms.energy {
+                self.level_extra.resize(p.len(), ExtraRates::default());
+            }
+            (&mut self.level_sums, &mut self.level_extra)
+        } else {
+            (&mut self.pair_sums, &mut self.extra)
+        };
         self.rate_maxima = pairs::compute_rates(
             self.params.simd,
             kernel,
@@ -567,11 +686,117 @@ impl<const D: usize> Simulation<D> {
             &terms,
             &p.kind,
             &self.pair_data,
-            &mut self.pair_sums,
-            &mut self.extra,
+            sums,
+            extra,
             &mut self.interface,
+            masked.then_some(pairs::Activity {
+                wanted: &self.wanted,
+                cells: &self.wanted_cells,
+            }),
         );
         self.clock.lap(Stage::Pairs);
+    }
+
+    /// The finest refinement level (0 without refinement): per-level time stepping runs
+    /// cycles of 2^this finest steps.
+    fn top_level(&self) -> u8 {
+        self.params.refinement.as_ref().map_or(0, |r| r.max_level)
+    }
+
+    /// Per-level time stepping's evaluation ([`Simulation::evaluate_rates`] into the pass's
+    /// own sums): the particles whose steps end with substep `ending` (every particle for
+    /// None) take their new rates, extra rates and their bin's largest |a|; the others keep
+    /// the rates their steps run on.
+    fn evaluate_levels<K: KernelShape>(&mut self, kernel: &KernelFn<K>, ending: Option<u32>) {
+        let top = self.top_level();
+        let ends = |kind: &[Kind], level: &[u8], i: usize| {
+            ending.is_none_or(|k| (k + 1) & ((1u32 << bin_of(top, kind[i], level, i)) - 1) == 0)
+        };
+        // The rates wanted: of the particles whose steps end, fluid or body, and of dynamic
+        // boundary particles (their density); tank walls under the other wall models have
+        // their state from the wall model, not from the pair loop.
+        let masked = ending.is_some() && top > 0;
+        if masked {
+            let p = &self.particles;
+            let dbc = self.params.wall_model.evolves_density();
+            self.wanted.resize(p.len(), false);
+            self.wanted
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(4096)
+                .for_each(|(i, w)| {
+                    *w = match p.kind[i] {
+                        Kind::Fluid => ends(&p.kind, &p.level, i),
+                        Kind::Body(_) => true,
+                        Kind::Wall => dbc,
+                    }
+                });
+            let wanted = &self.wanted;
+            self.cells.mark_cells(&mut self.wanted_cells, |i| wanted[i]);
+        }
+        self.evaluate_rates(kernel, None, masked);
+        let p = &self.particles;
+        let (kind, level) = (&p.kind, &p.level);
+        let ends = |i: usize| ends(kind, level, i);
+        self.cycle_visc = self.cycle_visc.max(self.rate_maxima.visc_dt);
+        self.bin_acc.resize(top as usize + 1, 0.0);
+        let largest = if ending.is_none() {
+            std::mem::swap(&mut self.pair_sums, &mut self.level_sums);
+            std::mem::swap(&mut self.extra, &mut self.level_extra);
+            // Every particle's: the bins' maxima from the rates themselves.
+            let mut m: [Real; pairs::BINS] = [0.0; pairs::BINS];
+            for (i, k) in kind.iter().enumerate() {
+                if k.is_fluid() {
+                    let b = bin_of(top, *k, level, i) as usize;
+                    m[b] = m[b].max(self.pair_sums.acc(i).norm_squared());
+                }
+            }
+            m
+        } else {
+            if !self.extra.is_empty() {
+                (&mut self.extra[..], &self.level_extra[..])
+                    .into_par_iter()
+                    .enumerate()
+                    .with_min_len(4096)
+                    .for_each(|(i, (e, &f))| {
+                        if ends(i) {
+                            *e = f;
+                        }
+                    });
+            }
+            self.pair_sums.take_rates_from(&self.level_sums, kind, |i| {
+                ends(i).then(|| bin_of(top, kind[i], level, i) as usize)
+            })
+        };
+        // Each ending bin's largest |a| over its fluid particles (the pass's own maximum also
+        // holds the sums of particles whose steps go on, which are not rates).
+        for (b, acc) in self.bin_acc.iter_mut().enumerate() {
+            if ending.is_none_or(|k| (k + 1) & ((1u32 << b) - 1) == 0) {
+                *acc = largest[b].sqrt();
+            }
+        }
+    }
+
+    /// Per-level time stepping's next finest dt, at the end of a cycle: the largest that
+    /// keeps every bin b within its Monaghan–Kos limit at h_min·2^b over its 2^b substeps.
+    fn level_dt(&self, c_max: Real) -> Real {
+        self.bin_acc
+            .iter()
+            .enumerate()
+            .map(|(b, &acc)| {
+                let scale = (1u32 << b) as Real;
+                let maxima = pairs::RateMaxima {
+                    acc,
+                    visc_dt: self.cycle_visc,
+                };
+                integrator::monaghan_kos_dt(
+                    self.params.cfl,
+                    self.params.h_min * scale,
+                    c_max,
+                    &maxima,
+                ) / scale
+            })
+            .fold(Real::INFINITY, Real::min)
     }
 
     /// Pressure at every probe (Pa), `None` where the probe is dry.
@@ -690,9 +915,18 @@ impl<const D: usize> Simulation<D> {
         let press = &self.press;
         let births = &mut self.births;
         births.clear();
+        // Per-level time stepping splits a fluid particle only between its steps (its state
+        // is then whole); at most 2^(L−ℓ) finest steps later than it would have been.
+        let (per_level, top, substep) = (self.params.per_level, refinement.max_level, self.substep);
         let added = refinement.split(
             &self.level_boxes,
             &mut self.particles,
+            |p, m| {
+                !per_level || {
+                    let b = bin_of(top, p.kind[m], &p.level, m);
+                    substep & ((1u32 << b) - 1) == 0
+                }
+            },
             |p, m, offset| {
                 // ∇P = ρ(g − a) at the mother, from the momentum equation.
                 if !p.kind[m].is_fluid() || !have_rates {
@@ -763,7 +997,7 @@ impl<const D: usize> Simulation<D> {
     /// Step stage 4: shifts the fluid particles at level interfaces (none without refinement).
     /// Which particles those are is found in the same neighbour pass, every step: marks kept
     /// from the last cell sort moved the refined 30° wedge's C from +0.24 % to +2.48 %.
-    fn shift_interfaces(&mut self) {
+    fn shift_interfaces(&mut self, clock: StepClock) {
         let Some(r) = &self.params.refinement else {
             return;
         };
@@ -776,8 +1010,10 @@ impl<const D: usize> Simulation<D> {
             |i| r.spacing(p.level[i]),
             &mut self.shifts,
         );
-        for (x, d) in self.particles.pos.iter_mut().zip(&self.shifts) {
-            *x += d;
+        for (i, (x, d)) in self.particles.pos.iter_mut().zip(&self.shifts).enumerate() {
+            if clock.ended(self.particles.kind[i], &self.particles.level, i) > 0.0 {
+                *x += d;
+            }
         }
     }
 
@@ -838,7 +1074,10 @@ impl<const D: usize> Simulation<D> {
     /// Refreshes the cell list for the current positions (after changing particles from outside
     /// a step, before [`Simulation::probe_pressures`]).
     pub fn refresh_cells(&mut self) {
-        self.sort_by_cell(if self.rates_current {
+        let mid_cycle = self.params.per_level && self.saved.vel.len() == self.particles.len();
+        self.sort_by_cell(if self.rates_current && mid_cycle {
+            Carry::Levels
+        } else if self.rates_current {
             Carry::Rates
         } else {
             Carry::Nothing
@@ -934,6 +1173,15 @@ impl<const D: usize> Simulation<D> {
                     gather(v, &self.cells.perm, &mut scratch);
                 }
             }
+            Carry::Levels => {
+                self.saved.permute(&self.cells.perm, &mut scratch);
+                for v in self.pair_sums.rate_arrays_mut() {
+                    gather(v, &self.cells.perm, &mut scratch);
+                }
+                if !self.extra.is_empty() {
+                    permute_in_place(&mut self.extra, &mut self.cells.perm);
+                }
+            }
             Carry::Rates => {
                 for v in self.pair_sums.rate_arrays_mut() {
                     permute_in_place(v, &mut self.cells.perm);
@@ -979,7 +1227,11 @@ impl<const D: usize> Simulation<D> {
                 let j = self.images.source(slots + k);
                 let d = self.particles.duplicate(j);
                 self.particles.kind[d] = Kind::Wall;
-                self.append_side_state(j, have_rates, matches!(carry, Carry::Saved));
+                self.append_side_state(
+                    j,
+                    have_rates,
+                    matches!(carry, Carry::Saved | Carry::Levels),
+                );
             }
             self.fit_scratch();
         }
@@ -1189,6 +1441,45 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
+/// Particle i's time bin under per-level time stepping: a fluid particle of level ℓ of a
+/// scene refined to `top` steps 2^(top − ℓ) finest steps at once; boundary particles (walls,
+/// bodies) every finest step.
+#[inline(always)]
+fn bin_of(top: u8, kind: Kind, level: &[u8], i: usize) -> u32 {
+    if top > 0 && kind.is_fluid() {
+        u32::from(top - level[i].min(top))
+    } else {
+        0
+    }
+}
+
+/// Which particles' steps the step just taken ended, and over how long.
+#[derive(Debug, Clone, Copy)]
+struct StepClock {
+    per_level: bool,
+    top: u8,
+    substep: u32,
+    /// The finest dt (s).
+    dt: Real,
+}
+
+impl StepClock {
+    /// The step particle i's ended with this one (s), 0 when it goes on: dt without per-level
+    /// time stepping, 2^b·dt when the particle's bin b closed its step.
+    #[inline(always)]
+    fn ended(&self, kind: Kind, level: &[u8], i: usize) -> Real {
+        if !self.per_level {
+            return self.dt;
+        }
+        let b = bin_of(self.top, kind, level, i);
+        if (self.substep + 1) & ((1u32 << b) - 1) == 0 {
+            ((1u32 << b) as Real) * self.dt
+        } else {
+            0.0
+        }
+    }
+}
+
 /// What a re-sort of the particles carries along besides [`Particles`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Carry {
@@ -1201,6 +1492,9 @@ enum Carry {
     Prediction,
     /// The last rates (a re-sort between steps, which the leapfrog's next kick reads).
     Rates,
+    /// Per-level time stepping: the half steps and the rates with the extra rates (the
+    /// particles whose steps go on predict from them and kick with them later).
+    Levels,
 }
 
 /// Reorders `v` in place so that new slot k holds old entry perm[k], following the

@@ -128,14 +128,15 @@ pub fn relax_density(rho: Real, rho_h: Real, factor: Real) -> Real {
 
 /// The step's damping stage: for each fluid particle inside a layer, relaxes `rho` towards the
 /// hydrostatic density below the still-water level `surface` (m) in gravity `g` (m/s²) and
-/// damps `vel`, over the step `dt` (s). Boundary particles are left alone. Allocates nothing.
+/// damps `vel`, over particle i's step `dt_of(i)` (s; 0: its step goes on, per-level time
+/// stepping, and it is left alone). Boundary particles are left alone. Allocates nothing.
 #[allow(clippy::too_many_arguments)]
 pub fn apply_damping<const D: usize>(
     damping: &Damping,
     eos: &Tait,
     g: &Vect<D>,
     surface: Real,
-    dt: Real,
+    dt_of: impl Fn(usize) -> Real + Sync,
     kind: &[Kind],
     pos: &[Vect<D>],
     vel: &mut [Vect<D>],
@@ -145,8 +146,10 @@ pub fn apply_damping<const D: usize>(
     (vel, rho, pos, kind)
         .into_par_iter()
         .with_min_len(1024)
-        .for_each(|(v, r, x, k)| {
-            if !k.is_fluid() {
+        .enumerate()
+        .for_each(|(i, (v, r, x, k))| {
+            let dt = dt_of(i);
+            if !k.is_fluid() || dt == 0.0 {
                 return;
             }
             let (sigma_rho, sigma_v) = damping_rates(zones, x);
@@ -256,7 +259,15 @@ mod tests {
         let mut rho = vec![rho_h, 1003.0, 1007.0];
         for _ in 0..100 {
             apply_damping(
-                &damping, &eos, &g, surface, 1e-4, &kind, &pos, &mut vel, &mut rho,
+                &damping,
+                &eos,
+                &g,
+                surface,
+                |_| 1e-4,
+                &kind,
+                &pos,
+                &mut vel,
+                &mut rho,
             );
         }
         assert_eq!(vel[0], Vect::<2>::zeros());
@@ -274,7 +285,7 @@ mod tests {
                 &eos,
                 &g,
                 surface,
-                1e-4,
+                |_| 1e-4,
                 &kind[..1],
                 &pos[..1],
                 &mut vel,

@@ -2,7 +2,9 @@
 # Whole `splashdown run` commands, as a user times them, on an older build and on this one,
 # alternating old and new (the machine drifts 10-20 % over minutes): builds BASE (default
 # 211ca48) in a worktree under target/bench-base, then runs each case PAIRS times each way with
-# the case's own recording settings, and prints every wall time and the median ratio.
+# the case's own recording settings, and prints every wall time and the median ratio. The old
+# build runs each case as the base commit shipped it (its own copy of the file, which need not
+# know the newer fields) when the base has the file, else this tree's.
 #
 # Usage: tools/bench_run.sh [--base COMMIT] [--pairs N] [CASE:END_TIME ...]
 # Default cases: the 2D dam break to 0.1 s, the 3D obstacle case to 0.05 s, the main job.
@@ -40,9 +42,11 @@ wall() { # binary case end -> seconds of the whole command
 }
 for spec in "${cases[@]}"; do
   c="${spec%%:*}"; e="${spec#*:}"
+  oc="$c"
+  if [ -f "$wt/$c" ]; then oc="$wt/$c"; fi
   ratios=()
   for _ in $(seq "$pairs"); do
-    o=$(wall "$old" "$c" "$e"); n=$(wall "$new" "$c" "$e")
+    o=$(wall "$old" "$oc" "$e"); n=$(wall "$new" "$c" "$e")
     r=$(awk -v o="$o" -v n="$n" 'BEGIN { printf "%.3f", o / n }')
     ratios+=("$r")
     echo "$c${e:+ to $e s}: old $base $o s, new $n s, old/new $r"

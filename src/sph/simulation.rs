@@ -263,13 +263,23 @@ impl<const D: usize> Simulation<D> {
     ///    step, or the rates the prediction reads, move along).
     /// 3. Pressure, wall model and pair loop at n+1; kick by ½dt from the half step.
     ///
-    /// Then, for both:
+    /// Leapfrog with per-level time steps (`per_level`; the step is one finest dt, a
+    /// substep of a cycle of 2^L; [`integrator::level_kick_drift`]):
+    /// 1. Kick the bins whose steps start, keep their half steps, drift every particle by dt,
+    ///    predict the others' v and ρ to the substep's end.
+    /// 2. Re-sort as above (the half steps and the rates move along).
+    /// 3. Pressure, wall model and pair loop for the particles whose steps end (the others
+    ///    walk only the rows that hold one), which take their new rates and kick.
+    ///
+    /// Then, for all:
     /// 4. With refinement, particle shifting at level interfaces
-    ///    ([`crate::sph::physics::shifting`]).
+    ///    ([`crate::sph::physics::shifting`]) of the particles whose steps ended.
     /// 5. Absorbing layers along the tank walls, if the case has any: density relaxed towards
-    ///    hydrostatic and velocity damped ([`damping::apply_damping`]).
-    /// 6. Shepard density filter every N steps, if the case asks for it.
-    /// 7. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed.
+    ///    hydrostatic and velocity damped ([`damping::apply_damping`]), over each ended step.
+    /// 6. Shepard density filter every N steps, if the case asks for it (per level: at the
+    ///    end of a cycle).
+    /// 7. Next dt (Monaghan–Kos, from the last rates) unless dt is fixed (per level: at the
+    ///    end of a cycle, from each bin's largest |a| at its own h).
     /// 8. Guards: non-finite values, particles out of the domain, density out of its band,
     ///    dt below its floor; the first violation stops the step with an error.
     ///

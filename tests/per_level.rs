@@ -9,7 +9,7 @@
 //!   200 steps. Not to round-off as in tests/conservation.rs: a pair whose particles end their
 //!   steps at different times applies its two sides over different steps (each side exact over
 //!   its own). Measured 9.1e-6 here, against 6.3e-10 at one time step (asserted below 1e-7 as
-//!   there); a side left out would be O(1);
+//!   there); the bound is ten times the measured drift, and a side left out would be O(1);
 //! - against one time step: the same refined wedge's force over its last 100 of 600 steps
 //!   within 2 % of the run at the finest dt (measured 8401.4 against 8401.7 N/m, −0.005 %;
 //!   the bound is the refined cases' own tolerance against the similarity solution).

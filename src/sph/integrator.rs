@@ -308,6 +308,44 @@ pub fn leapfrog_kick_drift<const D: usize>(
     }
 }
 
+/// Per-level time stepping: the step of a particle of bin `bin`, 2^bin finest steps `dt` (s).
+#[inline(always)]
+pub fn bin_step(dt: Real, bin: u32) -> Real {
+    ((1u32 << bin) as Real) * dt
+}
+
+/// Per-level time stepping: how many finest steps into its own step a particle of bin `bin`
+/// is at `substep` of the cycle (0: its step starts with the substep).
+#[inline(always)]
+pub fn into_step(substep: u32, bin: u32) -> u32 {
+    substep & ((1u32 << bin) - 1)
+}
+
+/// Per-level time stepping: whether a particle of bin `bin` ends its step with `substep`.
+#[inline(always)]
+pub fn step_ends(substep: u32, bin: u32) -> bool {
+    into_step(substep + 1, bin) == 0
+}
+
+/// Back to the half step kept in `saved` before a closing kick: a fluid particle's v and ρ,
+/// a dynamic boundary particle's ρ (a body particle's velocity is its body's, set since).
+#[inline(always)]
+fn restore_half_step<const D: usize>(
+    opt: &StepOptions,
+    k: &Kind,
+    saved: &SavedState<D>,
+    i: usize,
+    v: &mut Vect<D>,
+    d: &mut Real,
+) {
+    if k.is_fluid() {
+        *v = saved.vel[i];
+        *d = saved.rho[i];
+    } else if opt.boundary_density {
+        *d = saved.rho[i];
+    }
+}
+
 /// Per-level time stepping, first half: hierarchical time bins as GADGET-2's block steps
 /// (Springel 2005, MNRAS 364:1105, §5), here for variable-resolution SPH, whose sound-speed
 /// limit dt ∝ h lets a level-ℓ particle of a scene refined to level L take 2^(L−ℓ) of the
@@ -346,8 +384,8 @@ pub fn level_kick_drift<const D: usize>(
         .enumerate()
         .for_each(|(i, (r, v, d, k, vh, dh))| {
             let b = bin(i);
-            let s = substep & ((1u32 << b) - 1);
-            let half = 0.5 * (((1u32 << b) as Real) * dt);
+            let s = into_step(substep, b);
+            let half = 0.5 * bin_step(dt, b);
             let rt = &rates.rates(i);
             if s == 0 {
                 half_kick(half, opt, k, rt, v, d);
@@ -387,17 +425,11 @@ pub fn level_kick<const D: usize>(
         .enumerate()
         .for_each(|(i, (v, d, k))| {
             let b = bin(i);
-            if (substep + 1) & ((1u32 << b) - 1) != 0 {
+            if !step_ends(substep, b) {
                 return;
             }
-            let half = 0.5 * (((1u32 << b) as Real) * dt);
-            if k.is_fluid() {
-                *v = saved.vel[i];
-                *d = saved.rho[i];
-            } else if opt.boundary_density {
-                *d = saved.rho[i];
-            }
-            half_kick(half, opt, k, &rates.rates(i), v, d);
+            restore_half_step(opt, k, saved, i, v, d);
+            half_kick(0.5 * bin_step(dt, b), opt, k, &rates.rates(i), v, d);
         });
 }
 
@@ -421,15 +453,8 @@ pub fn leapfrog_kick<const D: usize>(
         .with_min_len(512)
         .enumerate()
         .for_each(|(i, (v, d, k))| {
-            // Back to the kept half step where the kick applies (a body particle's velocity
-            // is its body's, set since).
             if let Some(s) = saved {
-                if k.is_fluid() {
-                    *v = s.vel[i];
-                    *d = s.rho[i];
-                } else if opt.boundary_density {
-                    *d = s.rho[i];
-                }
+                restore_half_step(opt, k, s, i, v, d);
             }
             half_kick(half, opt, k, &rates.rates(i), v, d);
         });

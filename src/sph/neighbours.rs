@@ -368,13 +368,13 @@ impl<const D: usize> CellList<D> {
     /// the 3D obstacle case, the per-row arithmetic costing more than the candidates saved.)
     #[inline(always)]
     pub fn forward_ranges(&self, i: usize) -> HalfShell<'_, D> {
-        self.half_shell(i, false)
+        self.forward_ranges_marked(i, false, None)
     }
 
     /// Like [`CellList::forward_ranges`], but only the rows that hold fluid particles.
     #[inline(always)]
     pub fn forward_fluid_ranges(&self, i: usize) -> HalfShell<'_, D> {
-        self.half_shell(i, true)
+        self.forward_ranges_marked(i, true, None)
     }
 
     /// [`CellList::forward_ranges`] (`fluid_only`: [`CellList::forward_fluid_ranges`]), and
@@ -409,11 +409,6 @@ impl<const D: usize> CellList<D> {
                 marked,
             },
         }
-    }
-
-    #[inline(always)]
-    fn half_shell(&self, i: usize, fluid_only: bool) -> HalfShell<'_, D> {
-        self.forward_ranges_marked(i, fluid_only, None)
     }
 
     /// Slabs of the particle order for the half-shell loop: runs of whole planes of cells

@@ -489,7 +489,7 @@ impl<const D: usize> Simulation<D> {
         let top = self.top_level();
         let per_level = self.params.per_level;
         let substep = self.substep;
-        let cycle_end = !per_level || (substep + 1) >> top != 0;
+        let cycle_end = !per_level || integrator::step_ends(substep, u32::from(top));
         let clock = StepClock {
             per_level,
             top,
@@ -720,7 +720,7 @@ impl<const D: usize> Simulation<D> {
     fn evaluate_levels<K: KernelShape>(&mut self, kernel: &KernelFn<K>, ending: Option<u32>) {
         let top = self.top_level();
         let ends = |kind: &[Kind], level: &[u8], i: usize| {
-            ending.is_none_or(|k| (k + 1) & ((1u32 << bin_of(top, kind[i], level, i)) - 1) == 0)
+            ending.is_none_or(|k| integrator::step_ends(k, bin_of(top, kind[i], level, i)))
         };
         // The rates wanted: of the particles whose steps end, fluid or body, and of dynamic
         // boundary particles (their density); tank walls under the other wall models have
@@ -781,7 +781,7 @@ impl<const D: usize> Simulation<D> {
         // Each ending bin's largest |a| over its fluid particles (the pass's own maximum also
         // holds the sums of particles whose steps go on, which are not rates).
         for (b, acc) in self.bin_acc.iter_mut().enumerate() {
-            if ending.is_none_or(|k| (k + 1) & ((1u32 << b) - 1) == 0) {
+            if ending.is_none_or(|k| integrator::step_ends(k, b as u32)) {
                 *acc = largest[b].sqrt();
             }
         }
@@ -794,7 +794,7 @@ impl<const D: usize> Simulation<D> {
             .iter()
             .enumerate()
             .map(|(b, &acc)| {
-                let scale = (1u32 << b) as Real;
+                let scale = integrator::bin_step(1.0, b as u32);
                 let maxima = pairs::RateMaxima {
                     acc,
                     visc_dt: self.cycle_visc,
@@ -932,10 +932,8 @@ impl<const D: usize> Simulation<D> {
             &self.level_boxes,
             &mut self.particles,
             |p, m| {
-                !per_level || {
-                    let b = bin_of(top, p.kind[m], &p.level, m);
-                    substep & ((1u32 << b) - 1) == 0
-                }
+                !per_level
+                    || integrator::into_step(substep, bin_of(top, p.kind[m], &p.level, m)) == 0
             },
             |p, m, offset| {
                 // ∇P = ρ(g − a) at the mother, from the momentum equation.
@@ -1482,8 +1480,8 @@ impl StepClock {
             return self.dt;
         }
         let b = bin_of(self.top, kind, level, i);
-        if (self.substep + 1) & ((1u32 << b) - 1) == 0 {
-            ((1u32 << b) as Real) * self.dt
+        if integrator::step_ends(self.substep, b) {
+            integrator::bin_step(self.dt, b)
         } else {
             0.0
         }

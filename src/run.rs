@@ -6,6 +6,7 @@ use crate::error::Error;
 use crate::io::record::{self, Recorder};
 use crate::io::scene::SceneRecorder;
 use crate::sph::math::{to3, Real};
+use crate::sph::probes::BoxAverage;
 use crate::sph::simulation::Simulation;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -328,6 +329,7 @@ fn step_loop<const D: usize>(
         })
         .collect::<Result<_, Error>>()?;
     let mut section_scratch = Vec::new();
+    let mut section_viscous = Vec::new();
     let pressure_schema = record::surface_pressure_schema();
     let pressure_channels: Vec<(u16, Option<u16>)> = sim
         .bodies
@@ -373,6 +375,16 @@ fn step_loop<const D: usize>(
     let mut next_pressure = 0.0;
     let (mut surface, mut message, mut cloud_data) = (Vec::new(), Vec::new(), Vec::new());
     let mut pressures = Vec::with_capacity(sim.probes.len());
+    let mut averages: Vec<Option<BoxAverage>> = sim
+        .probes
+        .iter()
+        .map(|p| {
+            p.sample_period
+                .map(|period| BoxAverage::new(period, sim.time))
+        })
+        .collect();
+    let averaged = averages.iter().any(Option::is_some);
+    let mut ended = Vec::new();
     let mut last_progress = Instant::now();
     sim.refresh_cells();
     if let Some(scene) = scene.as_mut() {
@@ -387,15 +399,31 @@ fn step_loop<const D: usize>(
                 }
             }
         }
-        if sim.time >= next_sample - 1e-12 * interval.max(1.0) {
+        let point_due = sim.time >= next_sample - 1e-12 * interval.max(1.0);
+        // Probes with a sampling rate are read every step and record the mean of each period
+        // when it ends (sph::probes::BoxAverage); the others at the probe interval.
+        if point_due || averaged {
             sim.probe_pressures(&mut pressures);
-            for ((probe, &ch), p) in sim.probes.iter().zip(&channels).zip(&pressures) {
-                recorder.message(
-                    ch,
-                    sim.time,
-                    &record::probe_message(sim.time, *p, to3(&probe.position)),
-                )?;
+            for (k, ((probe, &ch), p)) in
+                sim.probes.iter().zip(&channels).zip(&pressures).enumerate()
+            {
+                let at = to3(&probe.position);
+                match &mut averages[k] {
+                    None if point_due => {
+                        recorder.message(ch, sim.time, &record::probe_message(sim.time, *p, at))?
+                    }
+                    None => {}
+                    Some(avg) => {
+                        ended.clear();
+                        avg.add(sim.time, *p, |t, mean| ended.push((t, mean)));
+                        for &(t, mean) in &ended {
+                            recorder.message(ch, t, &record::probe_message(t, mean, at))?;
+                        }
+                    }
+                }
             }
+        }
+        if point_due {
             // Without bodies the energy goes with the probes' samples.
             if sim.bodies.is_empty() {
                 record_energy(recorder, energy_channel, sim, &mut energy_scratch)?;
@@ -425,16 +453,22 @@ fn step_loop<const D: usize>(
             }
         }
         if !sim.bodies.is_empty() && sim.time >= next_body_sample - 1e-12 {
+            sim.split_body_wrenches();
             for (k, (b, &(wc, sc))) in sim.bodies.iter().zip(&body_channels).enumerate() {
                 recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
                 recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
                 if !section_channels[k].is_empty() {
                     sim.section_wrenches(k, &mut section_scratch);
-                    for (&c, (f, t)) in section_channels[k].iter().zip(&section_scratch) {
+                    sim.section_viscous_wrenches(k, &mut section_viscous);
+                    for ((&c, (f, t)), (v, _)) in section_channels[k]
+                        .iter()
+                        .zip(&section_scratch)
+                        .zip(&section_viscous)
+                    {
                         recorder.message(
                             c,
                             sim.time,
-                            &record::force_torque_message(sim.time, f, t),
+                            &record::force_torque_message(sim.time, f, t, Some(v)),
                         )?;
                     }
                 }

@@ -10,7 +10,7 @@ use crate::sph::eos::Tait;
 use crate::sph::guards::GuardLimits;
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::particles::{Kind, Particles};
-use crate::sph::probes::Probe;
+use crate::sph::probes::{Face, Probe};
 use crate::sph::refinement::{self, LevelBox, Place, Refinement, Region, WallDepth};
 use crate::sph::rigid::BodyDynamics;
 use crate::sph::simulation::{cell_skin, Params, Simulation};
@@ -207,10 +207,19 @@ impl<const D: usize> Simulation<D> {
                         local,
                     )
                 });
+                // The face's normal as given, or for a fixed probe the nearest tank wall's;
+                // a probe on a body finds its surface's at the first reading.
+                let normal = match (&p.normal, &attached) {
+                    (Some(n), _) => Some(Vect::<D>::from_fn(|k, _| n[k]).normalize()),
+                    (None, None) => Some(nearest_wall_normal(case, &local)),
+                    (None, Some(_)) => None,
+                };
                 Probe {
                     name: p.name.clone(),
                     position: local,
                     attached,
+                    face: p.diameter.map(|diameter| Face { diameter, normal }),
+                    sample_period: p.sample_rate.map(|f| 1.0 / f),
                 }
             })
             .collect();
@@ -402,6 +411,23 @@ fn build_2d(case: &Case, opts: &SetupOptions) -> Result<Simulation<2>, Error> {
 #[inline(never)]
 fn build_3d(case: &Case, opts: &SetupOptions) -> Result<Simulation<3>, Error> {
     Simulation::<3>::build_generic(case, opts)
+}
+
+/// The normal of the tank wall nearest a point inside the tank (its sides, its bottom and, for
+/// a closed tank, its top): the unit axis of the nearest inner face.
+fn nearest_wall_normal<const D: usize>(case: &Case, x: &Vect<D>) -> Vect<D> {
+    let (lo, hi) = (&case.tank.min, &case.tank.max);
+    let mut best = (Real::INFINITY, 0);
+    for k in 0..D {
+        let top = k == UP && case.tank.open_top;
+        let d = (x[k] - lo[k]).min(if top { Real::INFINITY } else { hi[k] - x[k] });
+        if d < best.0 {
+            best = (d, k);
+        }
+    }
+    let mut n = Vect::<D>::zeros();
+    n[best.1] = 1.0;
+    n
 }
 
 #[cfg(test)]

@@ -306,3 +306,32 @@ fn per_level_time_stepping_needs_the_leapfrog_and_no_thermal_energy() {
     assert_eq!(path, "time_step.per_level");
     assert!(msg.contains("thermal_energy"), "{msg}");
 }
+
+/// A transducer-like probe's size, orientation and rate (issue 36) are checked field by field.
+#[test]
+fn probe_face_and_rate_errors_name_the_field() {
+    let (path, msg) = error_of(&edit(|v| v["probes"][0]["diameter"] = json!(-0.01)));
+    assert_eq!(path, "probes[0].diameter");
+    assert!(msg.contains("positive"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| v["probes"][2]["sample_rate"] = json!(0.0)));
+    assert_eq!(path, "probes[2].sample_rate");
+    assert!(msg.contains("positive"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| v["probes"][1]["normal"] = json!([1.0, 0.0])));
+    assert_eq!(path, "probes[1].normal");
+    assert!(msg.contains("diameter"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| {
+        v["probes"][1]["diameter"] = json!(0.02);
+        v["probes"][1]["normal"] = json!([0.0, 0.0]);
+    }));
+    assert_eq!(path, "probes[1].normal");
+    assert!(msg.contains("zero"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| {
+        v["probes"][1]["diameter"] = json!(0.02);
+        v["probes"][1]["normal"] = json!([0.0, 1.0, 0.0]);
+    }));
+    assert_eq!(path, "probes[1].normal");
+    assert!(msg.contains("expected 2 components"), "{msg}");
+    let (path, msg) = error_of(&edit(|v| v["probes"][0]["diameterr"] = json!(0.01)));
+    assert_eq!(path, "probes[0].diameterr");
+    assert!(msg.contains("unknown field"), "{msg}");
+}

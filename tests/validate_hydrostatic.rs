@@ -226,3 +226,48 @@ fn hydrostatic_tank_ten_seconds_with_antuono_delta_sph() {
     let r = ten_seconds(&case, "Antuono δ-SPH, δ = 0.1");
     assert_still(&r, case.particle_spacing);
 }
+
+/// A transducer's face (`probes[].diameter`) on the known field p = ρ₀g(H − y) of the tank
+/// at rest (t = 0, densities set hydrostatic): a 0.2 m face across the gradient (normal
+/// along x, the face vertical) reads its centre's value, the mean of a linear field, and so
+/// does one along the gradient's level (normal along y): both within 1e-4 of ρ₀g(H − y) and
+/// within 1e-5 of the point reading at the same centre (measured: below 1e-6 for both; the
+/// face's 40 points each interpolate the full lattice, and the linear part averages out).
+#[test]
+fn a_transducer_face_reads_the_mean_of_the_hydrostatic_field() {
+    let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    let probe = |name: &str, normal: Option<[f64; 2]>| {
+        let mut v = serde_json::json!({"name": name, "position": [0.5, 0.4]});
+        if let Some(n) = normal {
+            v["diameter"] = 0.2.into();
+            v["normal"] = serde_json::json!(n);
+        }
+        serde_json::from_value(v).unwrap()
+    };
+    case.probes = vec![
+        probe("point", None),
+        probe("vertical_face", Some([1.0, 0.0])),
+        probe("level_face", Some([0.0, 1.0])),
+    ];
+    let mut sim = Simulation::<2>::from_case(&case).unwrap();
+    sim.refresh_cells();
+    let mut p = Vec::new();
+    sim.probe_pressures(&mut p);
+    let exact = RHO0 * G * (DEPTH - 0.4);
+    let point = p[0].unwrap();
+    for (k, name) in [(1, "vertical"), (2, "level")] {
+        let face = p[k].expect("wet");
+        println!(
+            "{name} face {face:.2} Pa, point {point:.2} Pa, exact {exact:.2} Pa ({:+.3} %)",
+            100.0 * (face / exact - 1.0)
+        );
+        assert!(
+            (face / exact - 1.0).abs() < 1e-4,
+            "{name}: {face} vs {exact}"
+        );
+        assert!(
+            (face / point - 1.0).abs() < 1e-5,
+            "{name}: {face} vs {point}"
+        );
+    }
+}

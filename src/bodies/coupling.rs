@@ -100,6 +100,8 @@ pub fn prepare_bodies<const D: usize>(case: &Case) -> Result<Option<PreparedBodi
             samples: Arc::default(),
             force: Vector3::zeros(),
             torque: Vector3::zeros(),
+            force_viscous: None,
+            torque_viscous: None,
             particles: 0,
             volume: shape.volume(),
             commanded: None,

@@ -461,6 +461,24 @@ pub struct ProbeSpec {
     /// Name of a body the probe is attached to (it moves with the body).
     #[serde(default)]
     pub body: Option<String>,
+    /// Diameter of the transducer's face (m): the probe reads the mean pressure over a patch
+    /// of the wall of this size centred on it, a segment in 2D and a disc in 3D, across
+    /// `normal` (sampled every half particle spacing; a dry part of the face reads 0). Default:
+    /// a point.
+    #[serde(default)]
+    pub diameter: Option<Real>,
+    /// The wall's normal at the probe, one component per dimension (in the body's frame when
+    /// `body` is given; its length does not matter), which the face of `diameter` lies across.
+    /// Default: the normal of the nearest point of the body's surface for a probe on a body,
+    /// of the nearest tank wall for the others.
+    #[serde(default)]
+    pub normal: Option<Vec<Real>>,
+    /// Sampling rate (Hz): the probe is read every time step and each sample is the mean over
+    /// the sample period ending at its time, as a transducer's acquisition integrates (a box
+    /// filter: it lags half a period behind a point sample). Default: point samples every
+    /// `output.probe_interval`.
+    #[serde(default)]
+    pub sample_rate: Option<Real>,
 }
 
 /// What is recorded and how often.

@@ -515,6 +515,24 @@ impl Case {
                 ));
             }
             check_len(&format!("{p}.position"), &pr.position, d)?;
+            if let Some(x) = pr.diameter {
+                positive(&format!("{p}.diameter"), x)?;
+            }
+            if let Some(x) = pr.sample_rate {
+                positive(&format!("{p}.sample_rate"), x)?;
+            }
+            if let Some(n) = &pr.normal {
+                check_len(&format!("{p}.normal"), n, d)?;
+                if n.iter().all(|&x| x == 0.0) {
+                    return Err(CaseError::new(format!("{p}.normal"), "must not be zero"));
+                }
+                if pr.diameter.is_none() {
+                    return Err(CaseError::new(
+                        format!("{p}.normal"),
+                        "is the orientation of the face of `diameter`, which this probe does not set",
+                    ));
+                }
+            }
             if let Some(b) = &pr.body {
                 if !self.bodies.iter().any(|body| &body.name == b) {
                     return Err(CaseError::new(

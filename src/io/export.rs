@@ -16,8 +16,10 @@ pub fn unit(schema: &str, column: &str, dim: usize) -> &'static str {
         ("splashdown.ProbeSample", "pressure") => "Pa",
         ("splashdown.ProbeSample", "wet") => "1 = wet",
         (_, "position") => "m",
-        ("splashdown.BodyWrench", "force") if per_span => "N/m",
-        ("splashdown.BodyWrench", "force") => "N",
+        ("splashdown.BodyWrench", "force" | "force_pressure" | "force_viscous") if per_span => {
+            "N/m"
+        }
+        ("splashdown.BodyWrench", "force" | "force_pressure" | "force_viscous") => "N",
         ("splashdown.BodyWrench", "torque") if per_span => "N m/m",
         ("splashdown.BodyWrench", "torque") => "N m",
         ("splashdown.BodyState", "orientation") => "quaternion",

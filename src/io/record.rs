@@ -296,9 +296,11 @@ pub fn wrench_schema() -> Value {
             "timestamp": timestamp_schema(),
             "time": {"type": "number", "description": "simulated time (s)"},
             "force": vector3_schema(),
-            "torque": vector3_schema()
+            "torque": vector3_schema(),
+            "force_pressure": vector3_schema(),
+            "force_viscous": vector3_schema()
         },
-        "description": "hydrodynamic force (N; N per metre of span in 2D, gravity excluded) and its torque about the centre of mass (N m)",
+        "description": "hydrodynamic force (N; N per metre of span in 2D, gravity excluded) and its torque about the centre of mass (N m); force_viscous is the part of the force from the artificial viscosity's pair terms, force_pressure the rest (force = force_pressure + force_viscous)",
         "required": ["timestamp", "time", "force", "torque"]
     })
 }
@@ -331,20 +333,25 @@ fn xyz(v: &nalgebra::Vector3<Real>) -> Value {
 
 /// One wrench message.
 pub fn wrench_message(time: Real, b: &crate::sph::rigid::BodyState) -> Vec<u8> {
-    force_torque_message(time, &b.force, &b.torque)
+    force_torque_message(time, &b.force, &b.torque, b.force_viscous.as_ref())
 }
 
-/// One wrench message from a force and torque (a body's, or a section's:
-/// `/bodies/<body>/sections/<section>/wrench`, the same schema).
+/// One wrench message from a force, its torque and the force's viscous part (a body's, or a
+/// section's: `/bodies/<body>/sections/<section>/wrench`, the same schema).
 pub fn force_torque_message(
     time: Real,
     force: &nalgebra::Vector3<Real>,
     torque: &nalgebra::Vector3<Real>,
+    viscous: Option<&nalgebra::Vector3<Real>>,
 ) -> Vec<u8> {
-    serde_json::to_vec(&json!({
+    let mut m = json!({
         "timestamp": timestamp(time), "time": time, "force": xyz(force), "torque": xyz(torque),
-    }))
-    .expect("wrench serialises")
+    });
+    if let Some(v) = viscous {
+        m["force_pressure"] = xyz(&(force - v));
+        m["force_viscous"] = xyz(v);
+    }
+    serde_json::to_vec(&m).expect("wrench serialises")
 }
 
 /// One state message.

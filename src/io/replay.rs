@@ -157,6 +157,11 @@ pub fn field(value: &Value, path: &str) -> Option<Real> {
 }
 
 impl History {
+    /// Whether any message has the top-level field `name` (a field newer recordings add).
+    pub fn has_field(&self, name: &str) -> bool {
+        self.messages.iter().any(|(_, v)| v.get(name).is_some())
+    }
+
     /// (time, value) of one numeric field of every message that has it.
     pub fn series(&self, path: &str) -> Vec<(Real, Real)> {
         self.messages

@@ -275,7 +275,32 @@ struct RunData {
     measuring: Option<Vec<(f64, f64)>>,
     /// Downward speed (m/s).
     speed: Vec<(f64, f64)>,
+    /// The viscous part of `force` (`force_viscous.y`), when the recording has it.
+    viscous: Option<Vec<(f64, f64)>>,
     dim: usize,
+}
+
+impl RunData {
+    /// The viscous share of the vertical force over `t1..t2` (from contact): the time integral
+    /// of `force_viscous.y` over that of `force.y`, as a metric (None for a recording without
+    /// the split, or a window without force).
+    fn viscous_share(&self, t1: f64, t2: f64, window: &str) -> Option<Metric> {
+        let viscous = self.viscous.as_ref()?;
+        let integral = |s: &[(f64, f64)]| {
+            s.windows(2)
+                .filter(|w| w[0].0 >= t1 && w[1].0 <= t2)
+                .map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0))
+                .sum::<f64>()
+        };
+        let total = integral(&self.force);
+        (total != 0.0).then(|| {
+            Metric::plain(
+                &format!("viscous share of the vertical force, {window}"),
+                "%",
+                100.0 * integral(viscous) / total,
+            )
+        })
+    }
 }
 
 impl RunData {
@@ -331,6 +356,9 @@ impl RunData {
                 .history(&format!("/bodies/{}/sections/measuring/wrench", spec.name))
                 .map(|h| shift(h.series("force.y"), 1.0)),
             speed: shift(state.series("linear_velocity.y"), -1.0),
+            viscous: wrench
+                .has_field("force_viscous")
+                .then(|| shift(wrench.series("force_viscous.y"), 1.0)),
             dim: case.dim(),
         })
     }
@@ -450,6 +478,7 @@ fn zhao1996(run: &RunData, rec: &Recording, force: Vec<(f64, f64)>) -> Compariso
             ));
         }
     }
+    m.extend(run.viscous_share(0.0, 0.020, "0-20 ms"));
     for (label, curve) in [("nonlinear 2D", &bem), ("measured", &exp)] {
         if let Some(l2) = relative_l2(&smoothed, curve, 0.0, 0.020) {
             m.push(Metric::plain(
@@ -1040,6 +1069,7 @@ fn wedge_constant_speed(
         "%",
         100.0 * rms / mean_force,
     ));
+    m.extend(run.viscous_share(t1, t2, "fit window"));
     if let Some(h) = rec.history(&format!("/bodies/{}/pressure", run.body)) {
         let swl = case.still_water_level();
         // Similarity variables from the apparent contact t0: z/(V(t − t0)).

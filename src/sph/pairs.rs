@@ -595,6 +595,12 @@ impl<const D: usize> PairData<D> {
         )
     }
 
+    /// Whether the last [`PairData::fill`] packed `n` particles (a run that has not evaluated
+    /// yet has packed none).
+    pub fn holds(&self, n: usize) -> bool {
+        self.pos[0].len() == n + PAD
+    }
+
     /// Particle i's position (m), from the stored f32 one and the origin.
     pub fn position_of(&self, i: usize) -> Vect<D> {
         Vect::<D>::from_fn(|k, _| {
@@ -789,6 +795,86 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     });
     let gv = Vect::<D>::from_fn(|a, _| g[a].sum());
     density_diffusion::renormalised_gradient(&mat, &gv)
+}
+
+/// The viscous part of the pair loop's acceleration of every body particle, for the split of a
+/// body's load into its pressure and viscous parts: a_b^visc = −Σ_f m_f Π_bf ∇_b W_bf over the
+/// fluid neighbours f of b, Π_bf Monaghan's viscosity with the boundary factor (and its
+/// quadratic term when β is on), evaluated on the same packed data, kernel gradients and
+/// h_ij as the pair loop's bracket P_b/ρ_b² + P_f/ρ_f² + Π_bf ([`bracket_with_viscosity`]), so
+/// that m_b(a_b − a_b^visc) is the pressure part of the same force. `index` receives the body
+/// particles (sorted order, ascending) and `out` their accelerations, in the same order.
+/// Portable lanes on every SIMD path; the pair loop itself is not touched.
+pub fn body_viscous_accelerations<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    index: &mut Vec<u32>,
+    out: &mut Vec<Vect<D>>,
+) {
+    index.clear();
+    index.extend(
+        kind.iter()
+            .enumerate()
+            .filter(|(_, k)| matches!(k, Kind::Body(_)))
+            .map(|(i, _)| i as u32),
+    );
+    out.clear();
+    out.resize(index.len(), Vect::<D>::zeros());
+    if index.is_empty() || (terms.alpha == 0.0 && terms.beta == 0.0) || !pd.holds(kind.len()) {
+        return;
+    }
+    pd.assert_loadable(kind.len(), terms, cells);
+    out.par_iter_mut()
+        .zip(&index[..])
+        .with_min_len(64)
+        .for_each(|(a, &i)| {
+            *a = if terms.variable_h {
+                viscous_of::<D, K, P8, true>(i as usize, kernel, cells, terms, pd)
+            } else {
+                viscous_of::<D, K, P8, false>(i as usize, kernel, cells, terms, pd)
+            };
+        });
+}
+
+/// One body particle's a^visc ([`body_viscous_accelerations`]).
+#[inline(always)]
+fn viscous_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
+    i: usize,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    t: &PairTerms<D>,
+    pd: &PairData<D>,
+) -> Vect<D> {
+    let (rho_base, _, ci) = pd.own_lanes::<V>(i);
+    let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
+    let beta_b = (t.beta != 0.0).then(|| V::splat(t.beta * t.boundary_viscosity));
+    let mut acc = [V::splat(0.0); D];
+    for_each_neighbour_batch::<D, K, V, VAR, false>(
+        i,
+        cells.fluid_ranges(i),
+        true,
+        kernel,
+        t,
+        pd,
+        #[inline(always)]
+        |l| {
+            let rho_sum = rho_base + l.get(&pd.rho);
+            let cj = l.get(&pd.cs).abs();
+            let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
+            let mut pi = viscosity::artificial_viscosity(alpha_b, l.h, l.vdotr, inv, ci + cj);
+            if let Some(beta) = beta_b {
+                pi += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
+            }
+            let c = l.mass(pd) * pi * l.fac;
+            for k in 0..D {
+                acc[k] = l.dx[k].neg_mul_add(c, acc[k]);
+            }
+        },
+    );
+    Vect::<D>::from_fn(|k, _| acc[k].sum())
 }
 
 /// The half-shell loop's sums, struct-of-arrays in the sorted order, n + [`PAD`] entries each:

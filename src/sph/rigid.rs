@@ -148,6 +148,11 @@ pub struct BodyState {
     pub force: Vector3<Real>,
     /// Its torque about the centre of mass (N·m; N·m/m in 2D).
     pub torque: Vector3<Real>,
+    /// The viscous part of `force` and `torque` (the artificial viscosity's pair terms;
+    /// the rest is the pressure part), when the run asked for the split
+    /// ([`crate::sph::simulation::Simulation::split_body_wrenches`]).
+    pub force_viscous: Option<Vector3<Real>>,
+    pub torque_viscous: Option<Vector3<Real>>,
     /// Boundary particles of the body.
     pub particles: usize,
     /// Volume of its shape (m³; m² × 1 m in 2D).
@@ -316,17 +321,54 @@ pub fn sum_wrenches<const D: usize>(
         st.force = Vector3::zeros();
         st.torque = Vector3::zeros();
     }
-    for i in 0..kind.len() {
-        if let Kind::Body(k) = kind[i] {
-            let st = &mut states[k as usize];
-            let f = pad3(&acc(i)) * mass[i];
-            st.force += f;
-            st.torque += (pad3(&pos[i]) - st.pose.com).cross(&f);
-        }
-    }
+    for_body_particle(kind, pos, mass, acc, |k, x, f| {
+        let st = &mut states[k];
+        st.force += f;
+        st.torque += (x - st.pose.com).cross(&f);
+    });
     if mirrors.any() {
         for st in states.iter_mut() {
             (st.force, st.torque) = mirrors.whole(st.force, st.torque);
+        }
+    }
+}
+
+/// Calls `f(body, x_b, m_b a_b)` for every body particle b in particle order.
+#[inline]
+fn for_body_particle<const D: usize>(
+    kind: &[Kind],
+    pos: &[Vect<D>],
+    mass: &Column,
+    acc: impl Fn(usize) -> Vect<D>,
+    mut f: impl FnMut(usize, Vector3<Real>, Vector3<Real>),
+) {
+    for i in 0..kind.len() {
+        if let Kind::Body(k) = kind[i] {
+            f(k as usize, pad3(&pos[i]), pad3(&acc(i)) * mass[i]);
+        }
+    }
+}
+
+/// The sums of [`sum_wrenches`] for an acceleration `acc` of the body particles, into `out`
+/// (one force and torque per body, in the bodies' order).
+pub fn wrenches<const D: usize>(
+    states: &[BodyState],
+    kind: &[Kind],
+    pos: &[Vect<D>],
+    mass: &Column,
+    acc: impl Fn(usize) -> Vect<D>,
+    mirrors: Mirrors,
+    out: &mut Vec<(Vector3<Real>, Vector3<Real>)>,
+) {
+    out.clear();
+    out.resize(states.len(), (Vector3::zeros(), Vector3::zeros()));
+    for_body_particle(kind, pos, mass, acc, |k, x, f| {
+        out[k].0 += f;
+        out[k].1 += (x - states[k].pose.com).cross(&f);
+    });
+    if mirrors.any() {
+        for w in out.iter_mut() {
+            *w = mirrors.whole(w.0, w.1);
         }
     }
 }

@@ -124,6 +124,12 @@ pub struct Simulation<const D: usize> {
     filtered: Vec<Real>,
     /// Acceleration of each body over the last step (for the extrapolated wall pressure).
     body_acc: Vec<Vect<D>>,
+    /// The body particles (sorted order) and the viscous part of their last pair-loop
+    /// acceleration ([`Simulation::split_body_wrenches`]); empty until asked for.
+    viscous_index: Vec<u32>,
+    viscous_acc: Vec<Vect<D>>,
+    /// The points of a probe's face ([`Simulation::probe_pressures`]).
+    face_scratch: Vec<Vect<D>>,
     /// Each body's angular velocity at the start of the step (for the work on the fluid).
     body_angvel: Vec<nalgebra::Vector3<Real>>,
     /// The bodies as the fluid sees them, and what moves them.
@@ -223,6 +229,9 @@ impl<const D: usize> Simulation<D> {
                 Vec::new()
             },
             body_acc: vec![Vect::<D>::zeros(); bodies.len()],
+            viscous_index: Vec::new(),
+            viscous_acc: Vec::new(),
+            face_scratch: Vec::new(),
             body_angvel: vec![nalgebra::Vector3::zeros(); bodies.len()],
             bodies,
             dynamics,
@@ -809,28 +818,140 @@ impl<const D: usize> Simulation<D> {
             .fold(Real::INFINITY, Real::min)
     }
 
-    /// Pressure at every probe (Pa), `None` where the probe is dry.
+    /// Pressure at every probe (Pa), `None` where the probe is dry: at a point, or the mean
+    /// over a transducer's face ([`probes::face_points`], every half of the finest particle
+    /// spacing; a dry point of the face counts 0 Pa, the face is dry if all of it is).
     pub fn probe_pressures(&mut self, out: &mut Vec<Option<Real>>) {
-        // Probes attached to a body move with it: r = x + R·r_local.
-        for probe in &mut self.probes {
-            if let Some((k, local)) = probe.attached {
-                let pose = &self.bodies[k].pose;
-                let r = pose.origin
-                    + pose.rotation
-                        * nalgebra::Vector3::from_fn(|i, _| if i < D { local[i] } else { 0.0 });
-                probe.position = Vect::<D>::from_fn(|i, _| r[i]);
-            }
-        }
+        self.place_probes();
         out.clear();
         let p = &self.particles;
+        let spacing = 0.5 * self.params.dp * self.params.h_min / self.params.h;
+        let mut points = std::mem::take(&mut self.face_scratch);
         with_kernel!(self.params.kernel, K => {
             let kernel = self.kernel::<K>();
+            let read = |x: &Vect<D>| probes::interpolate_pressure(
+                &kernel, &self.cells, &self.params.eos, x, p.view(),
+            );
             for probe in &self.probes {
-                out.push(probes::interpolate_pressure(
-                    &kernel, &self.cells, &self.params.eos, &probe.position, p.view(),
-                ));
+                let Some(face) = &probe.face else {
+                    out.push(read(&probe.position));
+                    continue;
+                };
+                let local = face.normal.expect("placed");
+                let normal = match probe.attached {
+                    Some((k, _)) => {
+                        let n = self.bodies[k].pose.rotation
+                            * nalgebra::Vector3::from_fn(|i, _| if i < D { local[i] } else { 0.0 });
+                        Vect::<D>::from_fn(|i, _| n[i])
+                    }
+                    None => local,
+                };
+                probes::face_points(&probe.position, &normal, face.diameter, spacing, &mut points);
+                let (mut sum, mut wet) = (0.0, false);
+                for x in points.iter() {
+                    if let Some(v) = read(x) {
+                        sum += v;
+                        wet = true;
+                    }
+                }
+                out.push(wet.then(|| sum / points.len() as Real));
             }
         });
+        self.face_scratch = points;
+    }
+
+    /// Moves the probes attached to a body with it, r = x + R·r_local, and gives a face on a
+    /// body without a normal of its own the normal of the body's nearest surface sample.
+    fn place_probes(&mut self) {
+        for probe in &mut self.probes {
+            if let Some((k, local)) = probe.attached {
+                let body = &self.bodies[k];
+                let pose = &body.pose;
+                let l3 = nalgebra::Vector3::from_fn(|i, _| if i < D { local[i] } else { 0.0 });
+                let r = pose.origin + pose.rotation * l3;
+                probe.position = Vect::<D>::from_fn(|i, _| r[i]);
+                if let Some(face) = probe.face.as_mut().filter(|f| f.normal.is_none()) {
+                    let samples = &body.samples;
+                    let nearest = (0..samples.local.len()).min_by(|&a, &b| {
+                        (samples.local[a] - l3)
+                            .norm_squared()
+                            .total_cmp(&(samples.local[b] - l3).norm_squared())
+                    });
+                    // A body without readout samples (none seeded): the face lies across
+                    // the direction from the body's origin.
+                    let n = nearest.map_or(l3, |s| samples.normal[s]);
+                    let n = Vect::<D>::from_fn(|i, _| n[i]);
+                    face.normal = Some(if n.norm() > 0.0 {
+                        n.normalize()
+                    } else {
+                        Vect::<D>::from_fn(|i, _| if i == crate::sph::math::UP { 1.0 } else { 0.0 })
+                    });
+                }
+            }
+        }
+    }
+
+    /// Splits each body's wrench of the last evaluation into its viscous part
+    /// ([`pairs::body_viscous_accelerations`]: the artificial viscosity's share of the pair
+    /// terms on the body's particles, summed as [`rigid::sum_wrenches`] sums the whole) and
+    /// the rest, the pressure part: sets [`BodyState::force_viscous`] and
+    /// [`BodyState::torque_viscous`]. Outside the step (for recordings), and only when asked.
+    pub fn split_body_wrenches(&mut self) {
+        if self.bodies.is_empty() {
+            return;
+        }
+        let p = &self.particles;
+        let terms = PairTerms::new(&self.params);
+        with_kernel!(self.params.kernel, K => {
+            let kernel = self.kernel::<K>();
+            pairs::body_viscous_accelerations(
+                &kernel,
+                &self.cells,
+                &terms,
+                &p.kind,
+                &self.pair_data,
+                &mut self.viscous_index,
+                &mut self.viscous_acc,
+            );
+        });
+        let (index, acc) = (&self.viscous_index, &self.viscous_acc);
+        let mut out = Vec::new();
+        rigid::wrenches(
+            &self.bodies,
+            &p.kind,
+            &p.pos,
+            &p.mass,
+            |i| viscous_of(index, acc, i),
+            self.params.mirrors,
+            &mut out,
+        );
+        for (b, (f, t)) in self.bodies.iter_mut().zip(out) {
+            b.force_viscous = Some(f);
+            b.torque_viscous = Some(t);
+        }
+    }
+
+    /// The viscous part of the wrench on each of body `k`'s sections, as
+    /// [`Simulation::section_wrenches`] gives the whole, from the last
+    /// [`Simulation::split_body_wrenches`].
+    pub fn section_viscous_wrenches(
+        &self,
+        k: usize,
+        out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
+    ) {
+        let p = &self.particles;
+        let (index, acc) = (&self.viscous_index, &self.viscous_acc);
+        rigid::section_wrenches(
+            &self.bodies[k],
+            k as u16,
+            &p.kind,
+            &p.pos,
+            |i| p.local_of(i),
+            &p.mass,
+            |i| viscous_of(index, acc, i),
+            self.params.mirrors,
+            out,
+        );
     }
 
     /// The force and torque on each of body `k`'s sections from the last pair loop, of the
@@ -1301,6 +1422,33 @@ impl<const D: usize> Simulation<D> {
         Ok(())
     }
 
+    /// Evaluates the rates and the bodies' wrenches of the state as the particles hold it,
+    /// without advancing it, with the parameters as they are now (`params` may be changed
+    /// between calls): to read the load of one state under different terms, as
+    /// `tests/viscous_split.rs` does to check [`Simulation::split_body_wrenches`] against the
+    /// pair loop itself. Between leapfrog steps dynamic boundary particles hold their half
+    /// step, which is then what is evaluated. Refused under per-level time steps, whose
+    /// rates between cycles are of different instants.
+    pub fn evaluate(&mut self) -> Result<(), Error> {
+        if self.params.per_level {
+            return Err(Error::CaseValue(crate::error::CaseError::new(
+                "time_step.per_level",
+                "Simulation::evaluate needs one time step for every particle",
+            )));
+        }
+        if self.cells.sorted_len() != self.particles.len() {
+            self.sort_by_cell(Carry::Nothing);
+        }
+        rayon::scope(|_| {
+            with_kernel!(self.params.kernel, K => {
+                let kernel = self.kernel::<K>();
+                self.evaluate_rates(&kernel, None, false);
+            })
+        });
+        self.sum_body_wrenches();
+        Ok(())
+    }
+
     /// Pressure of every particle (Pa), in the current order: with dynamic boundary particles
     /// the EOS of each density, fluid and boundary alike (computed here, so that a run keeps no
     /// array of them); otherwise the last evaluation's, the wall model's for boundary
@@ -1531,6 +1679,14 @@ fn permute_in_place<T: Copy>(v: &mut [T], perm: &mut [u32]) {
     for p in perm.iter_mut() {
         *p &= !SEEN;
     }
+}
+
+/// Particle i's entry of [`pairs::body_viscous_accelerations`]' output (zero for a particle
+/// not listed).
+fn viscous_of<const D: usize>(index: &[u32], acc: &[Vect<D>], i: usize) -> Vect<D> {
+    index
+        .binary_search(&(i as u32))
+        .map_or_else(|_| Vect::<D>::zeros(), |s| acc[s])
 }
 
 /// Cells are this factor wider than the kernel support in `d` dimensions, so that a cell list

@@ -10,8 +10,9 @@
 //! - `wedge30_half`: `cases/wedge30_constant_speed_2d.json`, the 30° wedge half scene, to its end;
 //! - `threads`: the 2D dam break on 1 and on 2 threads;
 //! - `options`: the 30° damped half scene with each density diffusion (Fourtakas, the default
-//!   of the slamming cases; Antuono; Molteni–Colagrossi; none) and with Monaghan's quadratic
-//!   viscosity β = 2, and the cost of each against Fourtakas alone;
+//!   of the slamming cases; Antuono; Molteni–Colagrossi; none), with Monaghan's quadratic
+//!   viscosity β = 2 and with Riemann-solver SPH instead of α and diffusion, and the cost of
+//!   each against Fourtakas alone;
 //! - `scaling`: the 2D dam break geometry at N ≈ 10⁴, 10⁵ and 10⁶ fluid particles, 20 timed
 //!   steps each after 5 untimed, as the cost per particle-step (linear cost: a flat line).
 //!
@@ -252,20 +253,33 @@ fn main() {
                 let end = end_time.unwrap_or(base.end_time);
                 let mut reference = None;
                 let fourtakas = DensityDiffusion::Fourtakas { delta: 0.1 };
-                for (label, model, beta) in [
-                    ("fourtakas", fourtakas, 0.0),
-                    ("antuono", DensityDiffusion::Antuono { delta: 0.1 }, 0.0),
+                for (label, model, beta, riemann) in [
+                    ("fourtakas", fourtakas, 0.0, false),
+                    (
+                        "antuono",
+                        DensityDiffusion::Antuono { delta: 0.1 },
+                        0.0,
+                        false,
+                    ),
                     (
                         "molteni_colagrossi",
                         DensityDiffusion::MolteniColagrossi { delta: 0.1 },
                         0.0,
+                        false,
                     ),
-                    ("no_diffusion", DensityDiffusion::None, 0.0),
-                    ("viscosity_beta_2", fourtakas, 2.0),
+                    ("no_diffusion", DensityDiffusion::None, 0.0, false),
+                    ("viscosity_beta_2", fourtakas, 2.0, false),
+                    // Riemann-solver SPH in place of α, β and diffusion (issue 36).
+                    ("riemann", DensityDiffusion::None, 0.0, true),
                 ] {
                     let mut case = base.clone();
                     case.sph.density_diffusion = model;
                     case.sph.viscosity_beta = beta;
+                    if riemann {
+                        case.sph.viscosity_alpha = 0.0;
+                        case.sph.riemann =
+                            Some(splashdown::config::RiemannSpec { limiter: Some(3.0) });
+                    }
                     let name = format!("wedge30_damped_{label}");
                     let f = on_threads(threads, || run_case(&name, &case, end, 0, None));
                     f.print();

@@ -10,6 +10,7 @@ use crate::sph::eos::Tait;
 use crate::sph::guards::GuardLimits;
 use crate::sph::math::{Real, Vect, UP};
 use crate::sph::particles::{Kind, Particles};
+use crate::sph::physics::riemann::NO_LIMITER;
 use crate::sph::probes::{Face, Probe};
 use crate::sph::refinement::{self, LevelBox, Place, Refinement, Region, WallDepth};
 use crate::sph::rigid::BodyDynamics;
@@ -242,6 +243,7 @@ impl<const D: usize> Simulation<D> {
             sound_speed,
             viscosity_alpha: case.sph.viscosity_alpha,
             viscosity_beta: case.sph.viscosity_beta,
+            riemann: case.sph.riemann.map(|r| r.limiter.unwrap_or(NO_LIMITER)),
             boundary_viscosity: case.sph.boundary_viscosity_factor,
             density_diffusion: case.sph.density_diffusion,
             xsph_epsilon: case.sph.xsph_epsilon,

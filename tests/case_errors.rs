@@ -335,3 +335,41 @@ fn probe_face_and_rate_errors_name_the_field() {
     assert_eq!(path, "probes[0].diameterr");
     assert!(msg.contains("unknown field"), "{msg}");
 }
+
+/// Riemann-solver SPH replaces the artificial viscosity and density diffusion, which a case
+/// must then switch off, each refusal naming its field (issue 36).
+#[test]
+fn riemann_solver_needs_its_rivals_off() {
+    let riemann = |v: &mut serde_json::Value| {
+        v["sph"]["riemann"] = json!({});
+        v["sph"]["viscosity_alpha"] = json!(0.0);
+        v["sph"]["density_diffusion"] = json!({"model": "none"});
+    };
+    let (path, msg) = error_of(&edit(|v| {
+        riemann(v);
+        v["sph"]["viscosity_alpha"] = json!(0.1);
+    }));
+    assert_eq!(path, "sph.viscosity_alpha");
+    assert!(msg.contains("sph.riemann"), "{msg}");
+    let (path, _) = error_of(&edit(|v| {
+        riemann(v);
+        v["sph"]["viscosity_beta"] = json!(1.0);
+    }));
+    assert_eq!(path, "sph.viscosity_beta");
+    let (path, _) = error_of(&edit(|v| {
+        riemann(v);
+        v["sph"]["density_diffusion"] = json!({"model": "fourtakas", "delta": 0.1});
+    }));
+    assert_eq!(path, "sph.density_diffusion");
+    let (path, _) = error_of(&edit(|v| {
+        riemann(v);
+        v["sph"]["riemann"] = json!({"limiter": -1.0});
+    }));
+    assert_eq!(path, "sph.riemann.limiter");
+    let (path, _) = error_of(&edit(|v| {
+        riemann(v);
+        v["sph"]["riemann"] = json!({"limitr": 3.0});
+    }));
+    assert_eq!(path, "sph.riemann.limitr");
+    Case::from_json(&edit(riemann)).expect("the option with its rivals off is accepted");
+}

@@ -1,13 +1,14 @@
 //! Pair forces are antisymmetric: with gravity off and no wall in reach, the fluid's total
 //! linear and angular momentum stay constant to round-off while pressure and viscosity (both
-//! of Monaghan's terms, α and β) act,
-//! on every SIMD path this CPU has (the portable one always).
+//! of Monaghan's terms, α and β) act, and likewise under Riemann-solver SPH (`sph.riemann`:
+//! the star pressure on both sides of each pair), on every SIMD path this CPU has (the
+//! portable one always).
 
 use splashdown::sph::lanes::SimdPath;
 use splashdown::sph::math::Vect;
 use splashdown::{Case, Simulation};
 
-fn case(dim: usize, xsph: bool) -> Case {
+fn case(dim: usize, xsph: bool, riemann: bool) -> Case {
     let (min, max, tmax) = if dim == 2 {
         ("[0.4, 0.4]", "[0.6, 0.6]", "[1.0, 1.0]")
     } else {
@@ -23,21 +24,26 @@ fn case(dim: usize, xsph: bool) -> Case {
              "gravity": {zeros},
              "fluid": {{ "blocks": [ {{ "min": {min}, "max": {max} }} ] }},
              "tank": {{ "min": {zeros}, "max": {tmax} }},
-             "sph": {{ "sound_speed": {{ "rule": "explicit", "value": 20.0 }}, "viscosity_alpha": 0.1,
-                      "viscosity_beta": 2.0, "thermal_energy": true {xsph} }} }}"#,
-        xsph = if xsph { r#", "xsph_epsilon": 0.5"# } else { "" }
+             "sph": {{ "sound_speed": {{ "rule": "explicit", "value": 20.0 }}, {terms} {xsph} }} }}"#,
+        xsph = if xsph { r#", "xsph_epsilon": 0.5"# } else { "" },
+        terms = if riemann {
+            r#""riemann": {}, "viscosity_alpha": 0.0, "density_diffusion": {"model": "none"}"#
+        } else {
+            r#""viscosity_alpha": 0.1, "viscosity_beta": 2.0, "thermal_energy": true"#
+        }
     ))
     .unwrap()
 }
 
 fn check<const D: usize>(xsph: bool) {
     for path in SimdPath::ALL.into_iter().filter(|p| p.available()) {
-        check_on::<D>(xsph, path);
+        check_on::<D>(xsph, false, path);
+        check_on::<D>(xsph, true, path);
     }
 }
 
-fn check_on<const D: usize>(xsph: bool, path: SimdPath) {
-    let mut sim = Simulation::<D>::from_case(&case(D, xsph)).unwrap();
+fn check_on<const D: usize>(xsph: bool, riemann: bool, path: SimdPath) {
+    let mut sim = Simulation::<D>::from_case(&case(D, xsph, riemann)).unwrap();
     sim.params.simd = path;
     // Stir the fluid: pseudo-random velocities and densities so pressure and viscosity act.
     let mut s = 7u64;
@@ -77,7 +83,7 @@ fn check_on<const D: usize>(xsph: bool, path: SimdPath) {
     let dm = (m1 - m0).norm() / scale;
     let dl = (l1 - l0).abs() / scale;
     println!(
-        "{D}D, XSPH {xsph}, {path}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
+        "{D}D, XSPH {xsph}, Riemann {riemann}, {path}: relative drift of linear momentum {dm:.2e}, angular (about z) {dl:.2e}"
     );
     // Round-off: each pair's two sides are exact negations, but since 22 December the pair
     // loop adds them into f32 sums (ε ≈ 6e-8), whose roundings differ between the two

@@ -60,11 +60,17 @@ fn largest_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
 }
 
 fn compare<const D: usize>(file: &str, steps: usize) {
-    let case = Case::load(std::path::Path::new(&format!(
+    compare_with::<D>(file, steps, |_| {});
+}
+
+/// [`compare`] on the case of `file` as `edit` changes it.
+fn compare_with<const D: usize>(file: &str, steps: usize, edit: impl Fn(&mut Case)) {
+    let mut case = Case::load(std::path::Path::new(&format!(
         "{}/cases/{file}",
         env!("CARGO_MANIFEST_DIR")
     )))
     .unwrap();
+    edit(&mut case);
     let dp = case.particle_spacing;
     let rho0 = case.fluid.density;
     let want = run::<D>(&case, SimdPath::Portable, steps);
@@ -142,6 +148,17 @@ fn simd_paths_agree_on_the_3d_dam_break() {
 fn simd_paths_agree_on_the_refined_wedge() {
     // 1.25 mm above the water at 5 m/s: wet after about 350 steps.
     compare::<2>("wedge10_constant_speed_refined_2d.json", 450);
+}
+
+/// The same under Riemann-solver SPH (`sph.riemann`), whose pair term has a division and
+/// limiter of its own.
+#[test]
+fn simd_paths_agree_on_the_wedge_half_scene_with_the_riemann_solver() {
+    compare_with::<2>("wedge30_constant_speed_2d.json", 320, |case| {
+        case.sph.viscosity_alpha = 0.0;
+        case.sph.density_diffusion = serde_json::from_str(r#"{"model": "none"}"#).unwrap();
+        case.sph.riemann = Some(serde_json::from_str("{}").unwrap());
+    });
 }
 
 #[test]

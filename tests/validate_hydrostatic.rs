@@ -227,6 +227,25 @@ fn hydrostatic_tank_ten_seconds_with_antuono_delta_sph() {
     assert_still(&r, case.particle_spacing);
 }
 
+/// Issue 36: the tank under Riemann-solver SPH (`sph.riemann` without its limiter, no
+/// artificial viscosity, no density diffusion), 10 s: the same limits on the speed and the
+/// free surface, and the probes within 1 % (issue 36's still-water criterion). Last run:
+/// 0.00030 m/s over the last second, probes +0.33 to +0.38 %. With Zhang et al.'s limiter
+/// (η = 3) the tank does not settle: 0.014 m/s (0.007 at η = 300), so that variant is not
+/// for long still-water runs.
+#[test]
+fn hydrostatic_tank_ten_seconds_with_the_riemann_solver() {
+    let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    case.sph.viscosity_alpha = 0.0;
+    case.sph.density_diffusion = serde_json::from_str(r#"{"model": "none"}"#).unwrap();
+    case.sph.riemann = Some(serde_json::from_str(r#"{"limiter": null}"#).unwrap());
+    let r = ten_seconds(&case, "Riemann solver, no limiter");
+    assert_still(&r, case.particle_spacing);
+    for (name, e) in &r.means {
+        assert!(e.abs() < 0.01, "probe {name}: {:+.3} %", 100.0 * e);
+    }
+}
+
 /// A transducer's face (`probes[].diameter`) on the known field p = ρ₀g(H − y) of the tank
 /// at rest (t = 0, densities set hydrostatic): a 0.2 m face across the gradient (normal
 /// along x, the face vertical) reads its centre's value, the mean of a linear field, and so

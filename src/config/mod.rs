@@ -361,6 +361,13 @@ pub struct SphSpec {
     pub boundary_viscosity_factor: Real,
     #[serde(default)]
     pub density_diffusion: DensityDiffusion,
+    /// Riemann-solver SPH (`sph::physics::riemann`): each pair's pressure and velocity from a
+    /// linearised Riemann problem between its particles with a low-dissipation limiter
+    /// [Zhang, Hu & Adams 2017], in place of the pressure bracket, the artificial viscosity
+    /// and density diffusion, which must then be off (`viscosity_alpha` and
+    /// `viscosity_beta` 0, no `density_diffusion`). Off when absent.
+    #[serde(default)]
+    pub riemann: Option<RiemannSpec>,
     /// XSPH ε (seed eq. 6-22); off when absent.
     #[serde(default)]
     pub xsph_epsilon: Option<Real>,
@@ -400,6 +407,7 @@ impl Default for SphSpec {
             viscosity_beta: 0.0,
             boundary_viscosity_factor: default_boundary_viscosity(),
             density_diffusion: DensityDiffusion::default(),
+            riemann: None,
             xsph_epsilon: None,
             shepard_every: None,
             thermal_energy: false,
@@ -407,6 +415,23 @@ impl Default for SphSpec {
             wall_model: WallModel::default(),
         }
     }
+}
+
+/// The Riemann solver's settings (`sph.riemann`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RiemannSpec {
+    /// η of the limiter β = min(η max(U_L − U_R, 0)/c̄, 1) on the star pressure's dissipation;
+    /// default 3 (Zhang, Hu & Adams 2017). Larger dissipates more at a given closing speed;
+    /// `null` takes none (β = 1: the full acoustic dissipation ½Z(U_L − U_R) on every closing
+    /// pair, the "dissipative" solver), which is what keeps still water still (the
+    /// hydrostatic tank after 10 s: 0.00030 m/s with it, 0.014 m/s at η = 3, 0.007 at 300).
+    #[serde(default = "default_riemann_limiter")]
+    pub limiter: Option<Real>,
+}
+
+fn default_riemann_limiter() -> Option<Real> {
+    Some(3.0)
 }
 
 /// Time step control (Monaghan & Kos 1999) and the integrator.

@@ -453,6 +453,38 @@ impl Case {
                 ),
             ));
         }
+        if let Some(r) = &sph.riemann {
+            if let Some(eta) = r.limiter {
+                positive("sph.riemann.limiter", eta)?;
+            }
+            // The Riemann solver's own dissipation and smoothing replace these terms.
+            let why = "must be off with sph.riemann, whose star pressure and velocity carry \
+                       the pair's dissipation and density smoothing";
+            if sph.viscosity_alpha != 0.0 {
+                return Err(CaseError::new(
+                    "sph.viscosity_alpha",
+                    format!("{why} (set 0)"),
+                ));
+            }
+            if sph.viscosity_beta != 0.0 {
+                return Err(CaseError::new(
+                    "sph.viscosity_beta",
+                    format!("{why} (set 0)"),
+                ));
+            }
+            if sph.density_diffusion.delta().is_some() {
+                return Err(CaseError::new(
+                    "sph.density_diffusion",
+                    format!("{why} (leave it out)"),
+                ));
+            }
+            if sph.thermal_energy {
+                return Err(CaseError::new(
+                    "sph.thermal_energy",
+                    "is not written for sph.riemann's momentum bracket",
+                ));
+            }
+        }
         if let Some(delta) = sph.density_diffusion.delta() {
             if !(0.0..=1.0).contains(&delta) {
                 return Err(CaseError::new(

@@ -29,7 +29,9 @@ use crate::sph::math::{Real, Vect, UP};
 use crate::sph::neighbours::CellList;
 use crate::sph::particles::{Column, Kind};
 use crate::sph::physics::density_diffusion::{DensityDiffusion, HydrostaticSeries};
-use crate::sph::physics::{continuity, density_diffusion, energy, momentum, viscosity, xsph};
+use crate::sph::physics::{
+    continuity, density_diffusion, energy, momentum, riemann, viscosity, xsph,
+};
 use crate::sph::staggered::Staggered;
 use rayon::prelude::*;
 
@@ -114,6 +116,9 @@ pub struct PairTerms<const D: usize> {
     pub beta: Real,
     /// Factor on α and β for fluid–boundary pairs (DualSPHysics' ViscoBoundFactor).
     pub boundary_viscosity: Real,
+    /// Riemann-solver SPH's limiter η, when it replaces the bracket, Π and diffusion
+    /// ([`riemann`]).
+    pub riemann: Option<Real>,
     /// 2δhc₀ for density diffusion, 0 when it is off.
     pub two_delta_h_c0: Real,
     /// Use the Fourtakas dynamic density difference: from `hydrostatic`, or with `rho_h` in a
@@ -148,6 +153,7 @@ impl<const D: usize> PairTerms<D> {
             alpha: p.viscosity_alpha,
             beta: p.viscosity_beta,
             boundary_viscosity: p.boundary_viscosity,
+            riemann: p.riemann,
             two_delta_h_c0: p
                 .density_diffusion
                 .delta()
@@ -800,7 +806,8 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
 /// The viscous part of the pair loop's acceleration of every body particle, for the split of a
 /// body's load into its pressure and viscous parts: a_b^visc = −Σ_f m_f Π_bf ∇_b W_bf over the
 /// fluid neighbours f of b, Π_bf Monaghan's viscosity with the boundary factor (and its
-/// quadratic term when β is on), evaluated on the same packed data, kernel gradients and
+/// quadratic term when β is on), or under the Riemann solver the star pressure's dissipative
+/// part 2P*_d/(ρ_b ρ_f) ([`riemann::star_pressure`]), evaluated on the same packed data, kernel gradients and
 /// h_ij as the pair loop's bracket P_b/ρ_b² + P_f/ρ_f² + Π_bf ([`bracket_with_viscosity`]), so
 /// that m_b(a_b − a_b^visc) is the pressure part of the same force. `index` receives the body
 /// particles (sorted order, ascending) and `out` their accelerations, in the same order.
@@ -823,7 +830,8 @@ pub fn body_viscous_accelerations<const D: usize, K: KernelShape>(
     );
     out.clear();
     out.resize(index.len(), Vect::<D>::zeros());
-    if index.is_empty() || (terms.alpha == 0.0 && terms.beta == 0.0) || !pd.holds(kind.len()) {
+    let dissipation = terms.alpha != 0.0 || terms.beta != 0.0 || terms.riemann.is_some();
+    if index.is_empty() || !dissipation || !pd.holds(kind.len()) {
         return;
     }
     pd.assert_loadable(kind.len(), terms, cells);
@@ -848,9 +856,18 @@ fn viscous_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Vect<D> {
-    let (rho_base, _, ci) = pd.own_lanes::<V>(i);
+    let (rho_base, prhoi, ci) = pd.own_lanes::<V>(i);
     let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
     let beta_b = (t.beta != 0.0).then(|| V::splat(t.beta * t.boundary_viscosity));
+    let riemann_eta = t.riemann.map(V::splat);
+    let rho_i_abs = V::splat(pd.rho0 + f64::from(pd.rho[i]));
+    let own = (
+        rho_i_abs,
+        prhoi * rho_i_abs * rho_i_abs,
+        ci,
+        V::splat(f64::from(pd.vol[i])),
+    );
+    let rho0_g_up = V::splat(pd.rho0 * t.gravity[UP]);
     let mut acc = [V::splat(0.0); D];
     for_each_neighbour_batch::<D, K, V, VAR, false>(
         i,
@@ -861,13 +878,20 @@ fn viscous_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
         pd,
         #[inline(always)]
         |l| {
-            let rho_sum = rho_base + l.get(&pd.rho);
+            let rho_j = l.get(&pd.rho);
             let cj = l.get(&pd.cs).abs();
-            let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
-            let mut pi = viscosity::artificial_viscosity(alpha_b, l.h, l.vdotr, inv, ci + cj);
-            if let Some(beta) = beta_b {
-                pi += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
-            }
+            let pi = if let Some(eta) = riemann_eta {
+                let ((_, dissipative), _) = riemann_pair(l, pd, own, rho_j, cj, eta, rho0_g_up);
+                dissipative
+            } else {
+                let rho_sum = rho_base + rho_j;
+                let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
+                let mut pi = viscosity::artificial_viscosity(alpha_b, l.h, l.vdotr, inv, ci + cj);
+                if let Some(beta) = beta_b {
+                    pi += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
+                }
+                pi
+            };
             let c = l.mass(pd) * pi * l.fac;
             for k in 0..D {
                 acc[k] = l.dx[k].neg_mul_add(c, acc[k]);
@@ -1636,6 +1660,58 @@ fn bracket_with_viscosity<const D: usize, V: Lanes>(
     )
 }
 
+/// A pair under Riemann-solver SPH ([`riemann`]): the momentum bracket 2P*/(ρ_i ρ_j) as its
+/// central and dissipative parts (the dissipative one is what the split of a body's load counts
+/// as viscous) and the continuity of both sides, from i's (ρ_i, P_i, c_i, V_i) and the partner's ρ_j − ρ₀ and c_j.
+/// The limiter's c̄ is the impedance-weighted (Z_i + Z_j)/(ρ_i + ρ_j), which is the mean of
+/// c_i and c_j to second order in their difference and needs no division of its own; the
+/// pair's one division gives 1/(Z_i + Z_j), 1/(ρ_i ρ_j) and 1/|r_ij|.
+#[inline(always)]
+fn riemann_pair<const D: usize, V: Lanes>(
+    l: &Batch<D, V>,
+    pd: &PairData<D>,
+    (rho_i, p_i, c_i, vol_i): (V, V, V, V),
+    rho_j_rel: V,
+    c_j: V,
+    eta: V,
+    rho0_g_up: V,
+) -> ((V, V), (V, V)) {
+    let rho_j = rho_j_rel + V::splat(pd.rho0);
+    let p_j = l.get(&pd.p_over_rho2) * rho_j * rho_j;
+    let (z_i, z_j) = (rho_i * c_i, rho_j * c_j);
+    let z_sum = z_i + z_j;
+    let rr = rho_i * rho_j;
+    // Masked lanes may have r = 0; their terms are zeroed through F.
+    let r = l.r + V::splat(1e-30);
+    let inv = V::splat(1.0) / (z_sum * rr * r);
+    let inv_z = inv * rr * r;
+    let inv_rr = inv * z_sum * r;
+    let closing = -(l.vdotr * inv * z_sum * rr);
+    let (central, dissipative) = riemann::star_pressure(
+        (p_i, z_i),
+        (p_j, z_j),
+        inv_z,
+        closing,
+        eta * (rho_i + rho_j) * inv_z,
+    );
+    let dynamic_jump = p_i - p_j - rho0_g_up * l.dx[UP];
+    let jump_r = riemann::star_velocity_jump_r((z_i, z_j), inv_z, l.vdotr, dynamic_jump, l.r);
+    let drho = riemann::continuity(
+        (rho_i, vol_i),
+        (rho_j, l.get(&pd.vol)),
+        l.fac,
+        l.vdotr,
+        jump_r,
+    );
+    (
+        (
+            riemann::bracket(central, inv_rr),
+            riemann::bracket(dissipative, inv_rr),
+        ),
+        drho,
+    )
+}
+
 /// Both sides of every pair in particle i's half shell ([`CellList::forward_ranges`]), added
 /// into `out`: i's own sums over its lanes at the end, each partner's at once (j..j+W).
 ///
@@ -1699,6 +1775,12 @@ fn half_shell<
     // β as α: times the boundary factor when either particle is a boundary one; None when off.
     let betas =
         (t.beta != 0.0).then(|| (V::splat(t.beta), V::splat(t.beta * t.boundary_viscosity)));
+    // Riemann-solver SPH: η, i's absolute density and pressure, and ρ₀ g_up for the
+    // hydrostatic part of the pressure jump.
+    let riemann_eta = t.riemann.map(V::splat);
+    let rho_i_abs = V::splat(pd.rho0 + f64::from(pd.rho[i]));
+    let p_i = prhoi * rho_i_abs * rho_i_abs;
+    let rho0_g_up = V::splat(pd.rho0 * t.gravity[UP]);
     let tdhc_run = V::splat(t.two_delta_h_c0);
     let tdc = V::splat(t.two_delta_c0);
     let diffusion = FLUID && t.two_delta_h_c0 != 0.0;
@@ -1734,24 +1816,31 @@ fn half_shell<
             // ρ_j − ρ₀, and ρ_i + ρ_j from it.
             let (mj, rhoj) = (l.mass(pd), l.get(&pd.rho));
             let rho_sum = rho_base + rhoj;
-            let mut drho_j = continuity::continuity(mi, vdg);
-            drho += continuity::continuity(mj, vdg);
             let (fluid_j, cj) = l.fluid_and_cs(pd);
-            // α, times the boundary factor when either particle is a boundary one.
-            let alpha_ij = if FLUID {
-                V::select(fluid_j, alpha, alpha_b)
+            let (bracket, inv_r2e, mut drho_j) = if let Some(eta) = riemann_eta {
+                let ((central, dissipative), (di, dj)) =
+                    riemann_pair(l, pd, (rho_i_abs, p_i, ci, voli), rhoj, cj, eta, rho0_g_up);
+                drho += di;
+                (central + dissipative, zero, dj)
             } else {
-                alpha_b
-            };
-            let beta_ij = betas.map(|(beta, beta_b)| {
-                if FLUID {
-                    V::select(fluid_j, beta, beta_b)
+                drho += continuity::continuity(mj, vdg);
+                // α, times the boundary factor when either particle is a boundary one.
+                let alpha_ij = if FLUID {
+                    V::select(fluid_j, alpha, alpha_b)
                 } else {
-                    beta_b
-                }
-            });
-            let (bracket, inv_r2e) =
-                bracket_with_viscosity(l, pd, alpha_ij, beta_ij, rho_sum, (prhoi, ci), cj);
+                    alpha_b
+                };
+                let beta_ij = betas.map(|(beta, beta_b)| {
+                    if FLUID {
+                        V::select(fluid_j, beta, beta_b)
+                    } else {
+                        beta_b
+                    }
+                });
+                let (bracket, inv_r2e) =
+                    bracket_with_viscosity(l, pd, alpha_ij, beta_ij, rho_sum, (prhoi, ci), cj);
+                (bracket, inv_r2e, continuity::continuity(mi, vdg))
+            };
             let bf = bracket * l.fac;
             let (ci, cj) = (mj * bf, mi * bf);
             for k in 0..D {
@@ -1765,6 +1854,7 @@ fn half_shell<
                 du += energy::thermal_energy(mj, bracket, vdg);
                 unsafe { add_lanes(out.du, j, n, energy::thermal_energy(mi, bracket, vdg)) };
             }
+            // (Zero under the Riemann solver, which has no Π for the viscous criterion.)
             vmax = vmax.max(V::select(l.m, (l.h * l.vdotr * inv_r2e).abs(), zero));
             if diffusion {
                 let psi = if t.fourtakas {

@@ -54,6 +54,9 @@ pub struct Params<const D: usize> {
     pub viscosity_alpha: Real,
     /// Monaghan's quadratic viscosity β (0: off).
     pub viscosity_beta: Real,
+    /// Riemann-solver SPH's limiter η when it is on ([`crate::sph::physics::riemann`]);
+    /// [`crate::sph::physics::riemann::NO_LIMITER`] for none (β = 1).
+    pub riemann: Option<Real>,
     pub boundary_viscosity: Real,
     pub density_diffusion: DensityDiffusion,
     pub xsph_epsilon: Option<Real>,

@@ -7,6 +7,7 @@ pub mod damping;
 pub mod density_diffusion;
 pub mod energy;
 pub mod momentum;
+pub mod riemann;
 pub mod shepard;
 pub mod shifting;
 pub mod viscosity;

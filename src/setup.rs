@@ -244,6 +244,10 @@ impl<const D: usize> Simulation<D> {
             viscosity_alpha: case.sph.viscosity_alpha,
             viscosity_beta: case.sph.viscosity_beta,
             riemann: case.sph.riemann.map(|r| r.limiter.unwrap_or(NO_LIMITER)),
+            shifting: case
+                .sph
+                .shifting
+                .map(|s| (s.anti_clustering, s.exponent, s.surface_lambda)),
             boundary_viscosity: case.sph.boundary_viscosity_factor,
             density_diffusion: case.sph.density_diffusion,
             xsph_epsilon: case.sph.xsph_epsilon,

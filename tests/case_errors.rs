@@ -373,3 +373,21 @@ fn riemann_solver_needs_its_rivals_off() {
     assert_eq!(path, "sph.riemann.limitr");
     Case::from_json(&edit(riemann)).expect("the option with its rivals off is accepted");
 }
+
+/// δ⁺-SPH's shifting (`sph.shifting`, issue 36): its fields are checked by name.
+#[test]
+fn shifting_errors_name_the_field() {
+    let (path, _) = error_of(&edit(|v| {
+        v["sph"]["shifting"] = json!({"anti_clustering": -0.2})
+    }));
+    assert_eq!(path, "sph.shifting.anti_clustering");
+    let (path, _) = error_of(&edit(|v| v["sph"]["shifting"] = json!({"exponent": 0})));
+    assert_eq!(path, "sph.shifting.exponent");
+    let (path, _) = error_of(&edit(|v| {
+        v["sph"]["shifting"] = json!({"surface_lambda": 1.5})
+    }));
+    assert_eq!(path, "sph.shifting.surface_lambda");
+    let (path, _) = error_of(&edit(|v| v["sph"]["shifting"] = json!({"lambda": 0.5})));
+    assert_eq!(path, "sph.shifting.lambda");
+    Case::from_json(&edit(|v| v["sph"]["shifting"] = json!({}))).expect("the defaults");
+}

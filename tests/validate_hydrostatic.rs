@@ -246,6 +246,24 @@ fn hydrostatic_tank_ten_seconds_with_the_riemann_solver() {
     }
 }
 
+/// Issue 36: the tank under δ⁺-SPH (Antuono δ = 0.1, `sph.shifting` of every fluid particle,
+/// α = 0.02), 10 s: the same limits on the speed and the free surface, the probes within 1 %.
+/// Last run: 0.00072 m/s over the last second (0.00054 without the shifting), probes +0.28 to
+/// +0.56 %, the surface +0.005 dp.
+#[test]
+fn hydrostatic_tank_ten_seconds_with_delta_plus_sph() {
+    let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();
+    case.sph.viscosity_alpha = 0.02;
+    case.sph.density_diffusion =
+        serde_json::from_str(r#"{"model": "antuono", "delta": 0.1}"#).unwrap();
+    case.sph.shifting = Some(serde_json::from_str("{}").unwrap());
+    let r = ten_seconds(&case, "δ⁺-SPH");
+    assert_still(&r, case.particle_spacing);
+    for (name, e) in &r.means {
+        assert!(e.abs() < 0.01, "probe {name}: {:+.3} %", 100.0 * e);
+    }
+}
+
 /// A transducer's face (`probes[].diameter`) on the known field p = ρ₀g(H − y) of the tank
 /// at rest (t = 0, densities set hydrostatic): a 0.2 m face across the gradient (normal
 /// along x, the face vertical) reads its centre's value, the mean of a linear field, and so

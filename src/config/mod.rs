@@ -368,6 +368,12 @@ pub struct SphSpec {
     /// `viscosity_beta` 0, no `density_diffusion`). Off when absent.
     #[serde(default)]
     pub riemann: Option<RiemannSpec>,
+    /// Particle shifting of every fluid particle with δ⁺-SPH's law (Sun et al. 2017;
+    /// `sph::physics::shifting::delta_plus_shift`), tangential near the free surface; it then
+    /// also does the refinement interfaces' shifting. Off when absent (shifting at level
+    /// interfaces only).
+    #[serde(default)]
+    pub shifting: Option<ShiftingSpec>,
     /// XSPH ε (seed eq. 6-22); off when absent.
     #[serde(default)]
     pub xsph_epsilon: Option<Real>,
@@ -408,6 +414,7 @@ impl Default for SphSpec {
             boundary_viscosity_factor: default_boundary_viscosity(),
             density_diffusion: DensityDiffusion::default(),
             riemann: None,
+            shifting: None,
             xsph_epsilon: None,
             shepard_every: None,
             thermal_energy: false,
@@ -432,6 +439,34 @@ pub struct RiemannSpec {
 
 fn default_riemann_limiter() -> Option<Real> {
     Some(3.0)
+}
+
+/// δ⁺-SPH's particle shifting (`sph.shifting`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ShiftingSpec {
+    /// R of the anti-clustering term 1 + R (W_ij/W(Δx))^n; default 0.2 (Sun et al. 2017).
+    #[serde(default = "default_shift_r")]
+    pub anti_clustering: Real,
+    /// n of that term; default 4.
+    #[serde(default = "default_shift_n")]
+    pub exponent: u32,
+    /// Particles whose renormalisation matrix's smallest eigenvalue is below this are near the
+    /// free surface and shift along it only; default 0.75 (about ½ on the surface, 1 inside).
+    #[serde(default = "default_shift_lambda")]
+    pub surface_lambda: Real,
+}
+
+fn default_shift_r() -> Real {
+    0.2
+}
+
+fn default_shift_n() -> u32 {
+    4
+}
+
+fn default_shift_lambda() -> Real {
+    0.75
 }
 
 /// Time step control (Monaghan & Kos 1999) and the integrator.

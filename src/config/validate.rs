@@ -485,6 +485,29 @@ impl Case {
                 ));
             }
         }
+        if let Some(sh) = &sph.shifting {
+            if !(sh.anti_clustering >= 0.0 && sh.anti_clustering.is_finite()) {
+                return Err(CaseError::new(
+                    "sph.shifting.anti_clustering",
+                    format!(
+                        "must be finite and not negative, got {}",
+                        sh.anti_clustering
+                    ),
+                ));
+            }
+            if sh.exponent == 0 || sh.exponent > 16 {
+                return Err(CaseError::new(
+                    "sph.shifting.exponent",
+                    format!("must be 1 to 16, got {}", sh.exponent),
+                ));
+            }
+            if !(0.0..=1.0).contains(&sh.surface_lambda) {
+                return Err(CaseError::new(
+                    "sph.shifting.surface_lambda",
+                    format!("must be in [0, 1], got {}", sh.surface_lambda),
+                ));
+            }
+        }
         if let Some(delta) = sph.density_diffusion.delta() {
             if !(0.0..=1.0).contains(&delta) {
                 return Err(CaseError::new(

@@ -80,6 +80,9 @@ pub struct Curve {
 /// Pressure profiles at several instants and the reference's peak (z_max/(Vt), Cp_max).
 pub type Profiles = (Vec<Curve>, Option<(f64, f64)>);
 
+/// The label of a run's window-mean pressure profile among its [`Profiles`].
+const WINDOW_MEAN: &str = "window mean";
+
 /// A run compared with a reference.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
@@ -142,6 +145,20 @@ impl Comparison {
             }
             if let Some(run) = theirs.first() {
                 mine.insert(runs.min(mine.len()), named(&their_name, run));
+            }
+        }
+        // The profile panel compares the runs' window-mean profiles: at the first overlay it
+        // drops this run's instants, then takes each other run's mean.
+        let mean_of = |p: &Profiles| p.0.iter().find(|c| c.label == WINDOW_MEAN).cloned();
+        if let (Some(mine), Some(theirs)) = (&mut self.profiles, &other.profiles) {
+            if self.overlays == 0 {
+                mine.0 = mean_of(mine)
+                    .map(|c| named(&mine_name, &c))
+                    .into_iter()
+                    .collect();
+            }
+            if let Some(c) = mean_of(theirs) {
+                mine.0.push(named(&their_name, &c));
             }
         }
         self.overlays += 1;
@@ -1125,7 +1142,8 @@ fn wedge_constant_speed(
                 "m",
                 s_max,
             ));
-            if let Some(profile) = mean_profile_peak(h, run.contact, (t1, t2), swl, scale, q) {
+            let profile = mean_profile_peak(h, run.contact, (t1, t2), swl, scale, q);
+            if let Some(profile) = &profile {
                 m.extend(cp_and_z(
                     ("Cp_max of the window-mean profile", profile.cp),
                     ("z_max/(Vt) of the window-mean profile", profile.z),
@@ -1176,6 +1194,19 @@ fn wedge_constant_speed(
                 curves.push(Curve {
                     label: format!("t = {:.1} ms", 1e3 * tc),
                     points,
+                });
+            }
+            // And the window-mean profile, last ([`Comparison::overlay`] keeps only it).
+            if let Some(profile) = &profile {
+                curves.push(Curve {
+                    label: WINDOW_MEAN.into(),
+                    points: profile
+                        .mean
+                        .iter()
+                        .enumerate()
+                        .filter_map(|(k, m)| m.map(|m| (MeanProfile::zeta(k), m)))
+                        .filter(|p| p.0 <= 1.5)
+                        .collect(),
                 });
             }
             c.profiles = Some((

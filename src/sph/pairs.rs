@@ -29,6 +29,7 @@ use crate::sph::math::{Real, Vect, UP};
 use crate::sph::neighbours::CellList;
 use crate::sph::particles::{Column, Kind};
 use crate::sph::physics::density_diffusion::{DensityDiffusion, HydrostaticSeries};
+use crate::sph::physics::shifting::{self, ShiftSums};
 use crate::sph::physics::{
     continuity, density_diffusion, energy, momentum, riemann, viscosity, xsph,
 };
@@ -801,6 +802,101 @@ fn gradient_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     });
     let gv = Vect::<D>::from_fn(|a, _| g[a].sum());
     density_diffusion::renormalised_gradient(&mat, &gv)
+}
+
+/// The sums δ⁺-SPH's shifting reads ([`shifting::delta_plus_shift`]) for every fluid particle
+/// (boundary particles get the default, and are not shifted), over all its neighbours, fluid
+/// and boundary, on the packed data of the last evaluation: Σ_j [1 + R (W_ij/W(Δx))^n] ∇W V_j,
+/// ∇C_i and λ_i. `dp_over_h` gives the spacing Δx = h_ij·dp/h at which W(Δx) is taken.
+/// Portable lanes on every SIMD path.
+#[allow(clippy::too_many_arguments)]
+pub fn shifting_sums<const D: usize, K: KernelShape>(
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    terms: &PairTerms<D>,
+    kind: &[Kind],
+    pd: &PairData<D>,
+    (r, n, dp_over_h): (Real, i32, Real),
+    out: &mut Vec<ShiftSums<D>>,
+) {
+    out.clear();
+    out.resize(kind.len(), ShiftSums::default());
+    if !pd.holds(kind.len()) {
+        return;
+    }
+    pd.assert_loadable(kind.len(), terms, cells);
+    out.par_iter_mut()
+        .with_min_len(128)
+        .enumerate()
+        .for_each(|(i, o)| {
+            if kind[i].is_fluid() {
+                *o = if terms.variable_h {
+                    shift_sums_of::<D, K, P8, true>(i, kernel, cells, terms, pd, (r, n, dp_over_h))
+                } else {
+                    shift_sums_of::<D, K, P8, false>(i, kernel, cells, terms, pd, (r, n, dp_over_h))
+                };
+            }
+        });
+}
+
+#[inline(always)]
+fn shift_sums_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
+    i: usize,
+    kernel: &KernelFn<K>,
+    cells: &CellList<D>,
+    t: &PairTerms<D>,
+    pd: &PairData<D>,
+    (r_coef, n, dp_over_h): (Real, i32, Real),
+) -> ShiftSums<D> {
+    let zero = V::splat(0.0);
+    let one = V::splat(1.0);
+    let r_coef = V::splat(r_coef);
+    let dp_over_h = V::splat(dp_over_h);
+    // W(Δx) of a uniform run, once.
+    let w_dx_run = kernel.w_at(V::splat(t.h) * dp_over_h, V::splat(1.0 / t.h));
+    let mut m = [[zero; D]; D];
+    let mut sum = [zero; D];
+    let mut grad = [zero; D];
+    for_each_neighbour_batch::<D, K, V, VAR, false>(
+        i,
+        cells.ranges(i),
+        false,
+        kernel,
+        t,
+        pd,
+        #[inline(always)]
+        |l| {
+            let vf = l.get(&pd.vol) * l.fac;
+            let (w, w_dx) = if VAR {
+                (
+                    kernel.w_at(l.r, l.inv_h),
+                    kernel.w_at(l.h * dp_over_h, l.inv_h),
+                )
+            } else {
+                (kernel.w_unmasked(l.r), w_dx_run)
+            };
+            let ratio = V::select(l.m, w / w_dx, zero);
+            let mut pw = ratio;
+            for _ in 1..n {
+                pw = pw * ratio;
+            }
+            let anti = one + r_coef * pw;
+            for a in 0..D {
+                let va = vf * l.dx[a];
+                grad[a] += va;
+                sum[a] += anti * va;
+                for b in 0..D {
+                    m[a][b] -= l.dx[a] * va;
+                }
+            }
+        },
+    );
+    let mat = nalgebra::SMatrix::<Real, D, D>::from_fn(|a, b| m[a][b].sum());
+    ShiftSums {
+        sum: Vect::<D>::from_fn(|a, _| sum[a].sum()),
+        grad_c: Vect::<D>::from_fn(|a, _| grad[a].sum()),
+        lambda: shifting::smallest_eigenvalue(&mat),
+    }
 }
 
 /// The viscous part of the pair loop's acceleration of every body particle, for the split of a

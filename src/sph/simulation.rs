@@ -54,6 +54,9 @@ pub struct Params<const D: usize> {
     pub viscosity_alpha: Real,
     /// Monaghan's quadratic viscosity β (0: off).
     pub viscosity_beta: Real,
+    /// δ⁺-SPH's shifting of every fluid particle (R, n, the surface's λ), when it is on
+    /// ([`crate::sph::physics::shifting::delta_plus_shift`]).
+    pub shifting: Option<(Real, u32, Real)>,
     /// Riemann-solver SPH's limiter η when it is on ([`crate::sph::physics::riemann`]);
     /// [`crate::sph::physics::riemann::NO_LIMITER`] for none (β = 1).
     pub riemann: Option<Real>,
@@ -133,6 +136,8 @@ pub struct Simulation<const D: usize> {
     viscous_acc: Vec<Vect<D>>,
     /// The points of a probe's face ([`Simulation::probe_pressures`]).
     face_scratch: Vec<Vect<D>>,
+    /// δ⁺-SPH shifting's sums ([`pairs::shifting_sums`]).
+    shift_sums: Vec<super::physics::shifting::ShiftSums<D>>,
     /// Each body's angular velocity at the start of the step (for the work on the fluid).
     body_angvel: Vec<nalgebra::Vector3<Real>>,
     /// The bodies as the fluid sees them, and what moves them.
@@ -235,6 +240,7 @@ impl<const D: usize> Simulation<D> {
             viscous_index: Vec::new(),
             viscous_acc: Vec::new(),
             face_scratch: Vec::new(),
+            shift_sums: Vec::new(),
             body_angvel: vec![nalgebra::Vector3::zeros(); bodies.len()],
             bodies,
             dynamics,
@@ -508,8 +514,13 @@ impl<const D: usize> Simulation<D> {
             substep,
             dt,
         };
-        // 4. Shifting at level interfaces (of the particles whose steps ended).
-        self.shift_interfaces(clock);
+        // 4. Shifting: of every fluid particle with δ⁺-SPH's law, or at level interfaces (of
+        //    the particles whose steps ended).
+        if self.params.shifting.is_some() {
+            self.shift_fluid(&kernel, clock);
+        } else {
+            self.shift_interfaces(clock);
+        }
         // 5. Absorbing layers, over each ended step.
         if self.params.damping.is_active() {
             let p = &mut self.particles;
@@ -1140,6 +1151,43 @@ impl<const D: usize> Simulation<D> {
             &p.h,
             &self.interface,
             |i| r.spacing(p.level[i]),
+            &mut self.shifts,
+        );
+        for (i, (x, d)) in self.particles.pos.iter_mut().zip(&self.shifts).enumerate() {
+            if clock.ended(self.particles.kind[i], &self.particles.level, i) > 0.0 {
+                *x += d;
+            }
+        }
+    }
+
+    /// δ⁺-SPH's shifting of every fluid particle whose step ended
+    /// ([`super::physics::shifting::delta_plus_shift`]), from the last evaluation's packed
+    /// positions, with Ma = max|v|/c₀ and the run's CFL number.
+    fn shift_fluid<K: KernelShape>(&mut self, kernel: &KernelFn<K>, clock: StepClock) {
+        let Some((r, n, surface)) = self.params.shifting else {
+            return;
+        };
+        let terms = PairTerms::new(&self.params);
+        let p = &self.particles;
+        pairs::shifting_sums(
+            kernel,
+            &self.cells,
+            &terms,
+            &p.kind,
+            &self.pair_data,
+            (r, n as i32, self.params.dp / self.params.h),
+            &mut self.shift_sums,
+        );
+        let mach = self.max_fluid_speed() / self.params.eos.c0;
+        let spacing = |i: usize| self.params.dp * p.h[i] / self.params.h;
+        self.shifts.resize(p.len(), Vect::<D>::zeros());
+        super::physics::shifting::delta_plus_shift(
+            &p.kind,
+            &p.h,
+            &self.shift_sums,
+            self.params.cfl * mach,
+            surface,
+            spacing,
             &mut self.shifts,
         );
         for (i, (x, d)) in self.particles.pos.iter_mut().zip(&self.shifts).enumerate() {

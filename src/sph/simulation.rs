@@ -953,19 +953,8 @@ impl<const D: usize> Simulation<D> {
         k: usize,
         out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
     ) {
-        let p = &self.particles;
         let (index, acc) = (&self.viscous_index, &self.viscous_acc);
-        rigid::section_wrenches(
-            &self.bodies[k],
-            k as u16,
-            &p.kind,
-            &p.pos,
-            |i| p.local_of(i),
-            &p.mass,
-            |i| viscous_of(index, acc, i),
-            self.params.mirrors,
-            out,
-        );
+        self.sections_of(k, |i| viscous_of(index, acc, i), out);
     }
 
     /// The force and torque on each of body `k`'s sections from the last pair loop, of the
@@ -975,8 +964,18 @@ impl<const D: usize> Simulation<D> {
         k: usize,
         out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
     ) {
-        let p = &self.particles;
         let rates = &self.pair_sums;
+        self.sections_of(k, |i| rates.acc_or_zero(i), out);
+    }
+
+    /// [`rigid::section_wrenches`] of body `k` for the body-particle acceleration `acc`.
+    fn sections_of(
+        &self,
+        k: usize,
+        acc: impl Fn(usize) -> Vect<D>,
+        out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
+    ) {
+        let p = &self.particles;
         rigid::section_wrenches(
             &self.bodies[k],
             k as u16,
@@ -984,7 +983,7 @@ impl<const D: usize> Simulation<D> {
             &p.pos,
             |i| p.local_of(i),
             &p.mass,
-            |i| rates.acc_or_zero(i),
+            acc,
             self.params.mirrors,
             out,
         );

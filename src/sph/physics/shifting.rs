@@ -44,10 +44,18 @@ pub fn fickian_shift<const D: usize>(
                 return;
             }
             let d = s.grad_c * (-SHIFT_COEFFICIENT * h[i] * h[i]);
-            let limit = 0.1 * spacing(i);
-            let n = d.norm();
-            *o = if n > limit { d * (limit / n) } else { d };
+            *o = limited(d, spacing(i));
         });
+}
+
+/// A shift `d` limited to a tenth of the particle's `spacing`.
+fn limited<const D: usize>(d: Vect<D>, spacing: Real) -> Vect<D> {
+    let (limit, n) = (0.1 * spacing, d.norm());
+    if n > limit {
+        d * (limit / n)
+    } else {
+        d
+    }
 }
 
 /// δ⁺-SPH's particle shifting of every fluid particle [Sun, Colagrossi, Marrone & Zhang 2017,
@@ -86,9 +94,7 @@ pub fn delta_plus_shift<const D: usize>(
                     d -= n * d.dot(&n);
                 }
             }
-            let limit = 0.1 * spacing(i);
-            let m = d.norm();
-            *o = if m > limit { d * (limit / m) } else { d };
+            *o = limited(d, spacing(i));
         });
 }
 

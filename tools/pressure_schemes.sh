@@ -60,7 +60,10 @@ for case in cases:
         rate = re.search(r"\(([0-9.]+) M particle-steps/s", run)
         force = metric(ms, "force coefficient C vs similarity") or metric(ms, "peak section force vs nonlinear 2D")
         share = metric(ms, "viscous share")
-        row = [case, scheme, pct(force), val(metric(ms, "force noise"), " %"),
+        label = {"wedge30_constant_speed_refined_2d": "refined 30° wedge",
+                 "wedge10_constant_speed_refined_2d": "refined 10° wedge",
+                 "zhao1996_wedge30_measured_velocity_refined_2d": "main job (Zhao, measured velocity)"}.get(case, case)
+        row = [label, scheme, pct(force), val(metric(ms, "force noise"), " %"),
                pct(metric(ms, "Cp_max along the surface (window mean)")),
                pct(metric(ms, "z_max/(Vt) of the surface peak (window mean)")),
                pct(metric(ms, "Cp_max of the window-mean profile")),

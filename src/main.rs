@@ -444,6 +444,44 @@ fn check(path: &Path, sets: &[String], setup: &SetupOptions) -> Result<()> {
     }
 }
 
+/// The pair scheme and the optional terms a case switches on, in one line for `check`.
+fn pair_terms(sph: &splashdown::config::SphSpec) -> String {
+    use splashdown::sph::physics::density_diffusion::DensityDiffusion as Dd;
+    let mut t = Vec::new();
+    match &sph.riemann {
+        Some(r) => t.push(match r.limiter {
+            Some(eta) => format!("Riemann solver (limiter η = {eta})"),
+            None => "Riemann solver (no limiter)".into(),
+        }),
+        None => {
+            t.push(format!("Monaghan viscosity α = {}", sph.viscosity_alpha));
+            if sph.viscosity_beta != 0.0 {
+                t.push(format!("β = {}", sph.viscosity_beta));
+            }
+        }
+    }
+    match sph.density_diffusion {
+        Dd::None => {}
+        Dd::MolteniColagrossi { delta } => t.push(format!("Molteni–Colagrossi δ = {delta}")),
+        Dd::Fourtakas { delta } => t.push(format!("Fourtakas δ = {delta}")),
+        Dd::Antuono { delta } => t.push(format!("Antuono δ-SPH δ = {delta}")),
+    }
+    if sph.shifting.is_some() {
+        t.push("δ⁺ shifting of all fluid".into());
+    }
+    if let Some(eps) = sph.xsph_epsilon {
+        t.push(format!("XSPH ε = {eps}"));
+    }
+    if let Some(n) = sph.shepard_every {
+        t.push(format!("Shepard every {n} steps"));
+    }
+    if sph.thermal_energy {
+        t.push("thermal energy".into());
+    }
+    t.push(format!("{:?} walls", sph.wall_model).to_lowercase());
+    t.join(", ")
+}
+
 fn check_dim<const D: usize>(
     case: &Case,
     setup: &SetupOptions,
@@ -493,6 +531,7 @@ fn check_dim<const D: usize>(
             1.0 / p.gradient_scale
         )?;
     }
+    outln!("pair terms      {}", pair_terms(&case.sph))?;
     let ss = &p.sound_speed;
     outln!("sound speed     c0 = {:.3} m/s  [{}]", ss.c0, ss.rule)?;
     outln!(

@@ -64,6 +64,38 @@ fn main_job_refined_zhao_measured_velocity() {
     );
 }
 
+/// The main job under Riemann-solver SPH (`sph.riemann`, limiter 3, in place of α, β and
+/// density diffusion; issue 36): the same 5 % limits on the peak section force and its plateau
+/// against the nonlinear 2D prediction, and issue 36's limit on the surface, no body-surface
+/// pressure above 0.26 MPa after the first 0.5 ms, which the shipped scheme misses (273 kPa
+/// above). Measured 2026-12-24: peak +0.5 %, plateau +2.3 %, 243 kPa. Not the case's default:
+/// with the limiter still water does not settle (docs/pressure.md, "Schemes").
+#[test]
+fn main_job_under_the_riemann_solver_keeps_the_surface_below_0_26_mpa() {
+    let mut case = Case::from_json(include_str!(
+        "../cases/zhao1996_wedge30_measured_velocity_refined_2d.json"
+    ))
+    .unwrap();
+    case.sph.viscosity_alpha = 0.0;
+    case.sph.viscosity_beta = 0.0;
+    case.sph.density_diffusion = serde_json::from_str(r#"{"model": "none"}"#).unwrap();
+    case.sph.riemann = Some(serde_json::from_str("{}").unwrap());
+    let (_, c) = run_and_compare("zhao_riemann", &case, "zhao1996_wedge30_drop");
+    let (peak, reference) = metric(&c, "peak section force vs nonlinear 2D (1 ms mean)");
+    let (time, t_ref) = metric(&c, "time of peak plateau vs nonlinear 2D");
+    let (reference, t_ref) = (reference.unwrap(), t_ref.unwrap());
+    assert!(
+        (peak / reference - 1.0).abs() < 0.05,
+        "peak {peak} vs {reference}"
+    );
+    assert!((time / t_ref - 1.0).abs() < 0.05, "time {time} vs {t_ref}");
+    let (surface, _) = metric(&c, "largest surface pressure after the first 0.5 ms");
+    assert!(
+        surface < 260.0,
+        "surface pressure {surface} kPa after 0.5 ms"
+    );
+}
+
 #[test]
 fn refined_wedge10_constant_speed() {
     let case = Case::from_json(include_str!(

@@ -608,6 +608,15 @@ impl<const D: usize> PairData<D> {
         self.pos[0].len() == n + PAD
     }
 
+    /// (ρ_i, P_i, c_i, V_i) of particle i in every lane, absolute ρ and P from the stored
+    /// ρ − ρ₀ and P/ρ²: i's side of a Riemann-solver pair ([`riemann_pair`]).
+    #[inline(always)]
+    fn riemann_own<V: Lanes>(&self, i: usize) -> (V, V, V, V) {
+        let (_, prhoi, ci) = self.own_lanes::<V>(i);
+        let rho = V::splat(self.rho0 + f64::from(self.rho[i]));
+        (rho, prhoi * rho * rho, ci, V::splat(f64::from(self.vol[i])))
+    }
+
     /// Particle i's position (m), from the stored f32 one and the origin.
     pub fn position_of(&self, i: usize) -> Vect<D> {
         Vect::<D>::from_fn(|k, _| {
@@ -903,8 +912,8 @@ fn shift_sums_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
 /// body's load into its pressure and viscous parts: a_b^visc = −Σ_f m_f Π_bf ∇_b W_bf over the
 /// fluid neighbours f of b, Π_bf Monaghan's viscosity with the boundary factor (and its
 /// quadratic term when β is on), or under the Riemann solver the star pressure's dissipative
-/// part 2P*_d/(ρ_b ρ_f) ([`riemann::star_pressure`]), evaluated on the same packed data, kernel gradients and
-/// h_ij as the pair loop's bracket P_b/ρ_b² + P_f/ρ_f² + Π_bf ([`bracket_with_viscosity`]), so
+/// part 2P*_d/(ρ_b ρ_f) ([`riemann::star_pressure`]), evaluated on the same packed data,
+/// kernel gradients and h_ij as the pair loop's bracket P_b/ρ_b² + P_f/ρ_f² + Π_bf ([`bracket_with_viscosity`]), so
 /// that m_b(a_b − a_b^visc) is the pressure part of the same force. `index` receives the body
 /// particles (sorted order, ascending) and `out` their accelerations, in the same order.
 /// Portable lanes on every SIMD path; the pair loop itself is not touched.
@@ -952,17 +961,11 @@ fn viscous_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
     t: &PairTerms<D>,
     pd: &PairData<D>,
 ) -> Vect<D> {
-    let (rho_base, prhoi, ci) = pd.own_lanes::<V>(i);
+    let (rho_base, _, ci) = pd.own_lanes::<V>(i);
     let alpha_b = V::splat(t.alpha * t.boundary_viscosity);
     let beta_b = (t.beta != 0.0).then(|| V::splat(t.beta * t.boundary_viscosity));
     let riemann_eta = t.riemann.map(V::splat);
-    let rho_i_abs = V::splat(pd.rho0 + f64::from(pd.rho[i]));
-    let own = (
-        rho_i_abs,
-        prhoi * rho_i_abs * rho_i_abs,
-        ci,
-        V::splat(f64::from(pd.vol[i])),
-    );
+    let own = pd.riemann_own::<V>(i);
     let rho0_g_up = V::splat(pd.rho0 * t.gravity[UP]);
     let mut acc = [V::splat(0.0); D];
     for_each_neighbour_batch::<D, K, V, VAR, false>(
@@ -980,13 +983,7 @@ fn viscous_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
                 let ((_, dissipative), _) = riemann_pair(l, pd, own, rho_j, cj, eta, rho0_g_up);
                 dissipative
             } else {
-                let rho_sum = rho_base + rho_j;
-                let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
-                let mut pi = viscosity::artificial_viscosity(alpha_b, l.h, l.vdotr, inv, ci + cj);
-                if let Some(beta) = beta_b {
-                    pi += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
-                }
-                pi
+                monaghan_pi(l, alpha_b, beta_b, rho_base + rho_j, ci + cj).0
             };
             let c = l.mass(pd) * pi * l.fac;
             for k in 0..D {
@@ -1745,20 +1742,37 @@ fn bracket_with_viscosity<const D: usize, V: Lanes>(
     (prhoi, ci): (V, V),
     cj: V,
 ) -> (V, V) {
-    let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
-    let mut pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, ci + cj);
-    if let Some(beta) = beta_ij {
-        pi_ij += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
-    }
+    let (pi_ij, inv) = monaghan_pi(l, alpha_ij, beta_ij, rho_sum, ci + cj);
     (
         momentum::pressure_bracket(prhoi, l.get(&pd.p_over_rho2)) + pi_ij,
         viscosity::inv_r2_eta2(inv, rho_sum),
     )
 }
 
+/// Monaghan's Π_ij of a pair (α's linear term, and β's quadratic one when on) and the pair's
+/// one division 1/((r² + η²)(ρ_i + ρ_j)), from ρ_i + ρ_j and c_i + c_j: what the pair loop's
+/// bracket adds ([`bracket_with_viscosity`]) and the split of a body's load counts as viscous
+/// ([`body_viscous_accelerations`]).
+#[inline(always)]
+fn monaghan_pi<const D: usize, V: Lanes>(
+    l: &Batch<D, V>,
+    alpha_ij: V,
+    beta_ij: Option<V>,
+    rho_sum: V,
+    c_sum: V,
+) -> (V, V) {
+    let inv = viscosity::inv_denominator(l.r2 + l.eta2, rho_sum);
+    let mut pi_ij = viscosity::artificial_viscosity(alpha_ij, l.h, l.vdotr, inv, c_sum);
+    if let Some(beta) = beta_ij {
+        pi_ij += viscosity::quadratic_viscosity(beta, l.h, l.vdotr, inv, rho_sum);
+    }
+    (pi_ij, inv)
+}
+
 /// A pair under Riemann-solver SPH ([`riemann`]): the momentum bracket 2P*/(ρ_i ρ_j) as its
 /// central and dissipative parts (the dissipative one is what the split of a body's load counts
-/// as viscous) and the continuity of both sides, from i's (ρ_i, P_i, c_i, V_i) and the partner's ρ_j − ρ₀ and c_j.
+/// as viscous) and the continuity of both sides, from i's (ρ_i, P_i, c_i, V_i)
+/// ([`PairData::riemann_own`]) and the partner's ρ_j − ρ₀ and c_j.
 /// The limiter's c̄ is the impedance-weighted (Z_i + Z_j)/(ρ_i + ρ_j), which is the mean of
 /// c_i and c_j to second order in their difference and needs no division of its own; the
 /// pair's one division gives 1/(Z_i + Z_j), 1/(ρ_i ρ_j) and 1/|r_ij|.
@@ -1874,8 +1888,7 @@ fn half_shell<
     // Riemann-solver SPH: η, i's absolute density and pressure, and ρ₀ g_up for the
     // hydrostatic part of the pressure jump.
     let riemann_eta = t.riemann.map(V::splat);
-    let rho_i_abs = V::splat(pd.rho0 + f64::from(pd.rho[i]));
-    let p_i = prhoi * rho_i_abs * rho_i_abs;
+    let riemann_i = pd.riemann_own::<V>(i);
     let rho0_g_up = V::splat(pd.rho0 * t.gravity[UP]);
     let tdhc_run = V::splat(t.two_delta_h_c0);
     let tdc = V::splat(t.two_delta_c0);
@@ -1915,7 +1928,7 @@ fn half_shell<
             let (fluid_j, cj) = l.fluid_and_cs(pd);
             let (bracket, inv_r2e, mut drho_j) = if let Some(eta) = riemann_eta {
                 let ((central, dissipative), (di, dj)) =
-                    riemann_pair(l, pd, (rho_i_abs, p_i, ci, voli), rhoj, cj, eta, rho0_g_up);
+                    riemann_pair(l, pd, riemann_i, rhoj, cj, eta, rho0_g_up);
                 drho += di;
                 (central + dissipative, zero, dj)
             } else {

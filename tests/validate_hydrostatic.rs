@@ -248,8 +248,8 @@ fn hydrostatic_tank_ten_seconds_with_the_riemann_solver() {
 
 /// Issue 36: the tank under δ⁺-SPH (Antuono δ = 0.1, `sph.shifting` of every fluid particle,
 /// α = 0.02), 10 s: the same limits on the speed and the free surface, the probes within 1 %.
-/// Last run: 0.00072 m/s over the last second (0.00054 without the shifting), probes +0.28 to
-/// +0.56 %, the surface +0.005 dp.
+/// Last run: 0.00183 m/s over the last second (0.00054 without the shifting), probes +0.28 to
+/// +0.71 %.
 #[test]
 fn hydrostatic_tank_ten_seconds_with_delta_plus_sph() {
     let mut case = Case::from_json(include_str!("../cases/hydrostatic_tank_2d.json")).unwrap();

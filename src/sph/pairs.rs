@@ -895,7 +895,7 @@ fn shift_sums_of<const D: usize, K: KernelShape, V: Lanes, const VAR: bool>(
                 grad[a] += va;
                 sum[a] += anti * va;
                 for b in 0..D {
-                    m[a][b] -= l.dx[a] * va;
+                    m[a][b] -= l.dx[b] * va;
                 }
             }
         },

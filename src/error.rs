@@ -106,6 +106,10 @@ pub enum Error {
     Record { context: String, message: String },
     #[error("body {body}: {message}")]
     Body { body: String, message: String },
+    /// A fault another process of the run found (its own message; the run stopped on every
+    /// rank at the same step).
+    #[error("{message} (on rank {rank})")]
+    OnRank { rank: usize, message: String },
     /// A SIMD path that cannot be used (named by `SPLASHDOWN_SIMD`).
     #[error("{message}")]
     Simd { message: String },

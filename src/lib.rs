@@ -31,6 +31,7 @@ pub mod config;
 pub mod error;
 pub mod geometry;
 pub mod io;
+pub mod parallel;
 pub mod post;
 pub mod run;
 pub mod setup;

@@ -207,7 +207,10 @@ fn real_main() -> Result<()> {
             let stop = sweep_cli::interrupt_flag(
                 "interrupt: finishing the step and closing the recording",
             )?;
-            run(
+            // Under mpiexec (built with the `mpi` feature) every process runs a share of
+            // the scene; MPI is finalised when `comm` drops, after the run.
+            let comm = communicator();
+            let interrupted = run(
                 &case,
                 &set,
                 out,
@@ -217,8 +220,16 @@ fn real_main() -> Result<()> {
                     stop: Some(stop),
                     threads,
                     setup: SetupOptions { max_memory },
+                    comm: comm.clone(),
                 },
-            )
+            )?;
+            drop(comm);
+            if interrupted {
+                // The recording is complete and closed; the exit code still says the run
+                // was cut short.
+                std::process::exit(130);
+            }
+            Ok(())
         }
         Command::Export { recording, csv } => export(&recording, &csv),
         Command::Compare { against, json } => {
@@ -350,7 +361,24 @@ fn load(path: &Path, sets: &[String]) -> Result<(Case, String)> {
     Ok((case, text))
 }
 
-fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> Result<()> {
+/// The processes this run is shared among: MPI's world when built with the `mpi` feature
+/// (a world of one without `mpiexec`), else None (this process alone).
+fn communicator() -> Option<std::sync::Arc<dyn splashdown::parallel::Comm + Send + Sync>> {
+    #[cfg(feature = "mpi")]
+    {
+        splashdown::parallel::mpi::MpiComm::init()
+            .map(|c| std::sync::Arc::new(c) as std::sync::Arc<_>)
+    }
+    #[cfg(not(feature = "mpi"))]
+    {
+        None
+    }
+}
+
+/// Runs a case; returns whether it was interrupted. In a run of several processes rank 0
+/// records and reports, the others only compute.
+fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> Result<bool> {
+    let root = opts.comm.as_ref().is_none_or(|c| c.rank() == 0);
     let (case, text) = load(path, sets)?;
     for m in &case.lattice_moves {
         eprintln!("note: {m}");
@@ -359,9 +387,13 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
     case.check_size(opts.setup.memory_limit())
         .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{}.mcap", case.name)));
-    let mut recorder = McapRecorder::create(&out)?;
+    let mut recorder: Box<dyn splashdown::io::record::Recorder> = if root {
+        Box::new(McapRecorder::create(&out)?)
+    } else {
+        Box::new(splashdown::io::record::NullRecorder::default())
+    };
     let end = opts.end_time.unwrap_or(case.end_time);
-    let terminal = std::io::stderr().is_terminal();
+    let terminal = root && std::io::stderr().is_terminal();
     let bar = terminal.then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -389,7 +421,7 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
                 b.set_message(msg);
             }
             None => {
-                if last_line.elapsed().as_secs_f64() >= 5.0 {
+                if root && last_line.elapsed().as_secs_f64() >= 5.0 {
                     let eta = if p.time > 0.0 {
                         wall * (p.end_time - p.time) / p.time
                     } else {
@@ -403,12 +435,23 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
         last_step = p.step;
         last_wall = wall;
     };
-    eprintln!("running {} to t = {end} s -> {}", case.name, out.display());
-    let result = run::run_case(&case, &text, &mut recorder, &opts, &mut report);
+    if root {
+        eprintln!("running {} to t = {end} s -> {}", case.name, out.display());
+    }
+    let result = run::run_case(&case, &text, recorder.as_mut(), &opts, &mut report);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
+    if !root {
+        return Ok(summary.exit_reason == "interrupted");
+    }
+    if summary.ranks > 1 {
+        eprintln!(
+            "{} ranks x {} threads, load imbalance {:.3}",
+            summary.ranks, summary.threads, summary.load_imbalance
+        );
+    }
     eprintln!(
         "{}: {} steps to t = {:.5} s in {:.1} s ({:.3} M particle-steps/s, {}, {} threads), exit: {}",
         summary.case,
@@ -423,11 +466,7 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
         summary.exit_reason
     );
     eprintln!("time: {}", summary.time_split_line());
-    if summary.exit_reason == "interrupted" {
-        // The recording is complete and closed; the exit code still says the run was cut short.
-        std::process::exit(130);
-    }
-    Ok(())
+    Ok(summary.exit_reason == "interrupted")
 }
 
 fn check(path: &Path, sets: &[String], setup: &SetupOptions) -> Result<()> {

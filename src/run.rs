@@ -5,6 +5,7 @@ use crate::config::Case;
 use crate::error::Error;
 use crate::io::record::{self, Recorder};
 use crate::io::scene::SceneRecorder;
+use crate::parallel::{self, Comm};
 use crate::sph::math::{to3, Real};
 use crate::sph::probes::BoxAverage;
 use crate::sph::simulation::Simulation;
@@ -27,6 +28,18 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// How the simulation is built (the memory limit).
     pub setup: crate::setup::SetupOptions,
+    /// The processes the run is shared among (`mpiexec -n N`; None or one: this process
+    /// alone). Every rank runs the same calls; rank 0's recorder writes, the others' should
+    /// be a [`record::NullRecorder`].
+    pub comm: Option<Arc<dyn Comm + Send + Sync>>,
+}
+
+/// The communicator of a run shared among several processes; None for one process.
+fn ranks(opts: &RunOptions) -> Option<&dyn Comm> {
+    opts.comm
+        .as_deref()
+        .filter(|c| c.size() > 1)
+        .map(|c| c as &dyn Comm)
 }
 
 /// What the progress callback sees.
@@ -57,8 +70,12 @@ pub struct RunSummary {
     pub sound_speed_rule: String,
     /// The pair loop's SIMD path, chosen at start ([`crate::sph::lanes::SimdPath`]).
     pub simd: String,
-    /// Worker threads of the run.
+    /// Worker threads of the run (of each rank).
     pub threads: usize,
+    /// Processes the run was shared among (`mpiexec -n`).
+    pub ranks: usize,
+    /// The slowest rank's step time over the mean (1 for one process).
+    pub load_imbalance: Real,
     /// Directory the case's relative file names (meshes) are resolved against.
     pub case_dir: String,
     pub steps: u64,
@@ -170,6 +187,13 @@ fn run_dim<const D: usize>(
 ) -> Result<RunSummary, Error> {
     let built = Instant::now();
     let mut sim = Simulation::<D>::from_case_with(case, &opts.setup)?;
+    if let Some(comm) = ranks(opts) {
+        // Every rank built the whole scene; each keeps its slab and its halo.
+        let slabs = sim.balanced_slabs(comm.size(), comm.rank());
+        sim.decompose(slabs)?;
+        sim.prime()?;
+        settle(&mut sim, comm);
+    }
     let set_up = built.elapsed().as_secs_f64();
     let mut summary = run_simulation(
         &mut sim,
@@ -198,19 +222,26 @@ pub fn run_simulation<const D: usize>(
 ) -> Result<RunSummary, Error> {
     let start = Instant::now();
     let end_time = opts.end_time.unwrap_or(case.end_time);
-    let fluid = sim.particles.fluid_count();
+    let comm = ranks(opts);
+    let mut counts = [sim.owned_fluid_count() as Real, sim.owned_count() as Real];
+    if let Some(c) = comm {
+        parallel::sum(c, &mut counts);
+    }
+    let (fluid, all) = (counts[0] as usize, counts[1] as usize);
     let mut summary = RunSummary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         case: case.name.clone(),
         dimension: D,
         fluid_particles: fluid,
-        boundary_particles: sim.particles.len() - fluid,
+        boundary_particles: all - fluid,
         particle_spacing: sim.params.dp,
         smoothing_length: sim.params.h,
         sound_speed: sim.params.eos.c0,
         sound_speed_rule: sim.params.sound_speed.rule.clone(),
         simd: sim.params.simd.name().to_string(),
         threads: rayon::current_num_threads(),
+        ranks: comm.map_or(1, |c| c.size()),
+        load_imbalance: 1.0,
         case_dir: std::fs::canonicalize(&case.base_dir)
             .unwrap_or_else(|_| case.base_dir.clone())
             .display()
@@ -232,7 +263,7 @@ pub fn run_simulation<const D: usize>(
     // keel contact from the body's lowest point) without rebuilding its shape.
     recorder.metadata("splashdown.bodies", body_metadata(&sim.bodies))?;
     let result = step_loop(
-        sim, case, end_time, recorder, opts, progress, after_step, start,
+        sim, case, end_time, recorder, opts, progress, after_step, start, comm,
     );
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
@@ -246,7 +277,23 @@ pub fn run_simulation<const D: usize>(
         "outside_step".to_string(),
         (summary.wall_time_s - sim.clock.total()).max(0.0),
     );
-    summary.thermal_energy_j = sim.particles.thermal_energy();
+    summary.thermal_energy_j = sim.thermal_energy();
+    if let Some(c) = comm {
+        let mut step = [sim.clock.total()];
+        let all = c.all_gather(&parallel::to_bytes(&step));
+        let times: Vec<Real> = all.iter().flat_map(|b| parallel::from_bytes(b)).collect();
+        let mean = times.iter().sum::<Real>() / times.len() as Real;
+        summary.load_imbalance = if mean > 0.0 {
+            times.iter().copied().fold(0.0, Real::max) / mean
+        } else {
+            1.0
+        };
+        if let Some(e) = summary.thermal_energy_j.as_mut() {
+            step[0] = *e;
+            parallel::sum(c, &mut step);
+            *e = step[0];
+        }
+    }
     summary.exit_reason = match &result {
         Ok(reason) => reason.to_string(),
         Err(e) => format!("error: {e}"),
@@ -264,10 +311,96 @@ fn record_energy<const D: usize>(
     recorder: &mut dyn Recorder,
     channel: u16,
     sim: &Simulation<D>,
+    comm: Option<&dyn Comm>,
     scratch: &mut Vec<crate::sph::energy::FluidEnergy>,
 ) -> Result<(), Error> {
-    let e = sim.energy(scratch);
+    let mut e = sim.energy(scratch);
+    if let Some(c) = comm {
+        let f = &mut e.fluid;
+        let mut v = [f.kinetic, f.potential, f.elastic];
+        parallel::sum(c, &mut v);
+        [f.kinetic, f.potential, f.elastic] = v;
+    }
     recorder.message(channel, sim.time, &record::energy_message(sim.time, &e))
+}
+
+/// After a step of a decomposed run: the bodies' wrench summed over the ranks (rank order),
+/// the smallest time step, and every particle moved to the ranks that hold it now.
+fn settle<const D: usize>(sim: &mut Simulation<D>, comm: &dyn Comm) {
+    let mut w = sim.wrench_parts();
+    parallel::sum(comm, &mut w);
+    sim.set_wrenches(&w);
+    let mut dt = [sim.dt];
+    parallel::min(comm, &mut dt);
+    sim.dt = dt[0];
+    let out = sim.emigrants();
+    let incoming = comm.all_to_all(&out);
+    sim.settle(&incoming);
+}
+
+/// A decomposed run's probe readings: each probe's from the rank that owns its point.
+fn reduce_probes<const D: usize>(
+    sim: &Simulation<D>,
+    comm: &dyn Comm,
+    pressures: &mut [Option<Real>],
+) {
+    let mut v: Vec<Real> = sim
+        .probes
+        .iter()
+        .zip(pressures.iter())
+        .flat_map(|(probe, p)| match (sim.reads_at(&probe.position), p) {
+            (true, Some(p)) => [1.0, *p],
+            _ => [0.0, 0.0],
+        })
+        .collect();
+    parallel::sum(comm, &mut v);
+    for (p, w) in pressures.iter_mut().zip(v.chunks_exact(2)) {
+        *p = (w[0] > 0.5).then_some(w[1]);
+    }
+}
+
+/// A decomposed run's surface samples: each point's pressure from the rank that owns it,
+/// its load summed over the ranks' body particles.
+fn reduce_surface(comm: &dyn Comm, surface: &mut [crate::sph::probes::SurfacePoint]) {
+    let mut v: Vec<Real> = surface
+        .iter()
+        .flat_map(|p| [p.pressure, p.load, Real::from(u8::from(p.wet))])
+        .collect();
+    parallel::sum(comm, &mut v);
+    for (p, w) in surface.iter_mut().zip(v.chunks_exact(3)) {
+        (p.pressure, p.load, p.wet) = (w[0], w[1], w[2] > 0.5);
+    }
+}
+
+/// Section wrenches (force, torque pairs) summed over the ranks.
+fn reduce_pairs(comm: &dyn Comm, pairs: &mut [(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)]) {
+    let mut v: Vec<Real> = pairs
+        .iter()
+        .flat_map(|(f, t)| f.iter().chain(t.iter()).copied().collect::<Vec<_>>())
+        .collect();
+    parallel::sum(comm, &mut v);
+    for ((f, t), w) in pairs.iter_mut().zip(v.chunks_exact(6)) {
+        *f = nalgebra::Vector3::new(w[0], w[1], w[2]);
+        *t = nalgebra::Vector3::new(w[3], w[4], w[5]);
+    }
+}
+
+/// Gathers every rank's point records in the order of their ids ([`crate::io::scene::Merge`]).
+fn merge_points(comm: &dyn Comm, data: &mut Vec<u8>, ids: &mut Vec<u32>, stride: usize) {
+    let id_bytes: Vec<u8> = ids.iter().flat_map(|i| i.to_le_bytes()).collect();
+    let all_ids = comm.all_gather(&id_bytes);
+    let all_data = comm.all_gather(data);
+    let mut points: Vec<(u32, &[u8])> = Vec::new();
+    for (ib, db) in all_ids.iter().zip(&all_data) {
+        for (k, c) in ib.chunks_exact(4).enumerate() {
+            let id = u32::from_le_bytes(c.try_into().expect("4 bytes"));
+            points.push((id, &db[k * stride..(k + 1) * stride]));
+        }
+    }
+    points.sort_by_key(|p| p.0);
+    ids.clear();
+    ids.extend(points.iter().map(|p| p.0));
+    *data = points.iter().flat_map(|p| p.1.iter().copied()).collect();
 }
 
 fn step_loop<const D: usize>(
@@ -279,6 +412,7 @@ fn step_loop<const D: usize>(
     progress: &mut (dyn FnMut(&Progress) + Send),
     after_step: &mut dyn FnMut(&Simulation<D>),
     start: Instant,
+    comm: Option<&dyn Comm>,
 ) -> Result<&'static str, Error> {
     let schema = record::probe_schema();
     let channels: Vec<u16> = sim
@@ -387,13 +521,18 @@ fn step_loop<const D: usize>(
     let mut ended = Vec::new();
     let mut last_progress = Instant::now();
     sim.refresh_cells();
+    let mut merge = |data: &mut Vec<u8>, ids: &mut Vec<u32>, stride: usize| {
+        if let Some(c) = comm {
+            merge_points(c, data, ids, stride);
+        }
+    };
     if let Some(scene) = scene.as_mut() {
-        scene.write_static(recorder, sim)?;
+        scene.write_static(recorder, sim, comm.map(|_| &mut merge as _))?;
     }
     loop {
         if let Some(scene) = scene.as_mut() {
             if sim.time >= next_snapshot - 1e-12 * snapshot_interval.max(1.0) {
-                scene.snapshot(recorder, sim)?;
+                scene.snapshot(recorder, sim, comm.map(|_| &mut merge as _))?;
                 while next_snapshot <= sim.time + 1e-12 {
                     next_snapshot += snapshot_interval;
                 }
@@ -404,6 +543,9 @@ fn step_loop<const D: usize>(
         // when it ends (sph::probes::BoxAverage); the others at the probe interval.
         if point_due || averaged {
             sim.probe_pressures(&mut pressures);
+            if let Some(c) = comm {
+                reduce_probes(sim, c, &mut pressures);
+            }
             for (k, ((probe, &ch), p)) in
                 sim.probes.iter().zip(&channels).zip(&pressures).enumerate()
             {
@@ -426,7 +568,7 @@ fn step_loop<const D: usize>(
         if point_due {
             // Without bodies the energy goes with the probes' samples.
             if sim.bodies.is_empty() {
-                record_energy(recorder, energy_channel, sim, &mut energy_scratch)?;
+                record_energy(recorder, energy_channel, sim, comm, &mut energy_scratch)?;
             }
             while next_sample <= sim.time + 1e-12 {
                 next_sample += interval;
@@ -436,6 +578,9 @@ fn step_loop<const D: usize>(
         {
             for (k, &(json, cloud)) in pressure_channels.iter().enumerate() {
                 sim.surface_pressures(k, &mut surface);
+                if let Some(c) = comm {
+                    reduce_surface(c, &mut surface);
+                }
                 record::surface_pressure_message(sim.time, &surface, &mut message);
                 recorder.message(json, sim.time, &message)?;
                 if let Some(cloud) = cloud {
@@ -454,12 +599,21 @@ fn step_loop<const D: usize>(
         }
         if !sim.bodies.is_empty() && sim.time >= next_body_sample - 1e-12 {
             sim.split_body_wrenches();
+            if let Some(c) = comm {
+                let mut v = sim.viscous_parts();
+                parallel::sum(c, &mut v);
+                sim.set_viscous(&v);
+            }
             for (k, (b, &(wc, sc))) in sim.bodies.iter().zip(&body_channels).enumerate() {
                 recorder.message(wc, sim.time, &record::wrench_message(sim.time, b))?;
                 recorder.message(sc, sim.time, &record::state_message(sim.time, b))?;
                 if !section_channels[k].is_empty() {
                     sim.section_wrenches(k, &mut section_scratch);
                     sim.section_viscous_wrenches(k, &mut section_viscous);
+                    if let Some(c) = comm {
+                        reduce_pairs(c, &mut section_scratch);
+                        reduce_pairs(c, &mut section_viscous);
+                    }
                     for ((&c, (f, t)), (v, _)) in section_channels[k]
                         .iter()
                         .zip(&section_scratch)
@@ -473,7 +627,7 @@ fn step_loop<const D: usize>(
                     }
                 }
             }
-            record_energy(recorder, energy_channel, sim, &mut energy_scratch)?;
+            record_energy(recorder, energy_channel, sim, comm, &mut energy_scratch)?;
             if let Some(scene) = scene.as_mut() {
                 scene.frames(recorder, sim)?;
             }
@@ -498,18 +652,31 @@ fn step_loop<const D: usize>(
         if opts.max_steps.is_some_and(|m| sim.step_count >= m) {
             return Ok("max_steps");
         }
-        if opts
+        let stop = opts
             .stop
             .as_ref()
-            .is_some_and(|s| s.load(Ordering::Relaxed))
-        {
+            .is_some_and(|s| s.load(Ordering::Relaxed));
+        // Every rank stops at the same step when any is told to.
+        if comm.map_or(stop, |c| parallel::any(c, stop)) {
             return Ok("interrupted");
         }
         // Land exactly on the end time.
         if sim.time + sim.dt > end_time {
             sim.dt = (end_time - sim.time).max(1e-15);
         }
-        sim.step()?;
+        let stepped = sim.step();
+        if let Some(c) = comm {
+            // A fault on any rank stops every rank with its diagnosis.
+            let mine = stepped.as_ref().err().map(ToString::to_string);
+            if let Some((rank, message)) = parallel::first_message(c, mine.as_deref()) {
+                return Err(match stepped {
+                    Err(e) if rank == c.rank() => e,
+                    _ => Error::OnRank { rank, message },
+                });
+            }
+            settle(sim, c);
+        }
+        stepped?;
         after_step(sim);
     }
 }

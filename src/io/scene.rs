@@ -77,8 +77,14 @@ pub struct SceneRecorder {
     names: Vec<String>,
     decimation: u32,
     data: Vec<u8>,
+    /// The ids of the points in `data` (for a decomposed run's merge).
+    ids: Vec<u32>,
     message: Vec<u8>,
 }
+
+/// Gathers a decomposed run's point records (`data`, `stride` bytes a point, and their ids)
+/// from every rank into `data` in the order of the ids.
+pub type Merge<'a> = dyn FnMut(&mut Vec<u8>, &mut Vec<u32>, usize) + 'a;
 
 impl SceneRecorder {
     /// Registers the scene topics; `decimation` keeps every n-th particle.
@@ -109,6 +115,7 @@ impl SceneRecorder {
             names: bodies.iter().map(|b| b.name.clone()).collect(),
             decimation: decimation.max(1),
             data: Vec::new(),
+            ids: Vec::new(),
             message: Vec::new(),
         })
     }
@@ -118,8 +125,9 @@ impl SceneRecorder {
         &mut self,
         recorder: &mut dyn Recorder,
         sim: &Simulation<D>,
+        merge: Option<&mut Merge<'_>>,
     ) -> Result<(), Error> {
-        self.cloud(sim, |k| k == Kind::Wall);
+        self.cloud(sim, |k| k == Kind::Wall, merge);
         recorder.message(self.walls, 0.0, &self.message)?;
         for (channel, data) in &self.shapes {
             recorder.message(*channel, 0.0, data)?;
@@ -132,8 +140,9 @@ impl SceneRecorder {
         &mut self,
         recorder: &mut dyn Recorder,
         sim: &Simulation<D>,
+        merge: Option<&mut Merge<'_>>,
     ) -> Result<(), Error> {
-        self.cloud(sim, |k| k != Kind::Wall);
+        self.cloud(sim, |k| k != Kind::Wall, merge);
         recorder.message(self.particles, sim.time, &self.message)
     }
 
@@ -170,14 +179,23 @@ impl SceneRecorder {
     }
 
     /// Packs the particles `keep` selects (and decimation keeps) into `self.message`.
-    fn cloud<const D: usize>(&mut self, sim: &Simulation<D>, keep: impl Fn(Kind) -> bool) {
+    /// In a decomposed run (`merge` given) every rank packs its own particles and `merge`
+    /// gathers them all, in the order of their ids, whatever the number of ranks.
+    fn cloud<const D: usize>(
+        &mut self,
+        sim: &Simulation<D>,
+        keep: impl Fn(Kind) -> bool,
+        merge: Option<&mut Merge<'_>>,
+    ) {
         let p = &sim.particles;
         let press = sim.pressure();
         self.data.clear();
+        self.ids.clear();
         for i in 0..p.len() {
-            if !keep(p.kind[i]) || !p.id[i].is_multiple_of(self.decimation) {
+            if !keep(p.kind[i]) || !p.id[i].is_multiple_of(self.decimation) || sim.is_ghost(i) {
                 continue;
             }
+            self.ids.push(p.id[i]);
             let r = to3(&p.pos[i]);
             let values = [
                 r[0],
@@ -192,6 +210,9 @@ impl SceneRecorder {
             }
             self.data
                 .extend_from_slice(&kind_code(p.kind[i]).to_le_bytes());
+        }
+        if let Some(merge) = merge {
+            merge(&mut self.data, &mut self.ids, STRIDE);
         }
         let cloud = PointCloud {
             timestamp: stamp(sim.time),

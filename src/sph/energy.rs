@@ -78,6 +78,7 @@ pub fn fluid_energy<const D: usize>(
     pos: &[Vect<D>],
     vel: &[Vect<D>],
     rho: &[Real],
+    ghost: &[bool],
     partial: &mut Vec<FluidEnergy>,
 ) -> FluidEnergy {
     let n = kind.len();
@@ -86,7 +87,7 @@ pub fn fluid_energy<const D: usize>(
         .map(|c| {
             let mut e = FluidEnergy::default();
             for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                if !kind[i].is_fluid() {
+                if !kind[i].is_fluid() || ghost.get(i) == Some(&true) {
                     continue;
                 }
                 let m = mass[i];

@@ -39,12 +39,17 @@ pub fn check<const D: usize>(
     vel: &[Vect<D>],
     rho: &[Real],
     press: impl Fn(usize) -> Real + Sync,
+    ghost: &[bool],
 ) -> Result<(), Error> {
     // A cheap test of every particle first, a chunk at a time and without branches (a
     // per-particle `find_first` cost 8 % of a 2D step); the fault is described only where
     // one is found: the first failing particle of the first failing chunk.
     const CHUNK: usize = 4096;
-    let ok = |i: usize| particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press(i));
+    // Other ranks' particles (a decomposed run) are checked by their owners.
+    let ok = |i: usize| {
+        ghost.get(i) == Some(&true)
+            || particle_ok(limits, kind[i], &pos[i], &vel[i], rho[i], press(i))
+    };
     let found = (0..kind.len().div_ceil(CHUNK))
         .into_par_iter()
         .find_first(|&c| {
@@ -240,9 +245,17 @@ mod tests {
         let mut press = vec![0.0; n];
         spoil(&mut kind, &mut pos, &mut vel, &mut rho, &mut press);
         let id: Vec<u32> = (0..n as u32).map(|i| i + 100).collect();
-        check(&limits, at(1e-5), &id, &kind, &pos, &vel, &rho, |i| {
-            press[i]
-        })
+        check(
+            &limits,
+            at(1e-5),
+            &id,
+            &kind,
+            &pos,
+            &vel,
+            &rho,
+            |i| press[i],
+            &[],
+        )
     }
 
     fn fault(r: Result<(), Error>) -> (u32, GuardKind) {
@@ -328,6 +341,7 @@ mod tests {
             &x,
             &[1000.0],
             |_| 0.0,
+            &[],
         );
         assert!(matches!(
             fault(r),

@@ -5,6 +5,7 @@
 //! [`rigid::BodyDynamics`] implementation ([`crate::bodies`]).
 
 pub mod clock;
+pub mod domain;
 pub mod energy;
 pub mod eos;
 pub mod guards;

@@ -1199,6 +1199,29 @@ impl<const D: usize> PairSums<D> {
         }
     }
 
+    /// Particle i's acceleration and dρ/dt as the sums hold them (f32), to move them between
+    /// processes unchanged.
+    pub fn rate_f32(&self, i: usize) -> ([f32; D], f32) {
+        (std::array::from_fn(|k| self.acc[k][i]), self.drho[i])
+    }
+
+    /// Sums holding exactly these rates (from [`PairSums::rate_f32`]) for `acc.len()`
+    /// particles; the other sums are cleared.
+    pub fn set_rates(&mut self, acc: &[[f32; D]], drho: &[f32]) {
+        let (xsph, energy, var) = (
+            !self.xsph[0].is_empty(),
+            !self.du.is_empty(),
+            !self.csum.is_empty(),
+        );
+        self.reset(acc.len(), xsph, energy, var);
+        for (i, (a, &d)) in acc.iter().zip(drho).enumerate() {
+            for k in 0..D {
+                self.acc[k][i] = a[k];
+            }
+            self.drho[i] = d;
+        }
+    }
+
     /// Appends a copy of particle m's rates as particle `len()` (a daughter of refinement
     /// takes her mother's, which the leapfrog's next kick reads); the padding moves along.
     pub fn push_copy(&mut self, m: usize) {

@@ -20,6 +20,9 @@ use super::rigid::{self, BodyDynamics, BodyPose, BodyState, Drive};
 use super::walls::{WallInputs, WallModel};
 use crate::error::Error;
 use crate::with_kernel;
+
+#[path = "exchange.rs"]
+mod exchange;
 use rayon::prelude::*;
 
 /// How c₀ was chosen, for `check` and the run summary.
@@ -167,6 +170,10 @@ pub struct Simulation<const D: usize> {
     /// The particles (sorted order) whose rates the pass wants, and their cells.
     wanted: Vec<bool>,
     wanted_cells: Vec<u64>,
+    /// The decomposition this rank's particles are a part of (`sph::domain`; None in a
+    /// run of one process), and which of them are other ranks' (empty then).
+    slabs: Option<super::domain::Slabs>,
+    ghost: Vec<bool>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -258,6 +265,8 @@ impl<const D: usize> Simulation<D> {
             wanted: Vec::new(),
             wanted_cells: Vec::new(),
             grad_scratch: Vec::new(),
+            slabs: None,
+            ghost: Vec::new(),
         }
     }
 
@@ -555,6 +564,11 @@ impl<const D: usize> Simulation<D> {
                 self.dt = self.level_dt(c_max);
             }
         } else if self.params.fixed_dt.is_none() {
+            if !self.ghost.is_empty() {
+                // Decomposed: a ghost near the halo's edge misses neighbours, so its rates are
+                // not its owner's (they are replaced after the step); max |a| is the own fluid's.
+                self.rate_maxima.acc = self.owned_max_acc();
+            }
             let c_max = self.pair_data.max_sound_speed().max(self.params.eos.c0);
             self.dt = integrator::monaghan_kos_dt(
                 self.params.cfl,
@@ -585,6 +599,7 @@ impl<const D: usize> Simulation<D> {
             &p.vel,
             &p.rho,
             |i| if stored { press[i] } else { 0.0 },
+            &self.ghost,
         )?;
         if let Some(dynamics) = self.dynamics.as_deref() {
             guards::inside_thin_body(at, &self.bodies, dynamics, &p.id, &p.kind, &p.pos)?;
@@ -929,13 +944,17 @@ impl<const D: usize> Simulation<D> {
             );
         });
         let (index, acc) = (&self.viscous_index, &self.viscous_acc);
+        let ghost = &self.ghost;
         let mut out = Vec::new();
         rigid::wrenches(
             &self.bodies,
             &p.kind,
             &p.pos,
             &p.mass,
-            |i| viscous_of(index, acc, i),
+            |i| match ghost.get(i) {
+                Some(true) => Vect::<D>::zeros(),
+                _ => viscous_of(index, acc, i),
+            },
             self.params.mirrors,
             &mut out,
         );
@@ -976,6 +995,7 @@ impl<const D: usize> Simulation<D> {
         out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
     ) {
         let p = &self.particles;
+        let ghost = &self.ghost;
         rigid::section_wrenches(
             &self.bodies[k],
             k as u16,
@@ -983,7 +1003,10 @@ impl<const D: usize> Simulation<D> {
             &p.pos,
             |i| p.local_of(i),
             &p.mass,
-            acc,
+            |i| match ghost.get(i) {
+                Some(true) => Vect::<D>::zeros(),
+                _ => acc(i),
+            },
             self.params.mirrors,
             out,
         );
@@ -1014,6 +1037,9 @@ impl<const D: usize> Simulation<D> {
             |i| mirrors.fold(&p.local_of(i)).0,
             &p.mass,
             |i| {
+                if self.is_ghost(i) {
+                    return Vect::<D>::zeros();
+                }
                 let mask = mirrors.fold(&p.local_of(i)).1;
                 super::mirror::Mirrors::reflect_vector(&rates.acc_or_zero(i), mask)
             },
@@ -1028,9 +1054,14 @@ impl<const D: usize> Simulation<D> {
                 let n = b.pose.rotation * samples.normal[i];
                 let x_s = cut(&x);
                 let x_r = cut(&(x + n * (probes::READOUT_OFFSET * samples.spacing)));
-                let (pressure, fraction) = probes::surface_pressure(
-                    &kernel, &self.cells, &self.params.eos, p.view(), &x_s, &x_r, &g_minus_a,
-                );
+                // Decomposed: the rank that owns the sample reads it; the run adds the ranks'.
+                let (pressure, fraction) = if self.reads_at(&x_s) {
+                    probes::surface_pressure(
+                        &kernel, &self.cells, &self.params.eos, p.view(), &x_s, &x_r, &g_minus_a,
+                    )
+                } else {
+                    (0.0, 0.0)
+                };
                 let wet = fraction >= probes::WET_FRACTION;
                 out.push(probes::SurfacePoint {
                     s: samples.s[i],
@@ -1239,12 +1270,16 @@ impl<const D: usize> Simulation<D> {
         if !self.bodies.is_empty() {
             let p = &self.particles;
             let rates = &self.pair_sums;
+            let ghost = &self.ghost;
             rigid::sum_wrenches(
                 &mut self.bodies,
                 &p.kind,
                 &p.pos,
                 &p.mass,
-                |i| rates.acc(i),
+                |i| match ghost.get(i) {
+                    Some(true) => Vect::<D>::zeros(),
+                    _ => rates.acc(i),
+                },
                 self.params.mirrors,
             );
         }
@@ -1342,6 +1377,9 @@ impl<const D: usize> Simulation<D> {
         let mut scratch = std::mem::take(&mut self.permute_scratch);
         self.particles.permute(&self.cells.perm, &mut scratch);
         self.images.remap(&self.cells.perm);
+        if !self.ghost.is_empty() {
+            gather(&mut self.ghost, &self.cells.perm, &mut scratch);
+        }
         self.sorts += 1;
         self.travelled = 0.0;
         match carry {
@@ -1553,6 +1591,7 @@ impl<const D: usize> Simulation<D> {
             &p.pos,
             &p.vel,
             &p.rho,
+            &self.ghost,
             partial,
         );
         let g3 = nalgebra::Vector3::from_fn(|k, _| if k < D { g[k] } else { 0.0 });

@@ -1,0 +1,457 @@
+//! A simulation's share of a decomposed scene (`sph::domain`): which of its particles are
+//! ghosts, the records it sends its neighbours after a step and rebuilds its particles from,
+//! and the per-rank sums the run reduces. The communication itself is the run's
+//! (`crate::parallel`, which `sph` does not know).
+
+use super::Simulation;
+use crate::error::Error;
+use crate::sph::domain::Slabs;
+use crate::sph::math::{Real, Vect};
+use crate::sph::pairs::ExtraRates;
+use crate::sph::particles::{Kind, Particles};
+use nalgebra::Vector3;
+
+/// One particle's record: everything a step reads of it between steps.
+struct Record<const D: usize> {
+    id: u32,
+    kind: Kind,
+    level: u8,
+    /// Whether the receiver owns it.
+    owned: bool,
+    pos: Vect<D>,
+    vel: Vect<D>,
+    rho: Real,
+    mass: Real,
+    h: Real,
+    energy: Option<Real>,
+    /// The last rates (the leapfrog's next kick reads them), as the pair loop's f32 sums.
+    rates: Option<([f32; D], f32)>,
+    extra: Option<ExtraRates<D>>,
+}
+
+fn kind_code(k: Kind) -> u32 {
+    match k {
+        Kind::Fluid => 0,
+        Kind::Wall => 1,
+        Kind::Body(b) => 2 + u32::from(b),
+    }
+}
+
+fn kind_of(c: u32) -> Kind {
+    match c {
+        0 => Kind::Fluid,
+        1 => Kind::Wall,
+        b => Kind::Body((b - 2) as u16),
+    }
+}
+
+/// Appends and reads records in one fixed layout (little endian).
+struct Writer<'a>(&'a mut Vec<u8>);
+
+impl Writer<'_> {
+    fn f(&mut self, x: Real) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn f32(&mut self, x: f32) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+    fn u32(&mut self, x: u32) {
+        self.0.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> [u8; N] {
+        let out = self.b[self.at..self.at + N]
+            .try_into()
+            .expect("record length");
+        self.at += N;
+        out
+    }
+    fn f(&mut self) -> Real {
+        Real::from_le_bytes(self.take())
+    }
+    fn f32(&mut self) -> f32 {
+        f32::from_le_bytes(self.take())
+    }
+    fn u32(&mut self) -> u32 {
+        u32::from_le_bytes(self.take())
+    }
+    fn done(&self) -> bool {
+        self.at >= self.b.len()
+    }
+}
+
+/// Which optional parts every record of a run carries (the same on every rank).
+#[derive(Clone, Copy)]
+struct Layout {
+    energy: bool,
+    rates: bool,
+    extra: bool,
+}
+
+impl<const D: usize> Record<D> {
+    fn write(&self, layout: Layout, out: &mut Vec<u8>) {
+        let mut w = Writer(out);
+        w.u32(self.id);
+        w.u32(kind_code(self.kind) | (u32::from(self.level) << 24) | (u32::from(self.owned) << 23));
+        for k in 0..D {
+            w.f(self.pos[k]);
+        }
+        for k in 0..D {
+            w.f(self.vel[k]);
+        }
+        w.f(self.rho);
+        w.f(self.mass);
+        w.f(self.h);
+        if layout.energy {
+            w.f(self.energy.unwrap_or(0.0));
+        }
+        if layout.rates {
+            let (a, d) = self.rates.unwrap_or(([0.0; D], 0.0));
+            for x in a {
+                w.f32(x);
+            }
+            w.f32(d);
+        }
+        if layout.extra {
+            let e = self.extra.unwrap_or_default();
+            w.f(e.du);
+            for k in 0..D {
+                w.f(e.xsph[k]);
+            }
+        }
+    }
+
+    fn read(layout: Layout, r: &mut Reader) -> Self {
+        let id = r.u32();
+        let code = r.u32();
+        let pos = Vect::<D>::from_fn(|_, _| r.f());
+        let vel = Vect::<D>::from_fn(|_, _| r.f());
+        let (rho, mass, h) = (r.f(), r.f(), r.f());
+        let energy = layout.energy.then(|| r.f());
+        let rates = layout.rates.then(|| {
+            let a = std::array::from_fn(|_| r.f32());
+            (a, r.f32())
+        });
+        let extra = layout.extra.then(|| {
+            let du = r.f();
+            ExtraRates {
+                du,
+                xsph: Vect::<D>::from_fn(|_, _| r.f()),
+            }
+        });
+        Self {
+            id,
+            kind: kind_of(code & 0x7f_ffff),
+            level: (code >> 24) as u8,
+            owned: code & (1 << 23) != 0,
+            pos,
+            vel,
+            rho,
+            mass,
+            h,
+            energy,
+            rates,
+            extra,
+        }
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Takes this rank's share of a scene every rank has built whole: keeps the particles
+    /// rank `slabs.rank` holds (its own and its ghosts), in their order. Refuses what a
+    /// decomposed run does not do yet, naming the case field.
+    pub fn decompose(&mut self, slabs: Slabs) -> Result<(), Error> {
+        let refuse = |field: &str, what: &str| {
+            Err(Error::CaseValue(crate::error::CaseError::new(
+                field,
+                format!("{what} do not run over several processes yet (issue 35)"),
+            )))
+        };
+        if self.params.refinement.is_some() {
+            return refuse("refinement", "refined scenes");
+        }
+        if self.params.mirrors.any() {
+            return refuse("symmetry", "cut (symmetric) scenes");
+        }
+        if self.params.per_level {
+            return refuse("time_step.per_level", "per-level time steps");
+        }
+        let axis = slabs.axis;
+        let mut records = Vec::new();
+        let layout = self.layout();
+        for i in 0..self.particles.len() {
+            let x = self.particles.pos[i][axis];
+            if slabs.holds(slabs.rank, x) {
+                self.record(i, slabs.owner(x) == slabs.rank, layout, &mut records);
+            }
+        }
+        self.slabs = Some(slabs);
+        self.rebuild(&[&records[..]], layout);
+        Ok(())
+    }
+
+    /// The decomposition this simulation is a part of, if any.
+    pub fn slabs(&self) -> Option<&Slabs> {
+        self.slabs.as_ref()
+    }
+
+    /// Whether local particle `i` is a copy of another rank's (always false undecomposed).
+    #[inline]
+    pub fn is_ghost(&self, i: usize) -> bool {
+        self.ghost.get(i).copied().unwrap_or(false)
+    }
+
+    /// Fluid particles this rank owns.
+    pub fn owned_fluid_count(&self) -> usize {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid() && !self.is_ghost(i))
+            .count()
+    }
+
+    /// The own fluid's thermal energy Σ m u (J; J/m in 2D), when the case integrates it.
+    pub fn thermal_energy(&self) -> Option<Real> {
+        let p = &self.particles;
+        (!p.energy.is_empty()).then(|| {
+            (0..p.len())
+                .filter(|&i| p.kind[i].is_fluid() && !self.is_ghost(i))
+                .map(|i| p.mass[i] * p.energy[i])
+                .sum()
+        })
+    }
+
+    /// Evaluates the rates of the state as it is and keeps them for the first step (a
+    /// decomposed run's first step must not sum the bodies' wrench itself: the run adds the
+    /// ranks' parts first).
+    pub fn prime(&mut self) -> Result<(), Error> {
+        self.evaluate()?;
+        if self.params.integrator == super::Integrator::Leapfrog {
+            self.rates_current = true;
+        }
+        Ok(())
+    }
+
+    /// Slabs of equal work for `ranks` processes along the longest axis of the scene (fluid
+    /// particles weigh 1, boundary particles, which only meet fluid, 1/4), with the halo
+    /// this case's neighbour passes need ([`crate::sph::domain::halo_passes`]).
+    pub fn balanced_slabs(&self, ranks: usize, rank: usize) -> Slabs {
+        let p = &self.particles;
+        let (mut lo, mut hi) = (
+            Vect::<D>::repeat(Real::INFINITY),
+            Vect::<D>::repeat(Real::NEG_INFINITY),
+        );
+        for x in &p.pos {
+            lo = lo.inf(x);
+            hi = hi.sup(x);
+        }
+        let axis = (0..D)
+            .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+            .unwrap_or(0);
+        let points = (0..p.len())
+            .map(|i| {
+                (
+                    p.pos[i][axis],
+                    if p.kind[i].is_fluid() { 1.0 } else { 0.25 },
+                )
+            })
+            .collect();
+        Slabs::balanced(axis, points, ranks, self.halo_width(), rank)
+    }
+
+    /// How far beyond its slab a rank must hold particles (m): the search radius κh times
+    /// the cell skin (a step's motion) for each chained neighbour pass.
+    pub fn halo_width(&self) -> Real {
+        use crate::sph::physics::density_diffusion::DensityDiffusion;
+        let pr = &self.params;
+        let reach = pr.kernel.kappa() * pr.h * super::cell_skin(D);
+        let first = !pr.wall_model.evolves_density()
+            || matches!(pr.density_diffusion, DensityDiffusion::Antuono { .. });
+        let after = pr.shepard_every.is_some();
+        reach * crate::sph::domain::halo_passes(first, after) as Real
+    }
+
+    /// Local particles this rank owns.
+    pub fn owned_count(&self) -> usize {
+        (0..self.particles.len())
+            .filter(|&i| !self.is_ghost(i))
+            .count()
+    }
+
+    fn layout(&self) -> Layout {
+        Layout {
+            energy: !self.particles.energy.is_empty(),
+            rates: self.rates_current,
+            extra: !self.extra.is_empty(),
+        }
+    }
+
+    fn record(&self, i: usize, owned: bool, layout: Layout, out: &mut Vec<u8>) {
+        let p = &self.particles;
+        Record::<D> {
+            id: p.id[i],
+            kind: p.kind[i],
+            level: p.level[i],
+            owned,
+            pos: p.pos[i],
+            vel: p.vel[i],
+            rho: p.rho[i],
+            mass: p.mass[i],
+            h: p.h[i],
+            energy: p.energy.get(i).copied(),
+            rates: layout.rates.then(|| self.pair_sums.rate_f32(i)),
+            extra: self.extra.get(i).copied(),
+        }
+        .write(layout, out);
+    }
+
+    /// After a step: the records of this rank's own particles for each rank that holds them
+    /// (itself included), marked owned for the rank whose slab they are in now.
+    pub fn emigrants(&self) -> Vec<Vec<u8>> {
+        let slabs = self.slabs.as_ref().expect("decomposed");
+        let layout = self.layout();
+        let mut out = vec![vec![layout.rates as u8]; slabs.ranks()];
+        for i in 0..self.particles.len() {
+            if self.is_ghost(i) {
+                continue;
+            }
+            let x = self.particles.pos[i][slabs.axis];
+            let owner = slabs.owner(x);
+            for (q, buf) in out.iter_mut().enumerate() {
+                if slabs.holds(q, x) {
+                    self.record(i, q == owner, layout, buf);
+                }
+            }
+        }
+        out
+    }
+
+    /// Rebuilds this rank's particles from the records every rank sent it
+    /// ([`Simulation::emigrants`]), in rank order, and sorts them by cell.
+    pub fn settle(&mut self, incoming: &[Vec<u8>]) {
+        let rates = incoming.first().and_then(|b| b.first()) == Some(&1);
+        let layout = Layout {
+            rates,
+            ..self.layout()
+        };
+        let bodies: Vec<&[u8]> = incoming.iter().map(|b| &b[1..]).collect();
+        self.rates_current = rates;
+        self.rebuild(&bodies, layout);
+    }
+
+    /// Replaces the particles by the records in `parts` and sorts them.
+    fn rebuild(&mut self, parts: &[&[u8]], layout: Layout) {
+        let mut p = Particles::<D> {
+            local: std::mem::take(&mut self.particles.local),
+            ..Default::default()
+        };
+        let mut ghost = Vec::new();
+        let mut acc: Vec<[f32; D]> = Vec::new();
+        let mut drho = Vec::new();
+        let mut extra = Vec::new();
+        for part in parts {
+            let mut r = Reader { b: part, at: 0 };
+            while !r.done() {
+                let rec = Record::<D>::read(layout, &mut r);
+                p.id.push(rec.id);
+                p.kind.push(rec.kind);
+                p.level.push(rec.level);
+                p.pos.push(rec.pos);
+                p.vel.push(rec.vel);
+                p.rho.push(rec.rho);
+                p.mass.push(rec.mass);
+                p.h.push(rec.h);
+                if let Some(e) = rec.energy {
+                    p.energy.push(e);
+                }
+                if let Some((a, d)) = rec.rates {
+                    acc.push(a);
+                    drho.push(d);
+                }
+                if let Some(e) = rec.extra {
+                    extra.push(e);
+                }
+                ghost.push(!rec.owned);
+            }
+        }
+        self.particles = p;
+        self.ghost = ghost;
+        if layout.rates {
+            self.pair_sums.set_rates(&acc, &drho);
+        } else {
+            self.rates_current = false;
+        }
+        if layout.extra {
+            self.extra = extra;
+        }
+        self.fit_scratch();
+        self.refresh_cells();
+    }
+
+    /// This rank's part of the sums the run adds over the ranks after a step: each body's
+    /// force and torque (own particles only, in particle order).
+    pub fn wrench_parts(&self) -> Vec<Real> {
+        self.bodies
+            .iter()
+            .flat_map(|b| {
+                b.force
+                    .iter()
+                    .chain(b.torque.iter())
+                    .copied()
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Sets each body's force and torque from the sums of [`Simulation::wrench_parts`].
+    pub fn set_wrenches(&mut self, v: &[Real]) {
+        for (b, w) in self.bodies.iter_mut().zip(v.chunks_exact(6)) {
+            b.force = Vector3::new(w[0], w[1], w[2]);
+            b.torque = Vector3::new(w[3], w[4], w[5]);
+        }
+    }
+
+    /// The viscous parts of [`Simulation::split_body_wrenches`] as [`Simulation::wrench_parts`].
+    pub fn viscous_parts(&self) -> Vec<Real> {
+        self.bodies
+            .iter()
+            .flat_map(|b| {
+                let f = b.force_viscous.unwrap_or_default();
+                let t = b.torque_viscous.unwrap_or_default();
+                f.iter().chain(t.iter()).copied().collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// Sets the viscous parts from the sums of [`Simulation::viscous_parts`].
+    pub fn set_viscous(&mut self, v: &[Real]) {
+        for (b, w) in self.bodies.iter_mut().zip(v.chunks_exact(6)) {
+            b.force_viscous = Some(Vector3::new(w[0], w[1], w[2]));
+            b.torque_viscous = Some(Vector3::new(w[3], w[4], w[5]));
+        }
+    }
+
+    /// max |a| over this rank's own fluid particles (m/s²), from the last rates.
+    pub(super) fn owned_max_acc(&self) -> Real {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid() && !self.is_ghost(i))
+            .map(|i| self.pair_sums.acc(i).norm_squared())
+            .fold(0.0, Real::max)
+            .sqrt()
+    }
+
+    /// Whether this rank reads the probe or surface point at `x` (the rank that owns the
+    /// point; every rank when undecomposed).
+    pub fn reads_at(&self, x: &Vect<D>) -> bool {
+        self.slabs
+            .as_ref()
+            .is_none_or(|s| s.owner(x[s.axis]) == s.rank)
+    }
+}

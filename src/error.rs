@@ -106,6 +106,14 @@ pub enum Error {
     Record { context: String, message: String },
     #[error("body {body}: {message}")]
     Body { body: String, message: String },
+    /// A decomposed run's particles no longer add up to the scene (a bug, not a fault of the
+    /// case): the census after a redistribution against the one at the start.
+    #[error("step {step}: the ranks hold {found}, the scene has {expected}")]
+    Decomposition {
+        step: u64,
+        found: String,
+        expected: String,
+    },
     /// A fault another process of the run found (its own message; the run stopped on every
     /// rank at the same step).
     #[error("{message} (on rank {rank})")]

@@ -5,7 +5,8 @@
 //!
 //! ```text
 //! main (CLI) ──> run ──> setup ──> bodies ──> config ──> theory ──> sph ──> error
-//!    │            └────> io ─────────────────────┘                  ↑
+//!    │            ├────> io ─────────────────────┘                  ↑
+//!    │            └────> parallel ──────────────────────────────────┤
 //!    └─────────> post ──> io                                       (all)
 //! ```
 //!
@@ -24,6 +25,8 @@
 //! - [`setup`]: builds a [`Simulation`] from a case.
 //! - [`io`]: MCAP recording, viewer topics, reading recordings back, CSV export.
 //! - [`post`]: analysis against the shipped reference curves: `compare` and `plot`.
+//! - [`parallel`]: the processes a run is shared among (one, or MPI's with the `mpi`
+//!   feature) and the reductions over them; the decomposition itself is [`sph::domain`].
 //! - [`run`]: steps a case to its end while recording.
 
 pub mod bodies;

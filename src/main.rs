@@ -175,8 +175,23 @@ enum SweepAction {
     },
 }
 
+/// An error another process reports (the ranks of an MPI run other than 0): exit 1 quietly.
+#[derive(Debug)]
+struct QuietExit;
+
+impl std::fmt::Display for QuietExit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("reported by rank 0")
+    }
+}
+
+impl std::error::Error for QuietExit {}
+
 fn main() {
     if let Err(e) = real_main() {
+        if e.downcast_ref::<QuietExit>().is_some() {
+            std::process::exit(1);
+        }
         let closed = e.chain().any(|c| {
             c.downcast_ref::<std::io::Error>()
                 .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
@@ -380,7 +395,7 @@ fn communicator() -> Option<std::sync::Arc<dyn splashdown::parallel::Comm + Send
 fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> Result<bool> {
     let root = opts.comm.as_ref().is_none_or(|c| c.rank() == 0);
     let (case, text) = load(path, sets)?;
-    for m in &case.lattice_moves {
+    for m in case.lattice_moves.iter().filter(|_| root) {
         eprintln!("note: {m}");
     }
     // Refused before the recording is created, as `check` would.
@@ -442,10 +457,12 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
     if !root {
+        // Rank 0 reports the run's end, a fault found on any rank included.
+        let summary = result.map_err(|_| anyhow::Error::new(QuietExit))?;
         return Ok(summary.exit_reason == "interrupted");
     }
+    let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
     if summary.ranks > 1 {
         eprintln!(
             "{} ranks x {} threads, load imbalance {:.3}",

@@ -8,7 +8,7 @@ use crate::io::scene::SceneRecorder;
 use crate::parallel::{self, Comm};
 use crate::sph::math::{to3, Real};
 use crate::sph::probes::BoxAverage;
-use crate::sph::simulation::Simulation;
+use crate::sph::simulation::{Census, Simulation};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -187,13 +187,6 @@ fn run_dim<const D: usize>(
 ) -> Result<RunSummary, Error> {
     let built = Instant::now();
     let mut sim = Simulation::<D>::from_case_with(case, &opts.setup)?;
-    if let Some(comm) = ranks(opts) {
-        // Every rank built the whole scene; each keeps its slab and its halo.
-        let slabs = sim.balanced_slabs(comm.size(), comm.rank());
-        sim.decompose(slabs)?;
-        sim.prime()?;
-        settle(&mut sim, comm);
-    }
     let set_up = built.elapsed().as_secs_f64();
     let mut summary = run_simulation(
         &mut sim,
@@ -210,7 +203,8 @@ fn run_dim<const D: usize>(
 
 /// Runs an already built simulation of `case` to its end, recording as [`run_case`] does, and
 /// calls `after_step` after every step (for analyses that need more than the recording, such
-/// as the largest pressure on a body at every step).
+/// as the largest pressure on a body at every step). With `opts.comm` of several ranks, every
+/// rank calls it with the whole scene, which it decomposes first.
 pub fn run_simulation<const D: usize>(
     sim: &mut Simulation<D>,
     case: &Case,
@@ -221,6 +215,19 @@ pub fn run_simulation<const D: usize>(
     after_step: &mut dyn FnMut(&Simulation<D>),
 ) -> Result<RunSummary, Error> {
     let start = Instant::now();
+    // Shared among several processes: every rank has built the whole scene and keeps its
+    // slab and its halo; the census of the whole is what every redistribution is checked
+    // against.
+    let mut census = None;
+    if let Some(comm) = ranks(opts) {
+        let whole = sim.census();
+        let slabs = sim.balanced_slabs(comm.size(), comm.rank());
+        sim.decompose(slabs)?;
+        sim.prime()?;
+        settle(sim, comm, Some(&whole), None, false)?;
+        sim.stash_wrenches();
+        census = Some(whole);
+    }
     let end_time = opts.end_time.unwrap_or(case.end_time);
     let comm = ranks(opts);
     let mut counts = [sim.owned_fluid_count() as Real, sim.owned_count() as Real];
@@ -263,7 +270,15 @@ pub fn run_simulation<const D: usize>(
     // keel contact from the body's lowest point) without rebuilding its shape.
     recorder.metadata("splashdown.bodies", body_metadata(&sim.bodies))?;
     let result = step_loop(
-        sim, case, end_time, recorder, opts, progress, after_step, start, comm,
+        sim,
+        case,
+        end_time,
+        recorder,
+        opts,
+        progress,
+        after_step,
+        start,
+        comm.zip(census.as_ref()),
     );
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
@@ -324,18 +339,93 @@ fn record_energy<const D: usize>(
     recorder.message(channel, sim.time, &record::energy_message(sim.time, &e))
 }
 
-/// After a step of a decomposed run: the bodies' wrench summed over the ranks (rank order),
-/// the smallest time step, and every particle moved to the ranks that hold it now.
-fn settle<const D: usize>(sim: &mut Simulation<D>, comm: &dyn Comm) {
-    let mut w = sim.wrench_parts();
-    parallel::sum(comm, &mut w);
+/// Where `SPLASHDOWN_FAULT` plants its NaN.
+#[derive(Debug, Clone, Copy)]
+enum Planted {
+    Id(u32),
+    Rank(usize),
+}
+
+/// After a step of a decomposed run, in one gather of every rank's status (a fault, a stop
+/// asked for, whether its particles must be redistributed, its dt and its part of the
+/// bodies' wrench): a fault on any rank stops every rank with the first rank's diagnosis;
+/// otherwise the wrench is summed over the ranks (rank order), dt is the smallest, and the
+/// ghosts are refreshed from their owners in place, or, once a particle may have moved too
+/// far for that on any rank, every particle moves to the ranks that hold it. Returns whether
+/// any rank was asked to stop (every rank then stops after this step).
+///
+/// After a redistribution the ranks' particles are counted against `census`, the scene's
+/// at the start: none lost, none held twice, the fluid's mass the same.
+fn settle<const D: usize>(
+    sim: &mut Simulation<D>,
+    comm: &dyn Comm,
+    census: Option<&Census>,
+    fault: Option<&Error>,
+    stop: bool,
+) -> Result<bool, Error> {
+    // A fault's key: the guards' particle id (the smallest over the ranks is reported, as
+    // one process reports the smallest of its own), other faults before any particle's.
+    let key = match fault {
+        None => Real::INFINITY,
+        Some(Error::Guard { particle, .. }) => Real::from(*particle),
+        Some(_) => -1.0,
+    };
+    let mut status = vec![
+        key,
+        Real::from(u8::from(stop)),
+        Real::from(u8::from(sim.needs_rebuild())),
+        sim.dt,
+    ];
+    status.extend(sim.wrench_parts());
+    let all: Vec<Vec<Real>> = comm
+        .all_gather_same(&parallel::to_bytes(&status))
+        .iter()
+        .map(|b| parallel::from_bytes(b))
+        .collect();
+    let faulty = (0..all.len())
+        .filter(|&r| all[r][0] < Real::INFINITY)
+        .min_by(|&a, &b| all[a][0].total_cmp(&all[b][0]));
+    if let Some(rank) = faulty {
+        let mine = fault
+            .map(ToString::to_string)
+            .filter(|_| rank == comm.rank());
+        let (_, message) = parallel::first_message(comm, mine.as_deref())
+            .expect("the faulty rank sends its message");
+        return Err(Error::OnRank { rank, message });
+    }
+    let stop = all.iter().any(|v| v[1] > 0.5);
+    let rebuild = all.iter().any(|v| v[2] > 0.5);
+    sim.dt = all.iter().map(|v| v[3]).fold(Real::INFINITY, Real::min);
+    let mut w = vec![0.0; status.len() - 4];
+    for v in &all {
+        for (x, y) in w.iter_mut().zip(&v[4..]) {
+            *x += y;
+        }
+    }
     sim.set_wrenches(&w);
-    let mut dt = [sim.dt];
-    parallel::min(comm, &mut dt);
-    sim.dt = dt[0];
-    let out = sim.emigrants();
-    let incoming = comm.all_to_all(&out);
-    sim.settle(&incoming);
+    if rebuild {
+        let out = sim.emigrants();
+        let incoming = comm.all_to_all(&out);
+        sim.settle(&incoming);
+        let ids = sim.halo_ids();
+        let incoming = comm.all_to_all(&ids);
+        sim.bind_halo(&incoming);
+        if let Some(whole) = census {
+            let found = Census::total(&comm.all_gather_same(&sim.census().to_bytes()));
+            if !found.matches(whole) {
+                return Err(Error::Decomposition {
+                    step: sim.step_count,
+                    found: format!("{found:?}"),
+                    expected: format!("{whole:?}"),
+                });
+            }
+        }
+    } else {
+        let out = sim.halo_records();
+        let incoming = comm.all_to_all_known(&out, &sim.halo_expected());
+        sim.refresh_halo(&incoming);
+    }
+    Ok(stop)
 }
 
 /// A decomposed run's probe readings: each probe's from the rank that owns its point.
@@ -412,8 +502,9 @@ fn step_loop<const D: usize>(
     progress: &mut (dyn FnMut(&Progress) + Send),
     after_step: &mut dyn FnMut(&Simulation<D>),
     start: Instant,
-    comm: Option<&dyn Comm>,
+    ranks: Option<(&dyn Comm, &Census)>,
 ) -> Result<&'static str, Error> {
+    let comm = ranks.map(|r| r.0);
     let schema = record::probe_schema();
     let channels: Vec<u16> = sim
         .probes
@@ -520,6 +611,19 @@ fn step_loop<const D: usize>(
     let averaged = averages.iter().any(Option::is_some);
     let mut ended = Vec::new();
     let mut last_progress = Instant::now();
+    let mut stop_agreed = false;
+    // Fault injection for the tests of the stop path: `SPLASHDOWN_FAULT=<step>:<id>` makes
+    // particle <id>'s density NaN after step <step> on the rank that owns it;
+    // `<step>:rank<r>` that of rank r's own fluid particle with the smallest id (the guards
+    // then name it: they name the smallest failing id), which it reports on stderr.
+    let fault: Option<(u64, Planted)> = std::env::var("SPLASHDOWN_FAULT").ok().and_then(|v| {
+        let (a, b) = v.split_once(':')?;
+        let at = match b.trim().strip_prefix("rank") {
+            Some(r) => Planted::Rank(r.parse().ok()?),
+            None => Planted::Id(b.trim().parse().ok()?),
+        };
+        Some((a.trim().parse().ok()?, at))
+    });
     sim.refresh_cells();
     let mut merge = |data: &mut Vec<u8>, ids: &mut Vec<u32>, stride: usize| {
         if let Some(c) = comm {
@@ -656,27 +760,40 @@ fn step_loop<const D: usize>(
             .stop
             .as_ref()
             .is_some_and(|s| s.load(Ordering::Relaxed));
-        // Every rank stops at the same step when any is told to.
-        if comm.map_or(stop, |c| parallel::any(c, stop)) {
+        // Shared among ranks, every rank stops after the step at which any was told to
+        // (the status of `settle`).
+        if stop_agreed || (comm.is_none() && stop) {
             return Ok("interrupted");
         }
         // Land exactly on the end time.
         if sim.time + sim.dt > end_time {
             sim.dt = (end_time - sim.time).max(1e-15);
         }
-        let stepped = sim.step();
-        if let Some(c) = comm {
-            // A fault on any rank stops every rank with its diagnosis.
-            let mine = stepped.as_ref().err().map(ToString::to_string);
-            if let Some((rank, message)) = parallel::first_message(c, mine.as_deref()) {
-                return Err(match stepped {
-                    Err(e) if rank == c.rank() => e,
-                    _ => Error::OnRank { rank, message },
-                });
+        let mut stepped = sim.step();
+        if let Some((c, census)) = ranks {
+            let stop = opts
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed));
+            match settle(sim, c, Some(census), stepped.as_ref().err(), stop) {
+                Ok(agreed) => stop_agreed = agreed,
+                // This rank's own fault keeps its own error (and its type).
+                Err(Error::OnRank { rank, .. }) if rank == c.rank() => {}
+                Err(e) => stepped = Err(e),
             }
-            settle(sim, c);
         }
         stepped?;
+        if let Some((_, at)) = fault.filter(|f| f.0 == sim.step_count) {
+            let rank = comm.map_or(0, |c| c.rank());
+            let id = match at {
+                Planted::Id(id) => Some(id),
+                Planted::Rank(r) if r == rank => sim.smallest_fluid_id(),
+                Planted::Rank(_) => None,
+            };
+            if let Some(id) = id.filter(|&id| sim.plant_nan(id)) {
+                eprintln!("fault injected: density of particle {id} on rank {rank} set to NaN");
+            }
+        }
         after_step(sim);
     }
 }

@@ -17,7 +17,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("io", &["config", "sph", "error"]),
     ("post", &["io", "config", "theory", "geometry", "error"]),
     ("sweep", &["post", "io", "config", "error", "sph"]),
-    ("run", &["io", "setup", "config", "sph", "error"]),
+    ("parallel", &["sph", "error"]),
+    ("run", &["io", "setup", "config", "sph", "parallel", "error"]),
 ];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

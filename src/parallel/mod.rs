@@ -22,8 +22,20 @@ pub trait Comm: std::fmt::Debug {
     fn size(&self) -> usize;
     /// Every rank's bytes, in rank order.
     fn all_gather(&self, mine: &[u8]) -> Vec<Vec<u8>>;
+    /// Every rank's bytes, in rank order, when every rank sends as many (one call: the
+    /// step's status, the reductions).
+    fn all_gather_same(&self, mine: &[u8]) -> Vec<Vec<u8>> {
+        self.all_gather(mine)
+    }
     /// Sends `outgoing[q]` to rank q and returns what each rank sent this one, in rank order.
     fn all_to_all(&self, outgoing: &[Vec<u8>]) -> Vec<Vec<u8>>;
+    /// [`Comm::all_to_all`] when this rank knows how many bytes each rank sends it
+    /// (`expected[q]`; one call: the halo's refresh).
+    fn all_to_all_known(&self, outgoing: &[Vec<u8>], expected: &[usize]) -> Vec<Vec<u8>> {
+        let got = self.all_to_all(outgoing);
+        debug_assert!(got.iter().map(Vec::len).eq(expected.iter().copied()));
+        got
+    }
     /// Stops every process of the run at once (after a fault this rank cannot report).
     fn abort(&self, code: i32) -> !;
 }
@@ -68,7 +80,7 @@ pub fn sum(comm: &dyn Comm, v: &mut [Real]) {
     if comm.size() == 1 {
         return;
     }
-    let all = comm.all_gather(&to_bytes(v));
+    let all = comm.all_gather_same(&to_bytes(v));
     v.fill(0.0);
     for b in &all {
         for (x, y) in v.iter_mut().zip(from_bytes(b)) {
@@ -82,7 +94,7 @@ pub fn min(comm: &dyn Comm, v: &mut [Real]) {
     if comm.size() == 1 {
         return;
     }
-    for b in comm.all_gather(&to_bytes(v)) {
+    for b in comm.all_gather_same(&to_bytes(v)) {
         for (x, y) in v.iter_mut().zip(from_bytes(&b)) {
             *x = x.min(y);
         }
@@ -94,7 +106,7 @@ pub fn any(comm: &dyn Comm, mine: bool) -> bool {
     if comm.size() == 1 {
         return mine;
     }
-    comm.all_gather(&[u8::from(mine)])
+    comm.all_gather_same(&[u8::from(mine)])
         .iter()
         .any(|b| b.first() == Some(&1))
 }

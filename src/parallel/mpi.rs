@@ -84,6 +84,34 @@ impl Comm for MpiComm {
         split(buf, &counts)
     }
 
+    fn all_gather_same(&self, mine: &[u8]) -> Vec<Vec<u8>> {
+        let mut buf = vec![0u8; mine.len() * self.size()];
+        self.world.all_gather_into(mine, &mut buf[..]);
+        buf.chunks_exact(mine.len().max(1))
+            .take(self.size())
+            .map(<[u8]>::to_vec)
+            .chain(std::iter::repeat_with(Vec::new))
+            .take(self.size())
+            .collect()
+    }
+
+    fn all_to_all_known(&self, outgoing: &[Vec<u8>], expected: &[usize]) -> Vec<Vec<u8>> {
+        let n = self.size();
+        assert!(outgoing.len() == n && expected.len() == n);
+        let send_counts: Vec<Count> = outgoing.iter().map(|b| b.len() as Count).collect();
+        let recv_counts: Vec<Count> = expected.iter().map(|&c| c as Count).collect();
+        let send: Vec<u8> = outgoing.concat();
+        let send_displs = displacements(&send_counts);
+        let recv_displs = displacements(&recv_counts);
+        let mut buf = vec![0u8; expected.iter().sum()];
+        {
+            let part = Partition::new(&send[..], &send_counts[..], &send_displs[..]);
+            let mut recv = PartitionMut::new(&mut buf[..], &recv_counts[..], &recv_displs[..]);
+            self.world.all_to_all_varcount_into(&part, &mut recv);
+        }
+        split(buf, &recv_counts)
+    }
+
     fn all_to_all(&self, outgoing: &[Vec<u8>]) -> Vec<Vec<u8>> {
         let n = self.size();
         assert_eq!(outgoing.len(), n);

@@ -95,6 +95,16 @@ struct Layout {
     extra: bool,
 }
 
+impl Layout {
+    /// Bytes of one record ([`Record::write`]).
+    fn record_bytes<const D: usize>(self) -> usize {
+        8 + 8 * (2 * D + 3)
+            + 8 * usize::from(self.energy)
+            + 4 * (D + 1) * usize::from(self.rates)
+            + 8 * (D + 1) * usize::from(self.extra)
+    }
+}
+
 impl<const D: usize> Record<D> {
     fn write(&self, layout: Layout, out: &mut Vec<u8>) {
         let mut w = Writer(out);
@@ -161,6 +171,64 @@ impl<const D: usize> Record<D> {
             extra,
         }
     }
+}
+
+/// What [`Simulation::census`] counts.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Census {
+    pub count: u64,
+    pub ids: u64,
+    pub ids2: u64,
+    pub fluid_mass: Real,
+}
+
+impl Census {
+    /// Little-endian bytes (for the ranks' gather).
+    pub fn to_bytes(self) -> Vec<u8> {
+        [self.count, self.ids, self.ids2, self.fluid_mass.to_bits()]
+            .iter()
+            .flat_map(|x| x.to_le_bytes())
+            .collect()
+    }
+
+    /// The sum of the censuses in `parts` ([`Census::to_bytes`]), in rank order.
+    pub fn total(parts: &[Vec<u8>]) -> Self {
+        let mut t = Census::default();
+        for b in parts {
+            let w: Vec<u64> = b
+                .chunks_exact(8)
+                .map(|c| u64::from_le_bytes(c.try_into().expect("8 bytes")))
+                .collect();
+            t.count += w[0];
+            t.ids = t.ids.wrapping_add(w[1]);
+            t.ids2 = t.ids2.wrapping_add(w[2]);
+            t.fluid_mass += Real::from_bits(w[3]);
+        }
+        t
+    }
+
+    /// Whether `self` counts the same particles as `whole`: the integers exactly, the
+    /// fluid's mass within the round-off of a sum of `count` terms in another order (n ε).
+    pub fn matches(&self, whole: &Census) -> bool {
+        let bound = whole.count as Real * Real::EPSILON * whole.fluid_mass.abs();
+        self.count == whole.count
+            && self.ids == whole.ids
+            && self.ids2 == whole.ids2
+            && (self.fluid_mass - whole.fluid_mass).abs() <= bound
+    }
+}
+
+/// Which local particles go to which rank between rebuilds: the halo refreshed in place
+/// ([`Simulation::halo_records`], [`Simulation::refresh_halo`]).
+#[derive(Debug, Default)]
+pub(super) struct Halo {
+    /// Per rank, the own particles (local indices) whose state it holds as ghosts.
+    send: Vec<Vec<u32>>,
+    /// Per rank, the local slots of its particles, in the order it sends them.
+    recv: Vec<Vec<u32>>,
+    /// The sorts by cell when the lists were made (a sort since moves the slots).
+    sorts: u64,
+    bound: bool,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -230,12 +298,27 @@ impl<const D: usize> Simulation<D> {
     /// Evaluates the rates of the state as it is and keeps them for the first step (a
     /// decomposed run's first step must not sum the bodies' wrench itself: the run adds the
     /// ranks' parts first).
+    ///
+    /// The leapfrog's first step evaluates the initial state before it moves the bodies
+    /// with its wrench; a decomposed run evaluates it here instead, the run sums the
+    /// wrench ([`Simulation::set_wrenches`]) and [`Simulation::stash_wrenches`] keeps it for
+    /// that step, so that the recording at t = 0 holds what one process records then (no
+    /// load yet). The symplectic step moves the bodies before it evaluates: nothing to do.
     pub fn prime(&mut self) -> Result<(), Error> {
-        self.evaluate()?;
         if self.params.integrator == super::Integrator::Leapfrog {
+            self.evaluate()?;
             self.rates_current = true;
         }
         Ok(())
+    }
+
+    /// After [`Simulation::prime`] and the sum of the wrench: keeps it for the first step
+    /// and shows no load until then.
+    pub fn stash_wrenches(&mut self) {
+        if self.params.integrator == super::Integrator::Leapfrog {
+            self.primed = Some(self.wrench_parts());
+            self.set_wrenches(&vec![0.0; 6 * self.bodies.len()]);
+        }
     }
 
     /// Slabs of equal work for `ranks` processes along the longest axis of the scene (fluid
@@ -275,6 +358,48 @@ impl<const D: usize> Simulation<D> {
             || matches!(pr.density_diffusion, DensityDiffusion::Antuono { .. });
         let after = pr.shepard_every.is_some();
         reach * crate::sph::domain::halo_passes(first, after) as Real
+    }
+
+    /// This rank's own particles in numbers that a particle lost or counted twice changes:
+    /// how many, Σ id and Σ id² (wrapping integers, exact in any order), and Σ m of the fluid
+    /// (kg; kg/m in 2D). Summed over the ranks they are the whole scene's ([`Census`]).
+    pub fn census(&self) -> Census {
+        let p = &self.particles;
+        let mut c = Census::default();
+        for i in (0..p.len()).filter(|&i| !self.is_ghost(i)) {
+            let id = u64::from(p.id[i]);
+            c.count += 1;
+            c.ids = c.ids.wrapping_add(id);
+            c.ids2 = c.ids2.wrapping_add(id.wrapping_mul(id));
+            if p.kind[i].is_fluid() {
+                c.fluid_mass += p.mass[i];
+            }
+        }
+        c
+    }
+
+    /// Sets the density of the own particle with global id `id` to NaN (fault injection:
+    /// the next step's guards must stop the run on every rank with its diagnosis; its
+    /// neighbours' rates turn NaN with it, its position stays finite); returns whether this
+    /// rank owns it.
+    pub fn plant_nan(&mut self, id: u32) -> bool {
+        let p = &mut self.particles;
+        let Some(i) =
+            (0..p.len()).find(|&i| p.id[i] == id && !self.ghost.get(i).copied().unwrap_or(false))
+        else {
+            return false;
+        };
+        p.rho[i] = Real::NAN;
+        true
+    }
+
+    /// The smallest id of this rank's own fluid particles.
+    pub fn smallest_fluid_id(&self) -> Option<u32> {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i].is_fluid() && !self.is_ghost(i))
+            .map(|i| p.id[i])
+            .min()
     }
 
     /// Local particles this rank owns.
@@ -343,6 +468,124 @@ impl<const D: usize> Simulation<D> {
         let bodies: Vec<&[u8]> = incoming.iter().map(|b| &b[1..]).collect();
         self.rates_current = rates;
         self.rebuild(&bodies, layout);
+    }
+
+    /// After [`Simulation::settle`]: the ids of the own particles each other rank holds as
+    /// ghosts, in the order this rank will send their state ([`Simulation::halo_records`]).
+    pub fn halo_ids(&mut self) -> Vec<Vec<u8>> {
+        let slabs = self.slabs.as_ref().expect("decomposed");
+        let mut send = vec![Vec::new(); slabs.ranks()];
+        for i in 0..self.particles.len() {
+            if self.is_ghost(i) {
+                continue;
+            }
+            let x = self.particles.pos[i][slabs.axis];
+            for (q, list) in send.iter_mut().enumerate() {
+                if q != slabs.rank && slabs.holds(q, x) {
+                    list.push(i as u32);
+                }
+            }
+        }
+        let ids = send
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .flat_map(|&i| self.particles.id[i as usize].to_le_bytes())
+                    .collect()
+            })
+            .collect();
+        self.halo.send = send;
+        ids
+    }
+
+    /// Binds each rank's ids ([`Simulation::halo_ids`]) to this rank's ghost slots.
+    pub fn bind_halo(&mut self, incoming: &[Vec<u8>]) {
+        let slot: std::collections::HashMap<u32, u32> = (0..self.particles.len())
+            .filter(|&i| self.is_ghost(i))
+            .map(|i| (self.particles.id[i], i as u32))
+            .collect();
+        let recv: Vec<Vec<u32>> = incoming
+            .iter()
+            .map(|b| {
+                b.chunks_exact(4)
+                    .map(|c| {
+                        let id = u32::from_le_bytes(c.try_into().expect("4 bytes"));
+                        *slot
+                            .get(&id)
+                            .expect("every ghost has an owner that sends it")
+                    })
+                    .collect()
+            })
+            .collect();
+        let bound: usize = recv.iter().map(Vec::len).sum();
+        assert_eq!(bound, slot.len(), "every ghost is sent by its owner");
+        self.halo.recv = recv;
+        self.halo.sorts = self.sorts;
+        self.halo.bound = true;
+    }
+
+    /// Whether the next step needs the particles redistributed rather than the ghosts
+    /// refreshed in place: the lists are unbound or a sort moved the slots, or the next step
+    /// may take a particle beyond the cell list's skin (the step would sort). Until then no
+    /// particle has moved more than half the skin, which the halo's depth allows for
+    /// ([`Simulation::halo_width`]): owned particles stay with their rank and ghosts in place.
+    pub fn needs_rebuild(&self) -> bool {
+        let allowed =
+            0.5 * (super::cell_skin(D) - 1.0) * self.params.kernel.kappa() * self.params.h_min;
+        !self.halo.bound
+            || self.halo.sorts != self.sorts
+            || self.travelled + 2.0 * self.dt * self.max_speed() > allowed
+    }
+
+    /// The state of the particles each other rank holds as ghosts, in the bound order.
+    pub fn halo_records(&self) -> Vec<Vec<u8>> {
+        let layout = self.layout();
+        self.halo
+            .send
+            .iter()
+            .map(|list| {
+                let mut out = Vec::new();
+                for &i in list {
+                    self.record(i as usize, false, layout, &mut out);
+                }
+                out
+            })
+            .collect()
+    }
+
+    /// The bytes of [`Simulation::halo_records`] each rank sends this one.
+    pub fn halo_expected(&self) -> Vec<usize> {
+        let size = self.layout().record_bytes::<D>();
+        self.halo.recv.iter().map(|l| l.len() * size).collect()
+    }
+
+    /// Writes the ghosts' state from their owners' [`Simulation::halo_records`].
+    pub fn refresh_halo(&mut self, incoming: &[Vec<u8>]) {
+        let layout = self.layout();
+        let recv = std::mem::take(&mut self.halo.recv);
+        for (b, slots) in incoming.iter().zip(&recv) {
+            let mut r = Reader { b, at: 0 };
+            for &slot in slots {
+                let rec = Record::<D>::read(layout, &mut r);
+                let i = slot as usize;
+                let p = &mut self.particles;
+                debug_assert_eq!(p.id[i], rec.id);
+                p.pos[i] = rec.pos;
+                p.vel[i] = rec.vel;
+                p.rho[i] = rec.rho;
+                if let Some(e) = rec.energy {
+                    p.energy[i] = e;
+                }
+                if let Some(rates) = rec.rates {
+                    self.pair_sums.set_rate(i, rates);
+                }
+                if let Some(e) = rec.extra {
+                    self.extra[i] = e;
+                }
+            }
+            assert!(r.done(), "a halo record per bound slot");
+        }
+        self.halo.recv = recv;
     }
 
     /// Replaces the particles by the records in `parts` and sorts them.
@@ -445,6 +688,17 @@ impl<const D: usize> Simulation<D> {
             .map(|i| self.pair_sums.acc(i).norm_squared())
             .fold(0.0, Real::max)
             .sqrt()
+    }
+
+    /// Particle i's last acceleration as the recording reads it: zero for another rank's
+    /// particle, for one without rates yet, and before the first step (one process has no
+    /// rates then; a decomposed run's are [`Simulation::prime`]'s).
+    pub(super) fn recorded_acc(&self, i: usize) -> Vect<D> {
+        if self.is_ghost(i) || self.primed.is_some() {
+            Vect::<D>::zeros()
+        } else {
+            self.pair_sums.acc_or_zero(i)
+        }
     }
 
     /// Whether this rank reads the probe or surface point at `x` (the rank that owns the

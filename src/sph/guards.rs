@@ -43,7 +43,9 @@ pub fn check<const D: usize>(
 ) -> Result<(), Error> {
     // A cheap test of every particle first, a chunk at a time and without branches (a
     // per-particle `find_first` cost 8 % of a 2D step); the fault is described only where
-    // one is found: the first failing particle of the first failing chunk.
+    // one is found: the failing particle with the smallest id, so that the diagnosis does
+    // not depend on the particles' order (threads, ranks, sorts). A NaN reaches more than
+    // the particle's neighbours within a step: the pair loop's masked lanes multiply it by 0.
     const CHUNK: usize = 4096;
     // Other ranks' particles (a decomposed run) are checked by their owners.
     let ok = |i: usize| {
@@ -56,7 +58,11 @@ pub fn check<const D: usize>(
             let chunk = c * CHUNK..((c + 1) * CHUNK).min(kind.len());
             !chunk.fold(true, |all, i| all & ok(i))
         })
-        .and_then(|c| (c * CHUNK..kind.len()).find(|&i| !ok(i)))
+        .and_then(|c| {
+            (c * CHUNK..kind.len())
+                .filter(|&i| !ok(i))
+                .min_by_key(|&i| id[i])
+        })
         .map(|i| {
             let fault = particle_fault(limits, kind[i], &pos[i], &vel[i], rho[i], press(i));
             (
@@ -258,6 +264,34 @@ mod tests {
         )
     }
 
+    /// With ids against the order (as after a sort, or on another rank), the smallest
+    /// failing id is named, not the first failing particle in the arrays.
+    #[test]
+    fn the_smallest_id_is_named_whatever_the_order() {
+        let limits = limits();
+        let n = 10_000;
+        let kind = vec![Kind::Fluid; n];
+        let pos = vec![Vect::<2>::new(0.5, 0.5); n];
+        let mut vel = vec![Vect::<2>::new(1.0, -1.0); n];
+        let rho = vec![1000.0; n];
+        let id: Vec<u32> = (0..n as u32).rev().collect();
+        vel[100].x = Real::NAN;
+        vel[9_000].y = Real::NAN;
+        vel[5_000].x = Real::NAN;
+        let r = check(
+            &limits,
+            at(1e-5),
+            &id,
+            &kind,
+            &pos,
+            &vel,
+            &rho,
+            |_| 0.0,
+            &[],
+        );
+        assert_eq!(fault(r).0, id[9_000]);
+    }
+
     fn fault(r: Result<(), Error>) -> (u32, GuardKind) {
         match r {
             Err(Error::Guard { particle, what, .. }) => (particle, what),
@@ -276,10 +310,10 @@ mod tests {
         .is_ok());
     }
 
-    /// The first failing particle in particle order is named, wherever the chunks of the
-    /// scan fall, with the fault of that particle.
+    /// The failing particle with the smallest id is named (here ids follow the order, so the
+    /// first failing one), wherever the chunks of the scan fall, with its fault.
     #[test]
-    fn the_first_fault_in_particle_order_is_reported() {
+    fn the_fault_of_the_smallest_id_is_reported() {
         let (p, what) = fault(run(|_, _, v, r, _| {
             v[9_000].x = Real::NAN;
             r[4_097] = 2000.0;

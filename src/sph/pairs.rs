@@ -1205,6 +1205,14 @@ impl<const D: usize> PairSums<D> {
         (std::array::from_fn(|k| self.acc[k][i]), self.drho[i])
     }
 
+    /// Sets particle i's rates (from [`PairSums::rate_f32`]).
+    pub fn set_rate(&mut self, i: usize, (a, d): ([f32; D], f32)) {
+        for k in 0..D {
+            self.acc[k][i] = a[k];
+        }
+        self.drho[i] = d;
+    }
+
     /// Sums holding exactly these rates (from [`PairSums::rate_f32`]) for `acc.len()`
     /// particles; the other sums are cleared.
     pub fn set_rates(&mut self, acc: &[[f32; D]], drho: &[f32]) {

@@ -23,6 +23,7 @@ use crate::with_kernel;
 
 #[path = "exchange.rs"]
 mod exchange;
+pub use exchange::Census;
 use rayon::prelude::*;
 
 /// How c₀ was chosen, for `check` and the run summary.
@@ -174,6 +175,9 @@ pub struct Simulation<const D: usize> {
     /// run of one process), and which of them are other ranks' (empty then).
     slabs: Option<super::domain::Slabs>,
     ghost: Vec<bool>,
+    halo: exchange::Halo,
+    /// A decomposed run's initial wrench, for its first step ([`Simulation::prime`]).
+    primed: Option<Vec<Real>>,
 }
 
 impl<const D: usize> Simulation<D> {
@@ -267,6 +271,8 @@ impl<const D: usize> Simulation<D> {
             grad_scratch: Vec::new(),
             slabs: None,
             ghost: Vec::new(),
+            halo: Default::default(),
+            primed: None,
         }
     }
 
@@ -333,6 +339,9 @@ impl<const D: usize> Simulation<D> {
     fn step_with<K: KernelShape>(&mut self) -> Result<Real, Error> {
         let kernel = self.kernel::<K>();
         self.clock.start();
+        if let Some(w) = self.primed.take() {
+            self.set_wrenches(&w);
+        }
         // 0. Refinement.
         self.refine();
         self.clock.lap(Stage::Refine);
@@ -983,8 +992,7 @@ impl<const D: usize> Simulation<D> {
         k: usize,
         out: &mut Vec<(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)>,
     ) {
-        let rates = &self.pair_sums;
-        self.sections_of(k, |i| rates.acc_or_zero(i), out);
+        self.sections_of(k, |i| self.recorded_acc(i), out);
     }
 
     /// [`rigid::section_wrenches`] of body `k` for the body-particle acceleration `acc`.
@@ -1024,7 +1032,6 @@ impl<const D: usize> Simulation<D> {
         let p = &self.particles;
         let cut = |v: &nalgebra::Vector3<Real>| Vect::<D>::from_fn(|i, _| v[i]);
         let (mut pressing, mut loads) = (Vec::new(), Vec::new());
-        let rates = &self.pair_sums;
         let inverse = b.pose.rotation.inverse();
         // A body of a cut scene is seeded whole: its particles beyond a plane load the part's
         // samples as their mirror images (unrotated bodies: body and world axes agree).
@@ -1037,11 +1044,8 @@ impl<const D: usize> Simulation<D> {
             |i| mirrors.fold(&p.local_of(i)).0,
             &p.mass,
             |i| {
-                if self.is_ghost(i) {
-                    return Vect::<D>::zeros();
-                }
                 let mask = mirrors.fold(&p.local_of(i)).1;
-                super::mirror::Mirrors::reflect_vector(&rates.acc_or_zero(i), mask)
+                super::mirror::Mirrors::reflect_vector(&self.recorded_acc(i), mask)
             },
             |f| inverse * f,
             &mut pressing,

@@ -78,6 +78,10 @@ enum Command {
         /// Change the case: a JSON pointer and a JSON value (repeatable).
         #[arg(long = "set", value_name = "POINTER=VALUE")]
         set: Vec<String>,
+        /// Size a run shared among this many MPI ranks (`mpiexec -n N`): each rank's
+        /// particles, halo and memory, and the bytes exchanged a step.
+        #[arg(long)]
+        ranks: Option<usize>,
     },
     /// Print the JSON Schema of the case format (of the sweep file format with --sweep).
     Schema {
@@ -225,6 +229,15 @@ fn real_main() -> Result<()> {
             // Under mpiexec (built with the `mpi` feature) every process runs a share of
             // the scene; MPI is finalised when `comm` drops, after the run.
             let comm = communicator();
+            if let Some(c) = comm.clone().filter(|c| c.size() > 1) {
+                // A panic on one rank would leave the others waiting in a collective: report
+                // it, then stop every process of the run.
+                let report = std::panic::take_hook();
+                std::panic::set_hook(Box::new(move |info| {
+                    report(info);
+                    c.abort(101);
+                }));
+            }
             let interrupted = run(
                 &case,
                 &set,
@@ -276,9 +289,10 @@ fn real_main() -> Result<()> {
             threads,
             max_memory,
             set,
+            ranks,
         } => {
             set_threads(threads)?;
-            check(&case, &set, &SetupOptions { max_memory })
+            check(&case, &set, &SetupOptions { max_memory }, ranks)
         }
         Command::Schema { sweep } => {
             let s = if sweep {
@@ -465,8 +479,13 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
     let summary = result.with_context(|| format!("recording kept in {}", out.display()))?;
     if summary.ranks > 1 {
         eprintln!(
-            "{} ranks x {} threads, load imbalance {:.3}",
-            summary.ranks, summary.threads, summary.load_imbalance
+            "{} ranks x {} threads, load imbalance {:.3}, {:.0} halo bytes a step, {} redistributions, {} rebalances",
+            summary.ranks,
+            summary.threads,
+            summary.load_imbalance,
+            summary.halo_bytes_per_step,
+            summary.redistributions,
+            summary.rebalances
         );
     }
     eprintln!(
@@ -486,7 +505,7 @@ fn run(path: &Path, sets: &[String], out: Option<PathBuf>, opts: RunOptions) -> 
     Ok(summary.exit_reason == "interrupted")
 }
 
-fn check(path: &Path, sets: &[String], setup: &SetupOptions) -> Result<()> {
+fn check(path: &Path, sets: &[String], setup: &SetupOptions, ranks: Option<usize>) -> Result<()> {
     let (case, _) = load(path, sets)?;
     // Sized from the geometry before anything is built: a case too large for the machine is
     // refused here, naming the field that makes it large.
@@ -495,9 +514,53 @@ fn check(path: &Path, sets: &[String], setup: &SetupOptions) -> Result<()> {
         .check_size(limit)
         .map_err(|e| anyhow::anyhow!("case file {}: {e}", path.display()))?;
     match case.dim() {
-        2 => check_dim::<2>(&case, setup, &estimate, limit),
-        _ => check_dim::<3>(&case, setup, &estimate, limit),
+        2 => check_dim::<2>(&case, setup, &estimate, limit, ranks),
+        _ => check_dim::<3>(&case, setup, &estimate, limit, ranks),
     }
+}
+
+/// `check --ranks N`: how N ranks would share the scene, and a refusal when a rank cannot
+/// hold its share in `limit` bytes.
+fn check_ranks<const D: usize>(sim: &Simulation<D>, n: usize, limit: u64) -> Result<()> {
+    let (slabs, shares) = sim.rank_shares(n);
+    let per = Simulation::<D>::bytes_per_particle();
+    let axis = ["x", "y", "z"][slabs.axis];
+    let cuts: Vec<String> = slabs.cuts[1..n].iter().map(|c| format!("{c:.4}")).collect();
+    outln!(
+        "ranks           {n}: slabs along {axis} cut at {} m, halo {:.4} m",
+        cuts.join(", "),
+        slabs.halo
+    )?;
+    let mut sent = 0;
+    for (q, s) in shares.iter().enumerate() {
+        sent += s.sent_bytes;
+        outln!(
+            "  rank {q:<3}      {} own, {} halo, ~{:.1} MiB, sends {:.1} kB a step",
+            s.owned,
+            s.held - s.owned,
+            (s.held * per) as f64 / (1 << 20) as f64,
+            s.sent_bytes as f64 / 1e3
+        )?;
+    }
+    let whole = sim.particles.len() * per;
+    outln!(
+        "  exchanged     {:.1} kB a step (halo refresh; more at a redistribution); every rank first builds the whole scene (~{:.1} MiB), then keeps its share",
+        sent as f64 / 1e3,
+        whole as f64 / (1 << 20) as f64
+    )?;
+    if let Some((q, s)) = shares
+        .iter()
+        .enumerate()
+        .find(|(_, s)| (s.held * per) as u64 > limit)
+    {
+        anyhow::bail!(
+            "ranks: rank {q} would hold {} particles (~{}), more than the limit {}; take more ranks or a coarser particle_spacing",
+            s.held,
+            size::human_bytes((s.held * per) as f64),
+            size::human_bytes(limit as f64)
+        );
+    }
+    Ok(())
 }
 
 /// The pair scheme and the optional terms a case switches on, in one line for `check`.
@@ -543,8 +606,12 @@ fn check_dim<const D: usize>(
     setup: &SetupOptions,
     estimate: &size::SizeEstimate,
     limit: u64,
+    ranks: Option<usize>,
 ) -> Result<()> {
     let mut sim = Simulation::<D>::from_case_with(case, setup)?;
+    if ranks.is_some_and(|n| n > 1) {
+        sim.check_decomposable()?;
+    }
     let params = sim.params.clone();
     let p = &params;
     let fluid = sim.particles.fluid_count();
@@ -615,6 +682,9 @@ fn check_dim<const D: usize>(
         size::human_bytes(estimate.bytes),
         size::human_bytes(limit as f64)
     )?;
+    if let Some(n) = ranks.filter(|&n| n > 1) {
+        check_ranks(&sim, n, limit)?;
+    }
     // Wall time from a short timed run of this very case.
     let n = 10u64;
     let t0 = Instant::now();

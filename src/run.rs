@@ -76,6 +76,13 @@ pub struct RunSummary {
     pub ranks: usize,
     /// The slowest rank's step time over the mean (1 for one process).
     pub load_imbalance: Real,
+    /// Bytes of particle records all ranks sent each other, per step (0 for one process).
+    pub halo_bytes_per_step: Real,
+    /// Steps after which the particles were redistributed among the ranks (the others
+    /// refreshed the halo in place).
+    pub redistributions: u64,
+    /// Times the slabs were cut again for the measured load.
+    pub rebalances: u64,
     /// Directory the case's relative file names (meshes) are resolved against.
     pub case_dir: String,
     pub steps: u64,
@@ -219,12 +226,13 @@ pub fn run_simulation<const D: usize>(
     // slab and its halo; the census of the whole is what every redistribution is checked
     // against.
     let mut census = None;
+    let mut traffic = Traffic::default();
     if let Some(comm) = ranks(opts) {
         let whole = sim.census();
         let slabs = sim.balanced_slabs(comm.size(), comm.rank());
         sim.decompose(slabs)?;
         sim.prime()?;
-        settle(sim, comm, Some(&whole), None, false)?;
+        settle(sim, comm, Some(&whole), None, false, &mut traffic)?;
         sim.stash_wrenches();
         census = Some(whole);
     }
@@ -249,6 +257,9 @@ pub fn run_simulation<const D: usize>(
         threads: rayon::current_num_threads(),
         ranks: comm.map_or(1, |c| c.size()),
         load_imbalance: 1.0,
+        halo_bytes_per_step: 0.0,
+        redistributions: 0,
+        rebalances: 0,
         case_dir: std::fs::canonicalize(&case.base_dir)
             .unwrap_or_else(|_| case.base_dir.clone())
             .display()
@@ -279,6 +290,7 @@ pub fn run_simulation<const D: usize>(
         after_step,
         start,
         comm.zip(census.as_ref()),
+        &mut traffic,
     );
     summary.steps = sim.step_count;
     summary.simulated_time = sim.time;
@@ -303,6 +315,11 @@ pub fn run_simulation<const D: usize>(
         } else {
             1.0
         };
+        let mut t = [traffic.bytes as Real];
+        parallel::sum(c, &mut t);
+        summary.halo_bytes_per_step = t[0] / sim.step_count.max(1) as Real;
+        summary.redistributions = traffic.redistributions;
+        summary.rebalances = traffic.rebalances;
         if let Some(e) = summary.thermal_energy_j.as_mut() {
             step[0] = *e;
             parallel::sum(c, &mut step);
@@ -339,6 +356,23 @@ fn record_energy<const D: usize>(
     recorder.message(channel, sim.time, &record::energy_message(sim.time, &e))
 }
 
+/// What a rank has sent the others (particle records, both kinds of exchange), and the
+/// load balance's bookkeeping.
+#[derive(Debug, Default)]
+struct Traffic {
+    bytes: u64,
+    redistributions: u64,
+    rebalances: u64,
+    /// Each rank's step time at the last balance (s) and the steps since.
+    balanced_at: Vec<Real>,
+    steps_since: u64,
+}
+
+/// The slabs are cut again when the slowest rank's step time since the last cut is more than
+/// this fraction above the mean, checked every [`BALANCE_EVERY`] steps.
+const IMBALANCE: Real = 0.1;
+const BALANCE_EVERY: u64 = 50;
+
 /// Where `SPLASHDOWN_FAULT` plants its NaN.
 #[derive(Debug, Clone, Copy)]
 enum Planted {
@@ -362,6 +396,7 @@ fn settle<const D: usize>(
     census: Option<&Census>,
     fault: Option<&Error>,
     stop: bool,
+    traffic: &mut Traffic,
 ) -> Result<bool, Error> {
     // A fault's key: the guards' particle id (the smallest over the ranks is reported, as
     // one process reports the smallest of its own), other faults before any particle's.
@@ -375,7 +410,9 @@ fn settle<const D: usize>(
         Real::from(u8::from(stop)),
         Real::from(u8::from(sim.needs_rebuild())),
         sim.dt,
+        sim.clock.total(),
     ];
+    const PARTS: usize = 5;
     status.extend(sim.wrench_parts());
     let all: Vec<Vec<Real>> = comm
         .all_gather_same(&parallel::to_bytes(&status))
@@ -394,17 +431,48 @@ fn settle<const D: usize>(
         return Err(Error::OnRank { rank, message });
     }
     let stop = all.iter().any(|v| v[1] > 0.5);
-    let rebuild = all.iter().any(|v| v[2] > 0.5);
+    let mut rebuild = all.iter().any(|v| v[2] > 0.5);
     sim.dt = all.iter().map(|v| v[3]).fold(Real::INFINITY, Real::min);
-    let mut w = vec![0.0; status.len() - 4];
+    let mut w = vec![0.0; status.len() - PARTS];
     for v in &all {
-        for (x, y) in w.iter_mut().zip(&v[4..]) {
+        for (x, y) in w.iter_mut().zip(&v[PARTS..]) {
             *x += y;
         }
     }
     sim.set_wrenches(&w);
+    // 4. The load: every rank sees the same step times, so every rank decides alike.
+    let times: Vec<Real> = all.iter().map(|v| v[4]).collect();
+    if traffic.balanced_at.len() != times.len() {
+        traffic.balanced_at = times.clone();
+    }
+    traffic.steps_since += 1;
+    if traffic.steps_since >= BALANCE_EVERY {
+        let spent: Vec<Real> = times
+            .iter()
+            .zip(&traffic.balanced_at)
+            .map(|(t, t0)| t - t0)
+            .collect();
+        let mean = spent.iter().sum::<Real>() / spent.len() as Real;
+        let slowest = spent.iter().copied().fold(0.0, Real::max);
+        if mean > 0.0 && slowest > (1.0 + IMBALANCE) * mean {
+            rebalance(sim, comm, spent[comm.rank()]);
+            traffic.rebalances += 1;
+            rebuild = true;
+        }
+        traffic.balanced_at = times;
+        traffic.steps_since = 0;
+    }
+    let sent = |out: &[Vec<u8>]| {
+        out.iter()
+            .enumerate()
+            .filter(|&(q, _)| q != comm.rank())
+            .map(|(_, b)| b.len() as u64)
+            .sum::<u64>()
+    };
     if rebuild {
+        traffic.redistributions += 1;
         let out = sim.emigrants();
+        traffic.bytes += sent(&out);
         let incoming = comm.all_to_all(&out);
         sim.settle(&incoming);
         let ids = sim.halo_ids();
@@ -422,10 +490,27 @@ fn settle<const D: usize>(
         }
     } else {
         let out = sim.halo_records();
+        traffic.bytes += sent(&out);
         let incoming = comm.all_to_all_known(&out, &sim.halo_expected());
         sim.refresh_halo(&incoming);
     }
     Ok(stop)
+}
+
+/// Cuts the slabs again for equal measured cost: a histogram of each rank's own particles
+/// along the axis, scaled to its step time since the last cut, summed over the ranks (rank
+/// order), and cut in equal shares ([`crate::sph::domain::Slabs::rebalanced`]).
+fn rebalance<const D: usize>(sim: &mut Simulation<D>, comm: &dyn Comm, spent: Real) {
+    const BINS: usize = 1024;
+    let (lo, hi) = sim.own_extent();
+    let mut range = [lo, -hi];
+    parallel::min(comm, &mut range);
+    let (lo, hi) = (range[0], -range[1]);
+    let top = hi + 1e-9 * (hi - lo).abs().max(1e-9);
+    let mut hist = sim.cost_histogram(lo, top, BINS, spent);
+    parallel::sum(comm, &mut hist);
+    let slabs = sim.slabs().expect("decomposed").rebalanced(&hist, lo, top);
+    sim.set_slabs(slabs);
 }
 
 /// A decomposed run's probe readings: each probe's from the rank that owns its point.
@@ -503,6 +588,7 @@ fn step_loop<const D: usize>(
     after_step: &mut dyn FnMut(&Simulation<D>),
     start: Instant,
     ranks: Option<(&dyn Comm, &Census)>,
+    traffic: &mut Traffic,
 ) -> Result<&'static str, Error> {
     let comm = ranks.map(|r| r.0);
     let schema = record::probe_schema();
@@ -775,7 +861,7 @@ fn step_loop<const D: usize>(
                 .stop
                 .as_ref()
                 .is_some_and(|s| s.load(Ordering::Relaxed));
-            match settle(sim, c, Some(census), stepped.as_ref().err(), stop) {
+            match settle(sim, c, Some(census), stepped.as_ref().err(), stop, traffic) {
                 Ok(agreed) => stop_agreed = agreed,
                 // This rank's own fault keeps its own error (and its type).
                 Err(Error::OnRank { rank, .. }) if rank == c.rank() => {}

@@ -18,7 +18,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("post", &["io", "config", "theory", "geometry", "error"]),
     ("sweep", &["post", "io", "config", "error", "sph"]),
     ("parallel", &["sph", "error"]),
-    ("run", &["io", "setup", "config", "sph", "parallel", "error"]),
+    (
+        "run",
+        &["io", "setup", "config", "sph", "parallel", "error"],
+    ),
 ];
 
 fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

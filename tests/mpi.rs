@@ -277,3 +277,75 @@ fn ctrl_c_under_mpiexec_leaves_a_complete_recording() {
     );
     assert!(summary.contains("\"ranks\":2"), "summary names the ranks");
 }
+
+/// Stops slurmd and slurmctld when the test ends, passed or not.
+struct Slurm {
+    conf: String,
+}
+
+impl Drop for Slurm {
+    fn drop(&mut self) {
+        let _ = Command::new(root().join("tools/slurm/stop.sh")).status();
+    }
+}
+
+/// One case as an MPI job of 2 tasks on the project's single-node Slurm
+/// (`tools/slurm/start.sh` installs and starts it; `tools/slurm/mpi_job.sh` is the batch
+/// script): its recording equals the one-process run's within the same bound.
+#[test]
+fn an_mpi_job_of_two_tasks_under_slurm_gives_the_one_process_histories() {
+    let o = Command::new(root().join("tools/slurm/start.sh"))
+        .output()
+        .expect("running tools/slurm/start.sh");
+    assert!(
+        o.status.success(),
+        "tools/slurm/start.sh could not bring up a local Slurm:\n{}",
+        text(&o)
+    );
+    let conf = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("export SLURM_CONF="))
+        .expect("start.sh prints SLURM_CONF")
+        .to_string();
+    let slurm = Slurm { conf };
+    let dir = scratch("slurm");
+    let one = dir.join("one.mcap");
+    let args = ["--max-steps", "400"];
+    let o = run(None, "floating_box_2d.json", &one, &args, &[]);
+    assert!(o.status.success(), "one process: {}", text(&o));
+    export(&one, &dir.join("one"));
+    let job = dir.join("job.mcap");
+    let log = dir.join("slurm-%j.out");
+    let o = Command::new("timeout")
+        .args([
+            "600",
+            "sbatch",
+            "--wait",
+            "--ntasks",
+            "2",
+            "--cpus-per-task",
+            "1",
+        ])
+        .arg(format!("--output={}", log.display()))
+        .arg(root().join("tools/slurm/mpi_job.sh"))
+        .arg(root().join("cases/floating_box_2d.json"))
+        .arg(&job)
+        .args(args)
+        .env("SLURM_CONF", &slurm.conf)
+        .env("SPLASHDOWN_MPI_BIN", mpi_binary())
+        .output()
+        .expect("running sbatch");
+    let logs: String = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("slurm-"))
+        .map(|e| std::fs::read_to_string(e.path()).unwrap_or_default())
+        .collect();
+    assert!(o.status.success(), "sbatch --wait: {}\n{logs}", text(&o));
+    assert!(logs.contains("2 ranks x 1 threads"), "{logs}");
+    export(&job, &dir.join("job"));
+    for (f, d) in differences(&dir.join("one"), &dir.join("job")) {
+        eprintln!("slurm job, {f}: {d:.2e}");
+        assert!(d <= BOUND, "slurm job, {f}: {d:.3e} > {BOUND:e}");
+    }
+}

@@ -88,6 +88,36 @@ impl Slabs {
     }
 }
 
+impl Slabs {
+    /// Cuts for equal shares of `hist`, a histogram of work along the axis over [lo, hi]
+    /// (bins of equal width; the ranks' histograms summed), each cut interpolated within its
+    /// bin. Keeps `halo` and `rank`.
+    pub fn rebalanced(&self, hist: &[Real], lo: Real, hi: Real) -> Self {
+        let n = self.ranks();
+        let total: Real = hist.iter().sum();
+        let width = (hi - lo) / hist.len().max(1) as Real;
+        let mut cuts = vec![Real::NEG_INFINITY];
+        let mut below = 0.0;
+        let mut k = 1;
+        for (b, &w) in hist.iter().enumerate() {
+            while k < n && w > 0.0 && below + w >= total * k as Real / n as Real {
+                let f = (total * k as Real / n as Real - below) / w;
+                cuts.push(lo + (b as Real + f.clamp(0.0, 1.0)) * width);
+                k += 1;
+            }
+            below += w;
+        }
+        while cuts.len() < n {
+            cuts.push(hi);
+        }
+        cuts.push(Real::INFINITY);
+        Self {
+            cuts,
+            ..self.clone()
+        }
+    }
+}
+
 /// How many support radii deep the halo must be: a particle's rates read its neighbours'
 /// state (1), and with a pass before the pair loop whose results the loop reads of its
 /// neighbours (extrapolated wall pressure, Antuono's density gradient) theirs too (+1); a
@@ -138,6 +168,21 @@ mod tests {
             .collect();
         let h = Slabs::balanced(0, heavy, 2, 0.05, 0);
         assert!(h.cuts[1] > 6.5 && h.cuts[1] < 6.8, "{:?}", h.cuts);
+        // From a histogram: equal weight per bin over [0, 10): cuts at 2.5, 5, 7.5; a bin
+        // holding the whole weight puts every cut inside it.
+        let r = s.rebalanced(&[1.0; 10], 0.0, 10.0);
+        for (c, want) in r.cuts[1..4].iter().zip([2.5, 5.0, 7.5]) {
+            assert!((c - want).abs() < 1e-12, "{:?}", r.cuts);
+        }
+        let mut one_bin = [0.0; 10];
+        one_bin[3] = 4.0;
+        let r = s.rebalanced(&one_bin, 0.0, 10.0);
+        assert!(
+            r.cuts[1..4].iter().all(|&c| (3.0..=4.0).contains(&c)),
+            "{:?}",
+            r.cuts
+        );
+        assert!(r.cuts[1] < r.cuts[2] && r.cuts[2] < r.cuts[3]);
         // One rank: one slab of everything.
         let one = Slabs::balanced(0, pts, 1, 0.05, 0);
         assert_eq!(one.cuts, vec![Real::NEG_INFINITY, Real::INFINITY]);

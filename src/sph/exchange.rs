@@ -173,6 +173,17 @@ impl<const D: usize> Record<D> {
     }
 }
 
+/// One rank's part of a decomposed scene ([`Simulation::rank_shares`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RankShare {
+    /// Particles whose slab is this rank's.
+    pub owned: usize,
+    /// Particles it holds: its own and the ghosts of its halo.
+    pub held: usize,
+    /// Bytes of records it sends the other ranks at each halo refresh.
+    pub sent_bytes: usize,
+}
+
 /// What [`Simulation::census`] counts.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Census {
@@ -226,16 +237,40 @@ pub(super) struct Halo {
     send: Vec<Vec<u32>>,
     /// Per rank, the local slots of its particles, in the order it sends them.
     recv: Vec<Vec<u32>>,
-    /// The sorts by cell when the lists were made (a sort since moves the slots).
-    sorts: u64,
+    /// How far any particle can have moved since the lists were made (m): Σ dt·max|v|.
+    travelled: Real,
     bound: bool,
 }
+
+/// The halo's slack for motion between redistributions, in support radii κh: the halo is
+/// this much deeper than its chained passes need, and the ghosts stay in place until a
+/// particle may have moved half of it (a rank's own particle outwards, another's inwards).
+/// A quarter measured 2 redistributions in 100 steps of the 3D obstacle case against 27 at
+/// the cell skin alone (each one packs, sends and sorts every particle).
+const HALO_SLACK: Real = 0.25;
 
 impl<const D: usize> Simulation<D> {
     /// Takes this rank's share of a scene every rank has built whole: keeps the particles
     /// rank `slabs.rank` holds (its own and its ghosts), in their order. Refuses what a
     /// decomposed run does not do yet, naming the case field.
     pub fn decompose(&mut self, slabs: Slabs) -> Result<(), Error> {
+        self.check_decomposable()?;
+        let axis = slabs.axis;
+        let mut records = Vec::new();
+        let layout = self.layout();
+        for i in 0..self.particles.len() {
+            let x = self.particles.pos[i][axis];
+            if slabs.holds(slabs.rank, x) {
+                self.record(i, slabs.owner(x) == slabs.rank, layout, &mut records);
+            }
+        }
+        self.slabs = Some(slabs);
+        self.rebuild(&[&records[..]], layout);
+        Ok(())
+    }
+
+    /// Refuses what a decomposed run does not do yet, naming the case field.
+    pub fn check_decomposable(&self) -> Result<(), Error> {
         let refuse = |field: &str, what: &str| {
             Err(Error::CaseValue(crate::error::CaseError::new(
                 field,
@@ -251,18 +286,35 @@ impl<const D: usize> Simulation<D> {
         if self.params.per_level {
             return refuse("time_step.per_level", "per-level time steps");
         }
-        let axis = slabs.axis;
-        let mut records = Vec::new();
-        let layout = self.layout();
-        for i in 0..self.particles.len() {
-            let x = self.particles.pos[i][axis];
-            if slabs.holds(slabs.rank, x) {
-                self.record(i, slabs.owner(x) == slabs.rank, layout, &mut records);
+        Ok(())
+    }
+
+    /// How `ranks` processes would share this (whole, undecomposed) scene
+    /// ([`Simulation::balanced_slabs`]): each rank's own and held particles and the bytes of
+    /// particle records it sends the others at a halo refresh (`check --ranks`).
+    pub fn rank_shares(&self, ranks: usize) -> (Slabs, Vec<RankShare>) {
+        let slabs = self.balanced_slabs(ranks, 0);
+        let record = Layout {
+            energy: !self.particles.energy.is_empty(),
+            rates: self.params.integrator == super::Integrator::Leapfrog,
+            extra: !self.extra.is_empty(),
+        }
+        .record_bytes::<D>();
+        let mut shares = vec![RankShare::default(); ranks];
+        for x in &self.particles.pos {
+            let x = x[slabs.axis];
+            let owner = slabs.owner(x);
+            shares[owner].owned += 1;
+            for q in 0..ranks {
+                if slabs.holds(q, x) {
+                    shares[q].held += 1;
+                    if q != owner {
+                        shares[owner].sent_bytes += record;
+                    }
+                }
             }
         }
-        self.slabs = Some(slabs);
-        self.rebuild(&[&records[..]], layout);
-        Ok(())
+        (slabs, shares)
     }
 
     /// The decomposition this simulation is a part of, if any.
@@ -348,16 +400,23 @@ impl<const D: usize> Simulation<D> {
         Slabs::balanced(axis, points, ranks, self.halo_width(), rank)
     }
 
-    /// How far beyond its slab a rank must hold particles (m): the search radius κh times
-    /// the cell skin (a step's motion) for each chained neighbour pass.
+    /// How far beyond its slab a rank must hold particles (m): a support radius κh for
+    /// each chained neighbour pass, and [`HALO_SLACK`] of one for the motion between
+    /// redistributions.
     pub fn halo_width(&self) -> Real {
+        let pr = &self.params;
+        let support = pr.kernel.kappa() * pr.h;
+        support * (self.halo_passes() as Real + HALO_SLACK)
+    }
+
+    /// The chained neighbour passes of this case's step ([`crate::sph::domain::halo_passes`]).
+    fn halo_passes(&self) -> usize {
         use crate::sph::physics::density_diffusion::DensityDiffusion;
         let pr = &self.params;
-        let reach = pr.kernel.kappa() * pr.h * super::cell_skin(D);
         let first = !pr.wall_model.evolves_density()
             || matches!(pr.density_diffusion, DensityDiffusion::Antuono { .. });
         let after = pr.shepard_every.is_some();
-        reach * crate::sph::domain::halo_passes(first, after) as Real
+        crate::sph::domain::halo_passes(first, after)
     }
 
     /// This rank's own particles in numbers that a particle lost or counted twice changes:
@@ -400,6 +459,49 @@ impl<const D: usize> Simulation<D> {
             .filter(|&i| p.kind[i].is_fluid() && !self.is_ghost(i))
             .map(|i| p.id[i])
             .min()
+    }
+
+    /// The own particles' extent along the decomposition's axis (m).
+    pub fn own_extent(&self) -> (Real, Real) {
+        let slabs = self.slabs.as_ref().expect("decomposed");
+        (0..self.particles.len())
+            .filter(|&i| !self.is_ghost(i))
+            .map(|i| self.particles.pos[i][slabs.axis])
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            })
+    }
+
+    /// A histogram of the own particles along the axis over [lo, hi] in `bins` bins, each
+    /// weighted as [`Simulation::balanced_slabs`] weighs them, the whole scaled to `total`
+    /// (this rank's measured step time: the sum over the ranks is then a histogram of cost).
+    pub fn cost_histogram(&self, lo: Real, hi: Real, bins: usize, total: Real) -> Vec<Real> {
+        let slabs = self.slabs.as_ref().expect("decomposed");
+        let p = &self.particles;
+        let mut h = vec![0.0; bins];
+        let width = (hi - lo) / bins as Real;
+        for i in (0..p.len()).filter(|&i| !self.is_ghost(i)) {
+            let b = ((p.pos[i][slabs.axis] - lo) / width).floor();
+            let b = if b.is_finite() {
+                (b.max(0.0) as usize).min(bins - 1)
+            } else {
+                0
+            };
+            h[b] += if p.kind[i].is_fluid() { 1.0 } else { 0.25 };
+        }
+        let sum: Real = h.iter().sum();
+        if sum > 0.0 {
+            for x in &mut h {
+                *x *= total / sum;
+            }
+        }
+        h
+    }
+
+    /// Replaces the decomposition's cuts (the next redistribution moves the particles).
+    pub fn set_slabs(&mut self, slabs: Slabs) {
+        self.slabs = Some(slabs);
+        self.halo.bound = false;
     }
 
     /// Local particles this rank owns.
@@ -520,21 +622,61 @@ impl<const D: usize> Simulation<D> {
         let bound: usize = recv.iter().map(Vec::len).sum();
         assert_eq!(bound, slot.len(), "every ghost is sent by its owner");
         self.halo.recv = recv;
-        self.halo.sorts = self.sorts;
+        self.halo.travelled = 0.0;
         self.halo.bound = true;
     }
 
-    /// Whether the next step needs the particles redistributed rather than the ghosts
-    /// refreshed in place: the lists are unbound or a sort moved the slots, or the next step
-    /// may take a particle beyond the cell list's skin (the step would sort). Until then no
-    /// particle has moved more than half the skin, which the halo's depth allows for
-    /// ([`Simulation::halo_width`]): owned particles stay with their rank and ghosts in place.
-    pub fn needs_rebuild(&self) -> bool {
-        let allowed =
-            0.5 * (super::cell_skin(D) - 1.0) * self.params.kernel.kappa() * self.params.h_min;
-        !self.halo.bound
-            || self.halo.sorts != self.sorts
-            || self.travelled + 2.0 * self.dt * self.max_speed() > allowed
+    /// After a sort by cell (`perm`: new slot k holds old particle perm[k]): the halo's lists
+    /// follow their particles to their new slots.
+    pub(super) fn remap_halo(&mut self, perm: &[u32]) {
+        if !self.halo.bound {
+            return;
+        }
+        let mut new_of = vec![0u32; perm.len()];
+        for (k, &old) in perm.iter().enumerate() {
+            new_of[old as usize] = k as u32;
+        }
+        for list in self.halo.send.iter_mut().chain(self.halo.recv.iter_mut()) {
+            for i in list.iter_mut() {
+                *i = new_of[*i as usize];
+            }
+        }
+    }
+
+    /// Which particles' rates the pair loop must compute in a decomposed run: this rank's
+    /// own (fluid, bodies, and walls whose density evolves); a ghost's come from its owner.
+    /// Returns whether the evaluation is masked (false undecomposed).
+    pub(super) fn mark_owned(&mut self) -> bool {
+        if self.ghost.is_empty() {
+            return false;
+        }
+        let (kind, ghost) = (&self.particles.kind, &self.ghost);
+        let dbc = self.params.wall_model.evolves_density();
+        self.wanted.clear();
+        self.wanted.extend((0..kind.len()).map(|i| {
+            !ghost[i]
+                && match kind[i] {
+                    Kind::Wall => dbc,
+                    _ => true,
+                }
+        }));
+        let wanted = &self.wanted;
+        self.cells.mark_cells(&mut self.wanted_cells, |i| wanted[i]);
+        true
+    }
+
+    /// After a step: whether the next one needs the particles redistributed rather than
+    /// the ghosts refreshed in place: the lists are unbound, or by the end of the next step a
+    /// particle may have moved more than half the halo's slack since they were made
+    /// ([`HALO_SLACK`]; the halo is that much deeper than its passes need,
+    /// [`Simulation::halo_width`]). Until then a rank's own particles stay with it wherever
+    /// they go and the ghosts in their slots (which follow them through the sorts by cell).
+    pub fn needs_rebuild(&mut self) -> bool {
+        let v = self.max_speed();
+        self.halo.travelled += self.last_dt * v;
+        let slack = self.halo_width()
+            - self.halo_passes() as Real * self.params.kernel.kappa() * self.params.h;
+        !self.halo.bound || 2.0 * (self.halo.travelled + 1.5 * self.dt * v) > slack
     }
 
     /// The state of the particles each other rank holds as ghosts, in the bound order.
@@ -590,6 +732,8 @@ impl<const D: usize> Simulation<D> {
 
     /// Replaces the particles by the records in `parts` and sorts them.
     fn rebuild(&mut self, parts: &[&[u8]], layout: Layout) {
+        // The halo's lists name the particles being replaced: bound again after the sort.
+        self.halo.bound = false;
         let mut p = Particles::<D> {
             local: std::mem::take(&mut self.particles.local),
             ..Default::default()

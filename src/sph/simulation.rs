@@ -23,7 +23,7 @@ use crate::with_kernel;
 
 #[path = "exchange.rs"]
 mod exchange;
-pub use exchange::Census;
+pub use exchange::{Census, RankShare};
 use rayon::prelude::*;
 
 /// How c₀ was chosen, for `check` and the run summary.
@@ -362,7 +362,8 @@ impl<const D: usize> Simulation<D> {
                 self.update_cells(Carry::Nothing, lookahead);
                 self.clock.lap(Stage::Cells);
                 // 2. Predictor.
-                self.evaluate_rates(&kernel, None, false);
+                let masked = self.mark_owned();
+                self.evaluate_rates(&kernel, None, masked);
                 let p = &mut self.particles;
                 integrator::predictor(
                     dt,
@@ -378,7 +379,7 @@ impl<const D: usize> Simulation<D> {
                 );
                 self.clock.lap(Stage::Integrate);
                 // 3. Corrector.
-                self.evaluate_rates(&kernel, None, false);
+                self.evaluate_rates(&kernel, None, masked);
                 let p = &mut self.particles;
                 integrator::corrector(
                     dt,
@@ -459,7 +460,8 @@ impl<const D: usize> Simulation<D> {
                 if !self.rates_current {
                     self.sort_by_cell(Carry::Nothing);
                     self.clock.lap(Stage::Cells);
-                    self.evaluate_rates(&kernel, None, false);
+                    let masked = self.mark_owned();
+                    self.evaluate_rates(&kernel, None, masked);
                     self.sum_body_wrenches();
                     self.clock.lap(Stage::Bodies);
                 }
@@ -497,8 +499,10 @@ impl<const D: usize> Simulation<D> {
                     0.0,
                 );
                 self.clock.lap(Stage::Cells);
-                // 3. Rates at n+1 (and the bodies' wrench) and the closing kick.
-                self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)), false);
+                // 3. Rates at n+1 (and the bodies' wrench) and the closing kick; a decomposed
+                //    run's own particles' only (the ghosts' come from their owners).
+                let masked = self.mark_owned();
+                self.evaluate_rates(&kernel, in_fill.then_some((0.5 * dt, opts)), masked);
                 self.sum_body_wrenches();
                 self.clock.lap(Stage::Bodies);
                 let p = &mut self.particles;
@@ -1383,6 +1387,9 @@ impl<const D: usize> Simulation<D> {
         self.images.remap(&self.cells.perm);
         if !self.ghost.is_empty() {
             gather(&mut self.ghost, &self.cells.perm, &mut scratch);
+            let perm = std::mem::take(&mut self.cells.perm);
+            self.remap_halo(&perm);
+            self.cells.perm = perm;
         }
         self.sorts += 1;
         self.travelled = 0.0;

@@ -229,7 +229,8 @@ fn real_main() -> Result<()> {
             // Under mpiexec (built with the `mpi` feature) every process runs a share of
             // the scene; MPI is finalised when `comm` drops, after the run.
             let comm = communicator();
-            if let Some(c) = comm.clone().filter(|c| c.size() > 1) {
+            let shared = comm.as_ref().is_some_and(|c| c.size() > 1);
+            if let Some(c) = comm.clone().filter(|_| shared) {
                 // A panic on one rank would leave the others waiting in a collective: report
                 // it, then stop every process of the run.
                 let report = std::panic::take_hook();
@@ -238,6 +239,7 @@ fn real_main() -> Result<()> {
                     c.abort(101);
                 }));
             }
+            let root = comm.as_ref().is_none_or(|c| c.rank() == 0);
             let interrupted = run(
                 &case,
                 &set,
@@ -250,14 +252,32 @@ fn real_main() -> Result<()> {
                     setup: SetupOptions { max_memory },
                     comm: comm.clone(),
                 },
-            )?;
-            drop(comm);
-            if interrupted {
-                // The recording is complete and closed; the exit code still says the run
-                // was cut short.
-                std::process::exit(130);
+            );
+            if !shared {
+                drop(comm);
+                if interrupted? {
+                    // The recording is complete and closed; the exit code still says the
+                    // run was cut short.
+                    std::process::exit(130);
+                }
+                return Ok(());
             }
-            Ok(())
+            // Shared among ranks: rank 0 reports before MPI is finalised (mpiexec stops
+            // every process once one exits with a non-zero code), and the panic hook's
+            // handle goes first, so that dropping `comm` finalises MPI.
+            let code = match &interrupted {
+                Ok(false) => 0,
+                Ok(true) => 130,
+                Err(e) => {
+                    if root && e.downcast_ref::<QuietExit>().is_none() {
+                        eprintln!("error: {e:#}");
+                    }
+                    1
+                }
+            };
+            drop(std::panic::take_hook());
+            drop(comm);
+            std::process::exit(code)
         }
         Command::Export { recording, csv } => export(&recording, &csv),
         Command::Compare { against, json } => {

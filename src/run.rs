@@ -8,7 +8,7 @@ use crate::io::scene::SceneRecorder;
 use crate::parallel::{self, Comm};
 use crate::sph::math::{to3, Real};
 use crate::sph::probes::BoxAverage;
-use crate::sph::simulation::{Census, Simulation};
+use crate::sph::simulation::{pair_of, six, Census, Simulation};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -549,14 +549,10 @@ fn reduce_surface(comm: &dyn Comm, surface: &mut [crate::sph::probes::SurfacePoi
 
 /// Section wrenches (force, torque pairs) summed over the ranks.
 fn reduce_pairs(comm: &dyn Comm, pairs: &mut [(nalgebra::Vector3<Real>, nalgebra::Vector3<Real>)]) {
-    let mut v: Vec<Real> = pairs
-        .iter()
-        .flat_map(|(f, t)| f.iter().chain(t.iter()).copied().collect::<Vec<_>>())
-        .collect();
+    let mut v: Vec<Real> = pairs.iter().flat_map(|(f, t)| six(f, t)).collect();
     parallel::sum(comm, &mut v);
-    for ((f, t), w) in pairs.iter_mut().zip(v.chunks_exact(6)) {
-        *f = nalgebra::Vector3::new(w[0], w[1], w[2]);
-        *t = nalgebra::Vector3::new(w[3], w[4], w[5]);
+    for (p, w) in pairs.iter_mut().zip(v.chunks_exact(6)) {
+        *p = pair_of(w);
     }
 }
 

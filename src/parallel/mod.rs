@@ -101,16 +101,6 @@ pub fn min(comm: &dyn Comm, v: &mut [Real]) {
     }
 }
 
-/// Whether any rank says true.
-pub fn any(comm: &dyn Comm, mine: bool) -> bool {
-    if comm.size() == 1 {
-        return mine;
-    }
-    comm.all_gather_same(&[u8::from(mine)])
-        .iter()
-        .any(|b| b.first() == Some(&1))
-}
-
 /// The first rank's message among those that have one (every rank gets the same).
 pub fn first_message(comm: &dyn Comm, mine: Option<&str>) -> Option<(usize, String)> {
     if comm.size() == 1 {

@@ -45,6 +45,19 @@ fn kind_of(c: u32) -> Kind {
     }
 }
 
+/// A force and a torque as six floats (the run's sums over the ranks).
+pub fn six(f: &Vector3<Real>, t: &Vector3<Real>) -> [Real; 6] {
+    [f.x, f.y, f.z, t.x, t.y, t.z]
+}
+
+/// The force and torque of [`six`]'s floats.
+pub fn pair_of(w: &[Real]) -> (Vector3<Real>, Vector3<Real>) {
+    (
+        Vector3::new(w[0], w[1], w[2]),
+        Vector3::new(w[3], w[4], w[5]),
+    )
+}
+
 /// Appends and reads records in one fixed layout (little endian).
 struct Writer<'a>(&'a mut Vec<u8>);
 
@@ -240,13 +253,16 @@ pub(super) struct Halo {
     /// How far any particle can have moved since the lists were made (m): Σ dt·max|v|.
     travelled: Real,
     bound: bool,
+    /// Scratch of [`Simulation::remap_halo`]: each old slot's new one.
+    new_of: Vec<u32>,
 }
 
 /// The halo's slack for motion between redistributions, in support radii κh: the halo is
 /// this much deeper than its chained passes need, and the ghosts stay in place until a
 /// particle may have moved half of it (a rank's own particle outwards, another's inwards).
-/// A quarter measured 2 redistributions in 100 steps of the 3D obstacle case against 27 at
-/// the cell skin alone (each one packs, sends and sorts every particle).
+/// A quarter measured 4 redistributions in 300 steps of the 3D obstacle case on 2 ranks,
+/// against 161 in 595 when every sort by cell redistributed (each one packs, sends and sorts
+/// every particle).
 const HALO_SLACK: Real = 0.25;
 
 impl<const D: usize> Simulation<D> {
@@ -632,10 +648,12 @@ impl<const D: usize> Simulation<D> {
         if !self.halo.bound {
             return;
         }
-        let mut new_of = vec![0u32; perm.len()];
+        let new_of = &mut self.halo.new_of;
+        new_of.resize(perm.len(), 0);
         for (k, &old) in perm.iter().enumerate() {
             new_of[old as usize] = k as u32;
         }
+        let new_of = &self.halo.new_of;
         for list in self.halo.send.iter_mut().chain(self.halo.recv.iter_mut()) {
             for i in list.iter_mut() {
                 *i = new_of[*i as usize];
@@ -786,21 +804,14 @@ impl<const D: usize> Simulation<D> {
     pub fn wrench_parts(&self) -> Vec<Real> {
         self.bodies
             .iter()
-            .flat_map(|b| {
-                b.force
-                    .iter()
-                    .chain(b.torque.iter())
-                    .copied()
-                    .collect::<Vec<_>>()
-            })
+            .flat_map(|b| six(&b.force, &b.torque))
             .collect()
     }
 
     /// Sets each body's force and torque from the sums of [`Simulation::wrench_parts`].
     pub fn set_wrenches(&mut self, v: &[Real]) {
         for (b, w) in self.bodies.iter_mut().zip(v.chunks_exact(6)) {
-            b.force = Vector3::new(w[0], w[1], w[2]);
-            b.torque = Vector3::new(w[3], w[4], w[5]);
+            (b.force, b.torque) = pair_of(w);
         }
     }
 
@@ -809,9 +820,10 @@ impl<const D: usize> Simulation<D> {
         self.bodies
             .iter()
             .flat_map(|b| {
-                let f = b.force_viscous.unwrap_or_default();
-                let t = b.torque_viscous.unwrap_or_default();
-                f.iter().chain(t.iter()).copied().collect::<Vec<_>>()
+                six(
+                    &b.force_viscous.unwrap_or_default(),
+                    &b.torque_viscous.unwrap_or_default(),
+                )
             })
             .collect()
     }
@@ -819,8 +831,8 @@ impl<const D: usize> Simulation<D> {
     /// Sets the viscous parts from the sums of [`Simulation::viscous_parts`].
     pub fn set_viscous(&mut self, v: &[Real]) {
         for (b, w) in self.bodies.iter_mut().zip(v.chunks_exact(6)) {
-            b.force_viscous = Some(Vector3::new(w[0], w[1], w[2]));
-            b.torque_viscous = Some(Vector3::new(w[3], w[4], w[5]));
+            let (f, t) = pair_of(w);
+            (b.force_viscous, b.torque_viscous) = (Some(f), Some(t));
         }
     }
 

@@ -23,7 +23,7 @@ use crate::with_kernel;
 
 #[path = "exchange.rs"]
 mod exchange;
-pub use exchange::{Census, RankShare};
+pub use exchange::{pair_of, six, Census, RankShare};
 use rayon::prelude::*;
 
 /// How c₀ was chosen, for `check` and the run summary.
